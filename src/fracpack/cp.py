@@ -49,28 +49,57 @@ Choices (not published, exposed here; see :class:`CPParams`)
 * Start: periodic, and the largest disk must stay below a quarter of the box
   up to phi = 1 (minimum image); at D = 1.5 this needs m >= 2.
 
-The LAMMPS console (``lmp`` of the PyPI ``lammps`` package) runs as a
-subprocess: it finds its MPI library itself (in-process use needs
-libmpi preloaded before Python starts) and a LAMMPS crash cannot take the
-Python process down with it. ``$FRACPACK_LMP`` overrides the executable
-(e.g. a cluster build). One rank and one thread is the default and the only
-bitwise-reproducible setting: OpenMP threads and MPI ranks change the order
-of force sums, hence the trajectory (measured: 178000 / 195000 / 183000
-steps for 2 threads / 2 ranks / serial on the same start). On 2 shared
-cores two OpenMP threads ran a 120-disk run 400 times slower than one
+Running LAMMPS
+--------------
+The LAMMPS console (``lmp`` of the PyPI ``lammps`` package) runs as a child
+process, started directly with the environment its Python wrapper would set
+(the mpich package's libmpi on LD_LIBRARY_PATH): in-process use needs libmpi
+preloaded before Python starts, and a LAMMPS crash cannot take the Python
+process down with it. It runs in a session of its own, killed whole when
+fracpack leaves by an exception, Ctrl-C or SIGTERM, and the kernel sends it
+SIGKILL when fracpack dies otherwise (prctl PR_SET_PDEATHSIG), so no LAMMPS
+outlives a killed ``fracpack pack cp``. ``$FRACPACK_LMP`` overrides the
+executable (e.g. a cluster build). ``ranks`` > 1 runs it under
+``mpiexec -n ranks`` (the mpich package's), or under ``launcher``.
+One rank and one thread is the default; every setting is bitwise
+reproducible on the same machine, but OpenMP threads and MPI ranks change
+the order of force sums, hence the trajectory (measured: 178000 / 195000 /
+183000 steps for 2 threads / 2 ranks / serial on the same start). On 2
+shared cores two OpenMP threads ran a 120-disk run 400 times slower than one
 (spin-waiting); use them only on dedicated cores and large N.
+
+Resuming
+--------
+Every ``restart_every`` steps LAMMPS writes a restart file
+``restart.<step>`` into the run directory; the two newest complete ones are
+kept (LAMMPS ends a complete file with its magic string), and ``run.sha256``
+records which input and start packing they belong to. A run started again
+in the same directory with the same input and start resumes from the newest
+complete, readable restart file (a cut-short or unreadable one is skipped for
+the previous one), truncates the thermo table to the rows before that step,
+and continues to the same stop criterion (``run ... upto``); the packing
+records ``cp_resumed_from_step``. A finished run deletes its restart files.
+Writing restart files changes the trajectory at rounding level, and so does
+a resume (the neighbour lists are rebuilt): measured on one 300-disk start,
+171000 steps to the stop (KE < 1e-8) without restart files and 215000 with
+one every 5000 steps; the run length is chaotic at that level. The same
+settings and interruptions give the same bits.
 """
 
 from __future__ import annotations
 
+import ctypes
 import dataclasses
+import hashlib
 import logging
 import math
 import os
 import re
 import shlex
+import signal
 import subprocess
 import sys
+import threading
 import time
 from dataclasses import dataclass
 from importlib import resources
@@ -91,6 +120,7 @@ DT_FRACTION_MAX = 2.0 / (math.pi * math.sqrt(12.0))
 KN = 1.0
 GAMMA_N = 0.5
 STOP_ON = ("all", "contacts")
+PR_SET_PDEATHSIG = 1   # prctl option (linux/prctl.h)
 NEIGHBOR_STYLES = ("multi", "bin")
 PROTOCOLS = ("cp", "dt+cp")
 
@@ -99,6 +129,11 @@ DATA_NAME = "start.data"
 LOG_NAME = "log.lammps"
 THERMO_NAME = "thermo.txt"
 DUMP_NAME = "final.dump"
+#: restart files are RESTART_PREFIX + step; FINGERPRINT_NAME says which run they belong to
+RESTART_PREFIX = "restart."
+FINGERPRINT_NAME = "run.sha256"
+#: LAMMPS writes this string at the start and the end of every complete restart file
+RESTART_MAGIC = b"LammpS RestartT"
 
 
 class CPError(RuntimeError):
@@ -137,7 +172,13 @@ class CPParams:
     max_overlap: float = _param(0.05, "largest allowed overlap r_i + r_j - d_ij of the final "
                                       "state (a)")
     threads: int = _param(1, "OpenMP threads of LAMMPS (-sf omp); 1 runs the plain styles")
-    launcher: str = _param("", "command prefix for MPI runs, e.g. 'mpiexec -n 4'; empty: one rank")
+    ranks: int = _param(1, "MPI ranks of LAMMPS; more than one runs it under the mpiexec of the "
+                           "mpich package (or under `launcher`)")
+    launcher: str = _param("", "command prefix for MPI runs, e.g. 'srun -n {ranks}' ({ranks} is "
+                               "replaced); empty: mpiexec -n {ranks} when ranks > 1")
+    restart_every: int = _param(100_000, "steps between LAMMPS restart files (a multiple of "
+                                         "check_every; 0: none); an interrupted run resumes "
+                                         "from the newest complete one")
 
     def validated(self) -> "CPParams":
         """Return self after checking every field; raise :class:`ConfigError` naming the field."""
@@ -158,8 +199,13 @@ class CPParams:
         check_range("cp.collection_ratio", self.collection_ratio, 1.0, math.inf)
         check_range("cp.max_overlap", self.max_overlap, 0.0, 1.0, high_open=False)
         _check_int("cp.threads", self.threads, 1)
+        _check_int("cp.ranks", self.ranks, 1)
         if not isinstance(self.launcher, str):
             raise ConfigError(f"cp.launcher = {self.launcher!r} must be a string")
+        _check_int("cp.restart_every", self.restart_every, 0)
+        if self.restart_every % self.check_every:
+            raise ConfigError(f"cp.restart_every = {self.restart_every} must be 0 or a multiple "
+                              f"of cp.check_every = {self.check_every}")
         return self
 
     @classmethod
@@ -173,8 +219,9 @@ class CPParams:
         return cls(**d).validated()
 
     def attrs(self) -> dict:
-        """The parameters as packing attributes (``cp_`` prefix; not the launcher or threads)."""
-        skip = {"threads", "launcher"}
+        """The parameters as packing attributes (``cp_`` prefix), without the execution settings
+        (threads, ranks, launcher, restart_every)."""
+        skip = {"threads", "ranks", "launcher", "restart_every"}
         return {f"cp_{k}": v for k, v in dataclasses.asdict(self).items() if k not in skip}
 
 
@@ -226,11 +273,20 @@ def _fmt(x: float) -> str:
     return f"{float(x):.10g}"
 
 
+def _read_state(restart_file: str | None) -> str:
+    if restart_file is None:
+        return (f"read_data       {DATA_NAME}\n"
+                "# read_data gives sphere masses (4/3 pi r^3 rho) even in 2-d: set disk masses "
+                "pi r^2\nset             type 1 density/disc 1.0")
+    return ("# resumed: positions, velocities, masses, box and step from the restart file\n"
+            f"read_restart    {restart_file}")
+
+
 def _template() -> str:
     return resources.files("fracpack").joinpath("templates/cp.lammps.in").read_text()
 
 
-def render_input(params: CPParams, ratio: float) -> str:
+def render_input(params: CPParams, ratio: float, *, restart_file: str | None = None) -> str:
     """The LAMMPS input of one run: the template with ``params`` filled in.
 
     Parameters
@@ -238,6 +294,9 @@ def render_input(params: CPParams, ratio: float) -> str:
     params : CPParams
     ratio : float
         R/a of the disk set (sets the ``multi`` collections).
+    restart_file : str, optional
+        Resume from this restart file of the run directory (positions, velocities, box and
+        step) and append to the thermo table; default: start from the data file.
 
     Returns
     -------
@@ -252,7 +311,10 @@ def render_input(params: CPParams, ratio: float) -> str:
         collections = ""
     values = {
         "summary": " ".join(f"{k}={v}" for k, v in sorted(params.attrs().items())),
-        "data_file": DATA_NAME,
+        "read_state": _read_state(restart_file),
+        "thermo_mode": "file" if restart_file is None else "append",
+        "restart": (f"restart         {params.restart_every} {RESTART_PREFIX}*"
+                    if params.restart_every else "# no restart files (cp.restart_every = 0)"),
         "thermo_file": THERMO_NAME,
         "dump_file": DUMP_NAME,
         "skin": _fmt(params.skin),
@@ -297,7 +359,7 @@ def check_start(start: Packing) -> None:
                           "use more disks for this size ratio")
 
 
-def write_data(path, positions: np.ndarray, radii: np.ndarray, box: float) -> None:
+def data_text(positions: np.ndarray, radii: np.ndarray, box: float) -> str:
     """A LAMMPS data file (atom_style sphere) of disks in [0, box)^2, LAMMPS units.
 
     The z extent is +-2R: LAMMPS needs a finite thickness for its bins even in 2-d.
@@ -312,22 +374,33 @@ def write_data(path, positions: np.ndarray, radii: np.ndarray, box: float) -> No
     ]
     body = "\n".join(f"{i + 1} 1 {2.0 * r:.17g} 1 {x:.17g} {y:.17g} 0"
                      for i, (r, x, y) in enumerate(zip(radii, positions[:, 0], positions[:, 1])))
-    Path(path).write_text("\n".join(lines) + "\n" + body + "\n")
+    return "\n".join(lines) + "\n" + body + "\n"
 
 
-def lammps_command(params: CPParams) -> list[str]:
-    """argv of the LAMMPS console: ``$FRACPACK_LMP`` if set, else the PyPI package's ``lmp``."""
+def lammps_command(params: CPParams) -> tuple[list[str], dict]:
+    """argv and environment of the LAMMPS run.
+
+    The executable is ``$FRACPACK_LMP`` if set, else the console of the PyPI ``lammps``
+    package, started directly (not through its Python wrapper) so that it is a child of
+    fracpack and dies with it; the environment gets what that wrapper would add: the mpich
+    package's ``libmpi`` on ``LD_LIBRARY_PATH`` and the LAMMPS plugin path. More than one
+    rank runs it under ``params.launcher`` (``{ranks}`` replaced), by default the ``mpiexec``
+    beside the Python interpreter (the mpich package's).
+    """
+    env = dict(os.environ)
     exe = os.environ.get("FRACPACK_LMP")
     if exe:
         cmd = shlex.split(exe)
     else:
-        # the console entry point of the lammps package, with the interpreter running
-        # fracpack: it puts the mpich wheel's libmpi on LD_LIBRARY_PATH itself
-        cmd = [sys.executable, "-c",
-               "import sys; from lammps.executable import lmp; sys.argv[0] = 'lmp'; lmp()"]
+        cmd = [str(_console_path())]
+        env.update(_console_environment())
     if params.threads > 1:
         cmd += ["-sf", "omp", "-pk", "omp", str(int(params.threads))]
-    return shlex.split(params.launcher) + cmd
+    launcher = params.launcher
+    if not launcher and params.ranks > 1:
+        mpiexec = Path(sys.executable).with_name("mpiexec")
+        launcher = f"{shlex.quote(str(mpiexec)) if mpiexec.exists() else 'mpiexec'} -n {{ranks}}"
+    return shlex.split(launcher.replace("{ranks}", str(int(params.ranks)))) + cmd, env
 
 
 def read_thermo(path) -> np.ndarray:
@@ -404,31 +477,133 @@ def granular_pressure(positions, radii, box: float, velocities=None, masses=None
     return float((2.0 * kinetic + np.sum(dist * force)) / (2.0 * box * box))
 
 
-def _run_lammps(cmd, workdir: Path, max_steps: int, progress: bool) -> float:
-    """Run LAMMPS in ``workdir``, showing progress from the thermo table; return wall seconds."""
+def _console_path() -> Path:
+    from importlib.util import find_spec
+
+    spec = find_spec("lammps")
+    if spec is None or spec.origin is None:
+        raise ConfigError("LAMMPS is not installed: pip install 'fracpack[cp]' (PyPI lammps "
+                          "and mpich), or set FRACPACK_LMP to a LAMMPS executable")
+    return Path(spec.origin).with_name("lmp")
+
+
+def _console_environment() -> dict:
+    """LD_LIBRARY_PATH and LAMMPS_PLUGIN_PATH as ``lammps.executable`` sets them."""
+    from importlib import metadata
+
+    env = {}
+    try:
+        libmpi = next(p for p in metadata.files("mpich") if "libmpi.so" in str(p))
+        mpi_dir = str(libmpi.locate().parent)
+        old = os.environ.get("LD_LIBRARY_PATH", "")
+        env["LD_LIBRARY_PATH"] = f"{old}:{mpi_dir}" if old else mpi_dir
+    except (metadata.PackageNotFoundError, StopIteration, TypeError):
+        pass    # a LAMMPS build without the mpich package runs serially
+    plugins = [ep.load()() for ep in metadata.entry_points(group="lammps.plugins")]
+    if plugins:
+        old = os.environ.get("LAMMPS_PLUGIN_PATH", "")
+        env["LAMMPS_PLUGIN_PATH"] = ":".join(plugins + ([old] if old else []))
+    return env
+
+
+def _die_with_parent(parent: int):
+    """preexec_fn of the LAMMPS process: SIGKILL when fracpack dies, however it dies."""
+    def setup():
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+        if os.getppid() != parent:     # fracpack died before prctl took effect
+            os._exit(1)
+    return setup
+
+
+class _Terminated(Exception):
+    """SIGTERM (Slurm's scancel, Snakemake's job cancel) while LAMMPS runs."""
+
+
+def _raise_terminated(signum, frame):
+    raise _Terminated(f"signal {signum}")
+
+
+def restart_files(workdir) -> list[tuple[int, Path]]:
+    """The complete restart files of a run directory, newest first, as (step, path).
+
+    A restart file is complete when it ends with LAMMPS's magic string (it writes it last);
+    one cut short by a kill is left out.
+    """
+    found = []
+    for path in Path(workdir).glob(RESTART_PREFIX + "*"):
+        step = path.name[len(RESTART_PREFIX):]
+        if step.isdigit() and _is_complete_restart(path):
+            found.append((int(step), path))
+    return sorted(found, reverse=True)
+
+
+def _is_complete_restart(path: Path) -> bool:
+    try:
+        size = path.stat().st_size
+        with open(path, "rb") as f:
+            head = f.read(len(RESTART_MAGIC))
+            f.seek(max(0, size - len(RESTART_MAGIC) - 1))
+            tail = f.read()
+    except OSError:
+        return False
+    return head == RESTART_MAGIC and RESTART_MAGIC in tail
+
+
+def _prune_restarts(workdir: Path, keep: int = 2) -> None:
+    """Delete all but the ``keep`` newest complete restart files, and incomplete ones older
+    than the newest complete one (a newer incomplete one may be being written)."""
+    complete = restart_files(workdir)
+    kept = {path for _, path in complete[:keep]}
+    newest = complete[0][0] if complete else -1
+    for path in workdir.glob(RESTART_PREFIX + "*"):
+        step = path.name[len(RESTART_PREFIX):]
+        if step.isdigit() and path not in kept and (int(step) < newest
+                                                     or _is_complete_restart(path)):
+            path.unlink(missing_ok=True)
+
+
+def _run_lammps(cmd, env, workdir: Path, max_steps: int, progress: bool,
+                first_step: int = 0) -> float:
+    """Run LAMMPS in ``workdir``, showing progress from the thermo table; return wall seconds.
+
+    LAMMPS runs in a session of its own, killed whole when this function leaves by an
+    exception (Ctrl-C, SIGTERM) and sent SIGKILL by the kernel if fracpack dies (SIGKILL,
+    the OOM killer), so no LAMMPS outlives a killed ``fracpack pack cp``.
+    """
     logpath = workdir / LOG_NAME
     t0 = time.perf_counter()
-    with open(workdir / "screen.txt", "w") as screen:
-        proc = subprocess.Popen(cmd + ["-in", INPUT_NAME, "-log", LOG_NAME, "-screen", "none",
-                                       "-nocite"], cwd=workdir, stdout=screen,
-                                stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
-        bar = tqdm(total=max_steps, disable=not progress, unit="step", desc="CP (LAMMPS)")
-        try:
-            while True:
-                try:
-                    rc = proc.wait(timeout=2.0)
-                    break
-                except subprocess.TimeoutExpired:
-                    rows = read_thermo(workdir / THERMO_NAME)
-                    if len(rows):
-                        bar.n = int(rows[-1, 0])
-                        bar.set_postfix(phi=f"{rows[-1, 1]:.4f}", P=f"{rows[-1, 2]:.3g}")
-                        bar.refresh()
-        finally:
-            if proc.poll() is None:
-                proc.kill()
-                proc.wait()
-            bar.close()
+    in_main = threading.current_thread() is threading.main_thread()
+    old_handler = signal.signal(signal.SIGTERM, _raise_terminated) if in_main else None
+    try:
+        with open(workdir / "screen.txt", "w") as screen:
+            proc = subprocess.Popen(cmd + ["-in", INPUT_NAME, "-log", LOG_NAME, "-screen", "none",
+                                           "-nocite"], cwd=workdir, stdout=screen, env=env,
+                                    stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+                                    start_new_session=True,
+                                    preexec_fn=_die_with_parent(os.getpid()))
+            bar = tqdm(total=max_steps, initial=first_step, disable=not progress, unit="step",
+                       desc="CP (LAMMPS)")
+            try:
+                while True:
+                    try:
+                        rc = proc.wait(timeout=2.0)
+                        break
+                    except subprocess.TimeoutExpired:
+                        _prune_restarts(workdir)
+                        rows = read_thermo(workdir / THERMO_NAME)
+                        if len(rows):
+                            bar.n = int(rows[-1, 0])
+                            bar.set_postfix(phi=f"{rows[-1, 1]:.4f}", P=f"{rows[-1, 2]:.3g}")
+                            bar.refresh()
+            finally:
+                if proc.poll() is None:
+                    os.killpg(proc.pid, signal.SIGKILL)
+                    proc.wait()
+                bar.close()
+    finally:
+        if in_main:
+            signal.signal(signal.SIGTERM, old_handler)
     wall = time.perf_counter() - t0
     if rc != 0:
         tail = _error_lines(logpath) or _error_lines(workdir / "screen.txt")
@@ -481,15 +656,39 @@ def run_cp(start: Packing, params: CPParams, workdir, *, protocol: str = "cp",
     ratio = float(rad0.max() / a)
     workdir = Path(workdir)
     workdir.mkdir(parents=True, exist_ok=True)
-    for name in (THERMO_NAME, DUMP_NAME, LOG_NAME):
-        (workdir / name).unlink(missing_ok=True)
-    (workdir / INPUT_NAME).write_text(render_input(params, ratio))
-    write_data(workdir / DATA_NAME, np.mod(start.positions, 1.0) / a, rad0 / a, 1.0 / a)
-    cmd = lammps_command(params)
+    fresh_input = render_input(params, ratio)
+    data = data_text(np.mod(start.positions, 1.0) / a, rad0 / a, 1.0 / a)
+    fingerprint = hashlib.sha256((fresh_input + data).encode()).hexdigest()
+    cmd, env = lammps_command(params)
     log.info("CP: N = %d, R/a = %.4g, phi %.4f -> p_a = %g in %s", len(rad0), ratio,
              start.phi, params.pressure, workdir)
-    wall = _run_lammps(cmd, workdir, params.max_steps, progress)
     logpath = workdir / LOG_NAME
+    wall, resumed_from = None, 0
+    for step0, restart in _resumable(workdir, fingerprint):
+        log.info("CP: resuming from %s (step %d)", restart, step0)
+        _truncate_thermo(workdir / THERMO_NAME, step0)
+        (workdir / INPUT_NAME).write_text(render_input(params, ratio, restart_file=restart.name))
+        try:
+            wall = _run_lammps(cmd, env, workdir, params.max_steps, progress, first_step=step0)
+        except CPError as err:
+            # the rest of the input ran before: a resume that fails before its first thermo
+            # row failed on the restart file (LAMMPS may not say so: a garbled one can end
+            # in std::bad_alloc)
+            rows = read_thermo(workdir / THERMO_NAME)
+            if len(rows) and rows[-1, 0] >= step0:
+                raise
+            log.warning("CP: LAMMPS could not read %s (%s); trying the previous one",
+                        restart.name, err)
+            restart.rename(restart.with_name(restart.name + ".unreadable"))
+            continue
+        resumed_from = step0
+        break
+    if wall is None:
+        _clear_run(workdir)
+        (workdir / DATA_NAME).write_text(data)
+        (workdir / INPUT_NAME).write_text(fresh_input)
+        (workdir / FINGERPRINT_NAME).write_text(fingerprint + "\n")
+        wall = _run_lammps(cmd, env, workdir, params.max_steps, progress)
     thermo = read_thermo(workdir / THERMO_NAME)
     if not (workdir / DUMP_NAME).exists() or not len(thermo):
         raise CPError(f"LAMMPS wrote no final state or thermo table; see its log {logpath}")
@@ -513,7 +712,7 @@ def run_cp(start: Packing, params: CPParams, workdir, *, protocol: str = "cp",
         "protocol": protocol, "bc": "periodic",
         "start_protocol": start.attrs.get("protocol", "unknown"),
         "phi_start": start.phi,
-        "cp_steps": step, "cp_wall_seconds": wall,
+        "cp_steps": step, "cp_wall_seconds": wall, "cp_resumed_from_step": resumed_from,
         "cp_P_lammps": float(last[2]), "cp_ke_per_disk": float(last[3]),
         "cp_ke_contact": float(last[4]),
         "cp_rattler_fraction": 1.0 - float(last[5]) / len(rad0),
@@ -521,7 +720,41 @@ def run_cp(start: Packing, params: CPParams, workdir, *, protocol: str = "cp",
         **checks["attrs"], **params.attrs(),
     })
     packing.attrs = attrs
+    # a finished run has nothing to resume
+    for _, path in restart_files(workdir):
+        path.unlink()
+    (workdir / FINGERPRINT_NAME).unlink(missing_ok=True)
     return CPResult(packing=packing, thermo=thermo, workdir=workdir)
+
+
+def _resumable(workdir: Path, fingerprint: str) -> list[tuple[int, Path]]:
+    """Complete restart files of an earlier run of the same input and start, newest first."""
+    try:
+        same = (workdir / FINGERPRINT_NAME).read_text().strip() == fingerprint
+    except OSError:
+        same = False
+    return restart_files(workdir) if same else []
+
+
+def _clear_run(workdir: Path) -> None:
+    """Remove what an earlier run left in ``workdir`` (its thermo table, dump, log, restarts)."""
+    for name in (THERMO_NAME, DUMP_NAME, LOG_NAME, FINGERPRINT_NAME):
+        (workdir / name).unlink(missing_ok=True)
+    for path in workdir.glob(RESTART_PREFIX + "*"):
+        path.unlink()
+
+
+def _truncate_thermo(path: Path, step: int) -> None:
+    """Drop the thermo rows from ``step`` on: the resumed run writes the row of its first step
+    again, and the rows after it came from the interrupted run."""
+    if not path.exists():
+        return
+    keep = [line for line in path.read_text().splitlines()
+            if not line.strip() or line.startswith("#") or line.startswith("step")
+            or float(line.split()[0]) < step]
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text("".join(line + "\n" for line in keep))
+    tmp.replace(path)
 
 
 def _read_back(dump: Path, rad_a: np.ndarray, params: CPParams, logpath: Path):

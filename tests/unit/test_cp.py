@@ -1,5 +1,6 @@
 """Tests of the CP protocol (fracpack.cp): a real tiny LAMMPS run plus checks of its pieces."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -264,3 +265,141 @@ def test_same_start_same_bits(tmp_path):
     runs = [cp.run_cp(start, FAST, tmp_path / f"w{k}") for k in range(2)]
     np.testing.assert_array_equal(runs[0].packing.positions, runs[1].packing.positions)
     assert runs[0].packing.attrs["cp_steps"] == runs[1].packing.attrs["cp_steps"]
+
+
+# ------------------------------------------------------------------ interrupted runs
+
+
+def _lammps_in(workdir):
+    """Live (not zombie) processes whose working directory is ``workdir``."""
+    import os
+    from pathlib import Path
+
+    found = []
+    for proc in Path("/proc").iterdir():
+        if not proc.name.isdigit():
+            continue
+        try:
+            if Path(os.readlink(proc / "cwd")) == Path(workdir).resolve() and \
+                    (proc / "stat").read_text().split(") ")[1][0] != "Z":
+                found.append(int(proc.name))
+        except OSError:
+            pass
+    return found
+
+
+def _interrupted_run(tmp_path, kill_after_step, params, signum=9):
+    """Start `fracpack pack cp` in a subprocess, send it ``signum`` once the thermo table
+    passes ``kill_after_step``; return the start file, the output path and the workdir."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    start = tmp_path / "start.h5"
+    write_packing(start, rsa_start())
+    out, work = tmp_path / "p.h5", tmp_path / "p.lammps"
+    argv = [sys.executable, "-m", "fracpack.cli", "pack", "cp", "--from", str(start), "--out",
+            str(out), "--no-gsd", "--no-progress",
+            "--ke-threshold", str(params.ke_threshold),
+            "--restart-every", str(params.restart_every)]
+    proc = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 120
+    while time.time() < deadline:
+        rows = cp.read_thermo(work / cp.THERMO_NAME) if work.exists() else np.zeros((0, 7))
+        if len(rows) and rows[-1, 0] >= kill_after_step:
+            break
+        assert proc.poll() is None, "the run ended before it could be interrupted"
+        time.sleep(0.02)
+    proc.send_signal(signum)
+    proc.wait(timeout=30)
+    assert not out.exists()
+    return start, out, work
+
+
+def _no_lammps_left(work, seconds=5.0):
+    import time
+
+    deadline = time.time() + seconds
+    while _lammps_in(work) and time.time() < deadline:
+        time.sleep(0.1)
+    return not _lammps_in(work)
+
+
+RESUMABLE = cp.CPParams(ke_threshold=1e-8, restart_every=5000)
+
+
+@pytest.mark.parametrize("signum", [9, 15])
+def test_killed_run_leaves_no_lammps_and_resumes(tmp_path, caplog, signum):
+    rng = np.random.default_rng(signum)
+    kill_at = int(rng.integers(20, 100)) * 1000
+    start, out, work = _interrupted_run(tmp_path, kill_at, RESUMABLE, signum)
+    assert _no_lammps_left(work), "LAMMPS outlived the killed fracpack"
+    restarts = cp.restart_files(work)
+    assert restarts and restarts[0][0] >= kill_at - RESUMABLE.restart_every
+    newest = restarts[0][0]
+    with caplog.at_level("INFO", logger="fracpack.cp"):
+        result = cp.pack_file(start, out, RESUMABLE)
+    assert f"resuming from {work / f'restart.{newest}'} (step {newest})" in caplog.text
+    p = read_packing(out)
+    assert p.attrs["cp_resumed_from_step"] == newest
+    # the step counter and the thermo table run on across the resume: one row every
+    # check_every steps from 0 to the last step, none missing or repeated
+    steps = result.thermo[:, 0]
+    np.testing.assert_array_equal(steps, np.arange(0, p.attrs["cp_steps"] + 1, 1000))
+    # and the result passes the checks of an uninterrupted run
+    assert abs(p.attrs["cp_P_final"] / RESUMABLE.pressure - 1) < RESUMABLE.pressure_tol * 1.01
+    assert brute_overlap(p.positions, p.radii) / p.radii.min() < RESUMABLE.max_overlap
+    assert p.phi > 0.85
+    assert cp.restart_files(work) == [] and not (work / cp.FINGERPRINT_NAME).exists()
+
+
+def test_corrupt_newest_restart_falls_back_to_the_previous(tmp_path, caplog):
+    start, out, work = _interrupted_run(tmp_path, 60000, RESUMABLE)
+    (newest, path), (previous, _) = cp.restart_files(work)[:2]
+    # cut short, as by a kill while LAMMPS writes it
+    path.write_bytes(path.read_bytes()[: path.stat().st_size // 2])
+    assert cp.restart_files(work)[0][0] == previous
+    with caplog.at_level("INFO", logger="fracpack.cp"):
+        cp.pack_file(start, out, RESUMABLE)
+    assert f"(step {previous})" in caplog.text and f"(step {newest})" not in caplog.text
+    assert read_packing(out).attrs["cp_resumed_from_step"] == previous
+
+
+def test_restart_with_a_garbled_body_is_skipped(tmp_path, caplog):
+    start, out, work = _interrupted_run(tmp_path, 60000, RESUMABLE)
+    (newest, path), (previous, _) = cp.restart_files(work)[:2]
+    data = bytearray(path.read_bytes())
+    data[24:400] = b"\xff" * 376      # complete (magic at both ends) but unreadable
+    path.write_bytes(bytes(data))
+    with caplog.at_level("INFO", logger="fracpack.cp"):
+        cp.pack_file(start, out, RESUMABLE)
+    assert "could not read restart." + str(newest) in caplog.text
+    assert read_packing(out).attrs["cp_resumed_from_step"] == previous
+
+
+def test_restarts_of_another_run_are_not_resumed(tmp_path, caplog):
+    start, out, work = _interrupted_run(tmp_path, 30000, RESUMABLE)
+    assert cp.restart_files(work)
+    other = dataclasses.replace(RESUMABLE, pressure=2e-4)
+    with caplog.at_level("INFO", logger="fracpack.cp"):
+        cp.pack_file(start, out, other)
+    assert "resuming" not in caplog.text
+    p = read_packing(out)
+    assert p.attrs["cp_resumed_from_step"] == 0 and p.attrs["cp_pressure"] == 2e-4
+
+
+def test_restart_every_must_divide_into_checks():
+    with pytest.raises(ConfigError, match="cp.restart_every = 1500 must be 0 or a multiple"):
+        cp.CPParams(restart_every=1500).validated()
+
+
+def test_two_mpi_ranks_give_a_valid_packing(tmp_path):
+    start = rsa_start()
+    result = cp.run_cp(start, dataclasses.replace(FAST, ranks=2), tmp_path / "w")
+    p = result.packing
+    assert "mpiexec" in cp.lammps_command(dataclasses.replace(FAST, ranks=2))[0][0]
+    assert "2 by 1 by 1 MPI processor grid" in (tmp_path / "w" / cp.LOG_NAME).read_text()
+    assert abs(p.attrs["cp_P_final"] / FAST.pressure - 1) < 0.01
+    assert brute_overlap(p.positions, p.radii) / p.radii.min() < FAST.max_overlap
+    assert p.N == start.N and p.phi > 0.85
