@@ -96,6 +96,7 @@ import math
 import os
 import re
 import shlex
+import shutil
 import signal
 import subprocess
 import sys
@@ -390,7 +391,7 @@ def lammps_command(params: CPParams) -> tuple[list[str], dict]:
     env = dict(os.environ)
     exe = os.environ.get("FRACPACK_LMP")
     if exe:
-        cmd = shlex.split(exe)
+        cmd = _split_command("FRACPACK_LMP", exe)
     else:
         cmd = [str(_console_path())]
         env.update(_console_environment())
@@ -400,7 +401,20 @@ def lammps_command(params: CPParams) -> tuple[list[str], dict]:
     if not launcher and params.ranks > 1:
         mpiexec = Path(sys.executable).with_name("mpiexec")
         launcher = f"{shlex.quote(str(mpiexec)) if mpiexec.exists() else 'mpiexec'} -n {{ranks}}"
-    return shlex.split(launcher.replace("{ranks}", str(int(params.ranks)))) + cmd, env
+    prefix = _split_command("cp.launcher", launcher.replace("{ranks}", str(int(params.ranks))))
+    return prefix + cmd, env
+
+
+def _split_command(name: str, text: str) -> list[str]:
+    """Split a command prefix and check that its program exists and is executable."""
+    try:
+        argv = shlex.split(text)
+    except ValueError as err:
+        raise ConfigError(f"{name} = {text!r} cannot be split into words: {err}") from None
+    if argv and shutil.which(argv[0]) is None:
+        raise ConfigError(f"{name} = {text!r}: {argv[0]!r} is not an executable program "
+                          "(not found, or not executable)")
+    return argv
 
 
 def read_thermo(path) -> np.ndarray:
@@ -433,6 +447,8 @@ def read_dump(path):
     names = text[ia].split()[2:]
     data = np.array([line.split() for line in text[ia + 1: ia + 1 + n]], dtype=np.float64)
     data = data.reshape(-1, len(names))
+    if len(data) != n:
+        raise ValueError(f"{len(data)} atom rows where the header says {n}")
     data = data[np.argsort(data[:, names.index("id")], kind="stable")]
     return step, box, {k: data[:, j] for j, k in enumerate(names)}
 
@@ -607,8 +623,22 @@ def _run_lammps(cmd, env, workdir: Path, max_steps: int, progress: bool,
     wall = time.perf_counter() - t0
     if rc != 0:
         tail = _error_lines(logpath) or _error_lines(workdir / "screen.txt")
-        raise CPError(f"LAMMPS exited with status {rc}; see its log {logpath}: {tail}")
+        raise CPError(f"LAMMPS exited with status {rc}{_explain(tail, workdir)}; see its log "
+                      f"{logpath}: {tail}")
     return wall
+
+
+def _explain(errors: str, workdir: Path) -> str:
+    """The known LAMMPS failures of this input, in words."""
+    if "Non-numeric variable value" in errors:
+        rows = read_thermo(workdir / THERMO_NAME)
+        last = f" after step {int(rows[-1, 0])}" if len(rows) else ""
+        return (f": the barostat diverged{last} (box or pressure no longer a number); raise "
+                "cp.pdamp * cp.modulus (a slower compression) or lower cp.dt_fraction")
+    if "Lost atoms" in errors:
+        return (": disks were lost (moved too far in one step); lower cp.dt_fraction or raise "
+                "cp.pdamp * cp.modulus")
+    return ""
 
 
 def _error_lines(path: Path) -> str:
@@ -654,12 +684,12 @@ def run_cp(start: Packing, params: CPParams, workdir, *, protocol: str = "cp",
     rad0 = np.asarray(start.radii, dtype=np.float64)
     a = float(rad0.min())
     ratio = float(rad0.max() / a)
+    cmd, env = lammps_command(params)
     workdir = Path(workdir)
     workdir.mkdir(parents=True, exist_ok=True)
     fresh_input = render_input(params, ratio)
     data = data_text(np.mod(start.positions, 1.0) / a, rad0 / a, 1.0 / a)
     fingerprint = hashlib.sha256((fresh_input + data).encode()).hexdigest()
-    cmd, env = lammps_command(params)
     log.info("CP: N = %d, R/a = %.4g, phi %.4f -> p_a = %g in %s", len(rad0), ratio,
              start.phi, params.pressure, workdir)
     logpath = workdir / LOG_NAME
@@ -759,11 +789,20 @@ def _truncate_thermo(path: Path, step: int) -> None:
 
 def _read_back(dump: Path, rad_a: np.ndarray, params: CPParams, logpath: Path):
     """Read the final dump, check it, rescale to the unit square."""
-    step, box, cols = read_dump(dump)
+    try:
+        step, box, cols = read_dump(dump)
+    except (ValueError, IndexError, KeyError, StopIteration) as err:
+        raise CPError(f"the final dump {dump} is incomplete or not a LAMMPS dump of this run "
+                      f"({type(err).__name__}: {err}); see its log {logpath}") from None
     n = len(rad_a)
-    if len(cols["id"]) != n or not np.array_equal(cols["id"], np.arange(1, n + 1)):
-        raise CPError(f"final state has {len(cols['id'])} of {n} disks (lost atoms); "
-                      f"see its log {logpath}")
+    ids = cols["id"]
+    if not np.array_equal(ids, np.arange(1, n + 1)):
+        unique = np.unique(ids)
+        inside = unique[(unique >= 1) & (unique <= n)]
+        raise CPError(f"final state has {len(ids)} disk rows for {n} disks: "
+                      f"{n - len(inside)} ids missing (lost atoms), "
+                      f"{len(ids) - len(unique)} repeated, {len(unique) - len(inside)} "
+                      f"outside 1..{n}; see its log {logpath}")
     arrays = np.stack([cols[k] for k in ("radius", "mass", "x", "y", "vx", "vy")])
     if not np.all(np.isfinite(arrays)) or not np.all(np.isfinite(box)):
         raise CPError(f"final state contains NaN or inf; see its log {logpath}")

@@ -212,7 +212,8 @@ def test_read_back_checks(tmp_path):
         with pytest.raises(cp.CPError, match=f"{message}.*log.lammps"):
             cp._read_back(tmp_path / "d", r, cp.CPParams(), log)
     _fake_dump(tmp_path / "d", r[:2], m[:2], ok[:2])
-    with pytest.raises(cp.CPError, match="2 of 3 disks.*log.lammps"):
+    with pytest.raises(cp.CPError,
+                       match=r"2 disk rows for 3 disks: 1 ids missing \(lost atoms\).*log.lammps"):
         cp._read_back(tmp_path / "d", r, cp.CPParams(), log)
 
 
@@ -403,3 +404,52 @@ def test_two_mpi_ranks_give_a_valid_packing(tmp_path):
     assert abs(p.attrs["cp_P_final"] / FAST.pressure - 1) < 0.01
     assert brute_overlap(p.positions, p.radii) / p.radii.min() < FAST.max_overlap
     assert p.N == start.N and p.phi > 0.85
+
+
+# ------------------------------------------------------------------ failures in words
+
+
+def test_barostat_blow_up_is_explained(tmp_path):
+    with pytest.raises(cp.CPError, match=r"barostat diverged after step 0.*raise cp.pdamp"):
+        cp.run_cp(rsa_start(n=60, m=3, phi=0.3), cp.CPParams(pdamp=1e-5), tmp_path / "w")
+
+
+def test_repeated_and_missing_ids_are_counted(tmp_path):
+    r = np.ones(3)
+    xy = np.array([[1.0, 1.0], [3.0, 1.0], [5.0, 5.0]])
+    _fake_dump(tmp_path / "d", r, np.pi * r**2, xy, ids=np.array([1, 1, 3]))
+    with pytest.raises(cp.CPError, match="3 disk rows for 3 disks: 1 ids missing "
+                                         r"\(lost atoms\), 1 repeated, 0 outside"):
+        cp._read_back(tmp_path / "d", r, cp.CPParams(), tmp_path / "log.lammps")
+
+
+def test_cut_short_dump_is_an_error_not_a_traceback(tmp_path):
+    r = np.ones(3)
+    xy = np.array([[1.0, 1.0], [3.0, 1.0], [5.0, 5.0]])
+    _fake_dump(tmp_path / "d", r, np.pi * r**2, xy)
+    text = (tmp_path / "d").read_text()
+    for cut in (len(text) - 12, text.index("ITEM: ATOMS"), 20):
+        (tmp_path / "d").write_text(text[:cut])
+        with pytest.raises(cp.CPError, match="final dump .* is incomplete"):
+            cp._read_back(tmp_path / "d", r, cp.CPParams(), tmp_path / "log.lammps")
+
+
+@pytest.mark.parametrize("env, launcher, message", [
+    ("/nonexistent/lmp", "", "FRACPACK_LMP = '/nonexistent/lmp'.*not an executable"),
+    ("'unbalanced", "", "FRACPACK_LMP = .*cannot be split"),
+    (None, "mpiexec -n '2", "cp.launcher = .*cannot be split"),
+    (None, "no-such-launcher -n 2", "cp.launcher = .*'no-such-launcher' is not an executable"),
+    ("NOEXEC", "", "not an executable"),
+])
+def test_bad_lammps_command_refused_before_the_workdir(tmp_path, monkeypatch, env, launcher,
+                                                        message):
+    if env == "NOEXEC":
+        env = str(tmp_path / "lmp")
+        (tmp_path / "lmp").write_text("#!/bin/sh\n")     # not executable
+    if env is None:
+        monkeypatch.delenv("FRACPACK_LMP", raising=False)
+    else:
+        monkeypatch.setenv("FRACPACK_LMP", env)
+    with pytest.raises(ConfigError, match=message):
+        cp.run_cp(rsa_start(n=60, m=3, phi=0.3), cp.CPParams(launcher=launcher), tmp_path / "w")
+    assert not (tmp_path / "w").exists()
