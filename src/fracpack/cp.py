@@ -177,7 +177,7 @@ class CPParams:
                            "mpich package (or under `launcher`)")
     launcher: str = _param("", "command prefix for MPI runs, e.g. 'srun -n {ranks}' ({ranks} is "
                                "replaced); empty: mpiexec -n {ranks} when ranks > 1")
-    restart_every: int = _param(100_000, "steps between LAMMPS restart files (a multiple of "
+    restart_every: int = _param(20_000, "steps between LAMMPS restart files (a multiple of "
                                          "check_every; 0: none); an interrupted run resumes "
                                          "from the newest complete one")
 
@@ -532,12 +532,13 @@ def _die_with_parent(parent: int):
     return setup
 
 
-class _Terminated(Exception):
-    """SIGTERM (Slurm's scancel, Snakemake's job cancel) while LAMMPS runs."""
+class CPInterrupted(CPError):
+    """SIGTERM (Slurm's scancel or time limit, a job cancel) while LAMMPS ran."""
 
 
-def _raise_terminated(signum, frame):
-    raise _Terminated(f"signal {signum}")
+def _raise_interrupted(signum, frame):
+    raise CPInterrupted(f"CP interrupted by signal {signum}; LAMMPS stopped. Run the same "
+                        "command again to resume from the newest restart file")
 
 
 def restart_files(workdir) -> list[tuple[int, Path]]:
@@ -590,7 +591,7 @@ def _run_lammps(cmd, env, workdir: Path, max_steps: int, progress: bool,
     logpath = workdir / LOG_NAME
     t0 = time.perf_counter()
     in_main = threading.current_thread() is threading.main_thread()
-    old_handler = signal.signal(signal.SIGTERM, _raise_terminated) if in_main else None
+    old_handler = signal.signal(signal.SIGTERM, _raise_interrupted) if in_main else None
     try:
         with open(workdir / "screen.txt", "w") as screen:
             proc = subprocess.Popen(cmd + ["-in", INPUT_NAME, "-log", LOG_NAME, "-screen", "none",
