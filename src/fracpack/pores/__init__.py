@@ -1,0 +1,39 @@
+"""Pore-size analysis of a packing (methods.md section 6), along PoreSpy's lines.
+
+Submodules
+----------
+:mod:`.pixels`
+    Rasterisation, the chessboard / city-block distance transform and the
+    erosion's pore disks (its readings ``count = "pixels"`` and ``"islands"``),
+    the literal step-by-step erosion (test reference) and the erosion window.
+:mod:`.exact`
+    The exact, pixel-free continuum pores: local maxima of the Euclidean
+    clearance (circles tangent to three disks or walls).
+:mod:`.metrics`
+    :class:`PoreSet`, the distributions N_p(r) and N(r) + N_p(r) and the pore
+    parameters (S_pcov, F_p, d, N_p(d), <r>_p/d, S_d, D_p, D_c).
+:mod:`._files`
+    The only part that works on packings and files (one packing to its pores
+    file attributes, a case's pores files to a summary); it is to move into
+    the stage layer.
+
+The science submodules take arrays and return arrays or small dataclasses.
+Every public name is importable from :mod:`fracpack.pores` itself.
+"""
+
+from ._files import COPIED_ATTRS, analyse_packing, summarize
+from .exact import WALLS, ExactPores, exact_pores
+from .metrics import (CURVE_POINTS, FIT_MIN_SPAN, FIT_POINTS, FIT_TOP_COUNT, PARAMETERS, PoreSet,
+                      combined_distribution, cumulative_count, distributions, loglog_slope,
+                      mean_gap, pore_distribution, pore_parameters, pore_set)
+from .pixels import (COUNTS, EROSION_DEFAULTS, MAX_PIXELS, NEIGHBOURHOODS, _check_pixels,
+                     _local_maxima, _raster_kernel, _transform_checked, distance_transform,
+                     erosion_pores, erosion_pores_literal, erosion_window, find_pores, rasterize)
+
+__all__ = ["COPIED_ATTRS", "COUNTS", "CURVE_POINTS", "EROSION_DEFAULTS", "ExactPores",
+           "FIT_MIN_SPAN", "FIT_POINTS", "FIT_TOP_COUNT", "MAX_PIXELS", "NEIGHBOURHOODS",
+           "PARAMETERS", "PoreSet", "WALLS", "analyse_packing", "combined_distribution",
+           "cumulative_count", "distance_transform", "distributions", "erosion_pores",
+           "erosion_pores_literal", "erosion_window", "exact_pores", "find_pores",
+           "loglog_slope", "mean_gap", "pore_distribution", "pore_parameters", "pore_set",
+           "rasterize", "summarize"]
