@@ -5,7 +5,10 @@ Conventions (methods.md sections 5 and 7)
 A fit of y ~ x**slope uses the points with x_min <= x <= x_max (closed range)
 and finite y > 0; it is ordinary least squares of ln y on ln x, and its error
 is the standard error of the slope, sqrt(s^2 / sum (ln x - mean)^2) with s^2
-the residual variance on n - 2 degrees of freedom. alpha is minus the slope of
+the residual variance on n - 2 degrees of freedom. :func:`power_law_fit` is
+the only fitter (pore exponents and the GAP strip's dimension use it too); a
+range that allows no fit is an error naming the field when the user gave it,
+an explicit :class:`NoRange` when the code derived it. alpha is minus the slope of
 S(q), D_f the slope of M(r). Fit ranges of a case are given in units of the
 largest radius R: q*R in [Rq_min, Rq_max] and r/R in [r_min/R, r_max/R]. The
 spread of the per-trial slopes (their standard deviation, ddof = 1) is
@@ -20,6 +23,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from .disks import ConfigError
+
+
+#: fewest distinct points a fit is ever made over (two always lie on a line)
+MIN_POINTS = 3
 
 
 @dataclass(frozen=True)
@@ -42,6 +49,22 @@ class PowerLawFit:
     n: int
 
 
+@dataclass(frozen=True)
+class NoRange:
+    """A fit that was not made because its range does not allow one.
+
+    Returned by :func:`power_law_fit` with ``no_range="result"`` for a range
+    the code derived (not the user); tables print it as "no range".
+
+    Attributes
+    ----------
+    reason : str
+        What the range lacked, with the range and the field's name.
+    """
+
+    reason: str
+
+
 def _range(name, lo, hi):
     try:
         lo, hi = float(lo), float(hi)
@@ -52,55 +75,98 @@ def _range(name, lo, hi):
     return lo, hi
 
 
-def power_law_fit(x, y, x_min, x_max, *, name="fit range") -> PowerLawFit:
+def power_law_fit(x, y, x_min=None, x_max=None, *, name="fit range", min_points=MIN_POINTS,
+                  min_span=1.0, no_range="raise"):
     """Least-squares slope of ln y against ln x over x_min <= x <= x_max.
+
+    The one log-log fitter of fracpack, with one rule for a range that does
+    not allow a fit. The fit uses the usable points (x > 0, finite y > 0) in
+    the closed range. The range must be two numbers 0 < min < max; it must lie
+    within the span of the usable points (else a fit over part of it would be
+    reported as the whole); it must hold at least ``min_points`` distinct
+    usable x, and these must span at least a factor ``min_span``
+    (max x / min x). When any of this fails, the outcome depends on where the
+    range came from: from the user (``no_range="raise"``): a ConfigError
+    naming ``name``; derived by the code (``no_range="result"``): a
+    :class:`NoRange` saying why. Never a NaN, never a fit over two points.
 
     Parameters
     ----------
     x, y : ndarray, shape (n,)
-        Abscissa (> 0) and values; non-finite or non-positive y are skipped.
-    x_min, x_max : float
-        Closed fit range in the units of ``x``.
+        Abscissa and values; points with x <= 0 or non-finite or non-positive
+        y are skipped.
+    x_min, x_max : float, optional
+        Closed fit range in the units of ``x``; both None: the span of the
+        usable points (for points the caller chose, e.g. the distinct radii
+        of a cumulative count).
     name : str
-        Field named in error messages.
+        Field named in error messages and reasons.
+    min_points : int
+        Fewest distinct usable x in the range, at least :data:`MIN_POINTS`.
+    min_span : float
+        Smallest max x / min x of the points in the range, >= 1.
+    no_range : {"raise", "result"}
 
     Returns
     -------
-    PowerLawFit
+    PowerLawFit, or NoRange (only with ``no_range="result"``)
 
     Raises
     ------
     ConfigError
-        If the range is invalid, reaches beyond the usable points (a fit over part
-        of the requested range would be reported as the whole), or holds fewer
-        than 3 of them.
+        With ``no_range="raise"``, if the range does not allow a fit (above).
     """
-    lo, hi = _range(name, x_min, x_max)
+    if no_range not in ("raise", "result"):
+        raise ValueError(f"no_range = {no_range!r}; choose 'raise' or 'result'")
+    if int(min_points) < MIN_POINTS or not min_span >= 1.0:
+        raise ValueError(f"min_points = {min_points} must be >= {MIN_POINTS} and "
+                         f"min_span = {min_span} >= 1")
     x = np.asarray(x, dtype=np.float64)
     y = np.asarray(y, dtype=np.float64)
     if x.shape != y.shape or x.ndim != 1:
         raise ConfigError(f"x and y must be 1-d of equal length, got {x.shape} and {y.shape}")
     usable = np.isfinite(y) & (y > 0) & (x > 0)
-    if not usable.any():
-        raise ConfigError(f"{name}: no usable points (finite y > 0)")
-    x_lo, x_hi = x[usable].min(), x[usable].max()
-    # the grid ends are computed values: allow their rounding
-    if lo < x_lo * (1 - 1e-9) or hi > x_hi * (1 + 1e-9):
-        raise ConfigError(f"{name} = [{lo:g}, {hi:g}] is outside the usable data span "
-                          f"[{x_lo:g}, {x_hi:g}]; extend the grid or narrow the range")
-    sel = (x >= lo) & (x <= hi) & usable
-    n = int(sel.sum())
-    if n < 3:
-        raise ConfigError(f"{name} = [{lo:g}, {hi:g}] holds {n} usable points; "
-                          f"at least 3 are needed")
+    try:
+        sel = _fit_selection(x, usable, x_min, x_max, name, int(min_points), min_span)
+    except ConfigError as err:
+        if no_range == "raise":
+            raise
+        return NoRange(str(err))
+    # ordinary least squares of ln y on [ln x, 1]; the standard error from the
+    # residual variance on n - 2 degrees of freedom
     lx, ly = np.log(x[sel]), np.log(y[sel])
-    mx = lx.mean()
-    sxx = float(((lx - mx) ** 2).sum())
-    slope = float(((lx - mx) * (ly - ly.mean())).sum() / sxx)
-    intercept = float(ly.mean() - slope * mx)
-    resid = ly - (intercept + slope * lx)
-    s2 = float((resid**2).sum() / (n - 2))
-    return PowerLawFit(slope=slope, stderr=math.sqrt(s2 / sxx), intercept=intercept, n=n)
+    A = np.vstack([lx, np.ones_like(lx)]).T
+    coef = np.linalg.lstsq(A, ly, rcond=None)[0]
+    n = lx.size
+    resid = ly - A @ coef
+    s2 = float(resid @ resid) / (n - 2)
+    se = math.sqrt(s2 / float(np.sum((lx - lx.mean()) ** 2)))
+    return PowerLawFit(slope=float(coef[0]), stderr=se, intercept=float(coef[1]), n=n)
+
+
+def _fit_selection(x, usable, x_min, x_max, name, min_points, min_span):
+    """Mask of the points to fit, or a ConfigError saying why the range allows no fit."""
+    if not usable.any():
+        raise ConfigError(f"{name}: no usable points (x > 0, finite y > 0)")
+    x_lo, x_hi = x[usable].min(), x[usable].max()
+    if x_min is None and x_max is None:
+        lo, hi = x_lo, x_hi
+    else:
+        lo, hi = _range(name, x_min, x_max)
+        # the grid ends are computed values: allow their rounding
+        if lo < x_lo * (1 - 1e-9) or hi > x_hi * (1 + 1e-9):
+            raise ConfigError(f"{name} = [{lo:g}, {hi:g}] is outside the usable data span "
+                              f"[{x_lo:g}, {x_hi:g}]; extend the grid or narrow the range")
+    sel = (x >= lo) & (x <= hi) & usable
+    distinct = np.unique(x[sel])
+    if distinct.size < min_points:
+        raise ConfigError(f"{name} = [{lo:g}, {hi:g}] holds {distinct.size} usable points; "
+                          f"at least {min_points} are needed")
+    span = distinct[-1] / distinct[0]
+    if span < min_span:
+        raise ConfigError(f"{name} = [{lo:g}, {hi:g}]: its points span a factor {span:.3g}, "
+                          f"less than {min_span:g}")
+    return sel
 
 
 def trial_slopes(x, ys, x_min, x_max, *, name="fit range") -> np.ndarray:

@@ -46,7 +46,9 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from .disks import ConfigError, check_range
+from .fit import NoRange, power_law_fit
 from .io import Packing
+from .pores.metrics import cumulative_count
 
 log = logging.getLogger(__name__)
 
@@ -412,8 +414,8 @@ def cut_window(strip: StripPacking, window: Window, r_cut: float):
     return pos, r[m][order] / window.side
 
 
-def measured_dimension(r, ratio: float) -> float:
-    """Slope D of N(r) ~ r^-D over R*10/ratio <= r <= R/10 (NaN under a decade).
+def measured_dimension(r, ratio: float) -> float | None:
+    """Slope D of N(r) ~ r^-D over R*10/ratio <= r <= R/10, None under a decade.
 
     Parameters
     ----------
@@ -421,15 +423,20 @@ def measured_dimension(r, ratio: float) -> float:
         Radii of a large region of the packing (e.g. one strip period).
     ratio : float
         R/a of the generation.
+
+    Returns
+    -------
+    float or None
+        -slope of :func:`fracpack.fit.power_law_fit` on 25 log-spaced r; None
+        when the range (which stays a decade away from both a and R, where
+        the count is not yet a power law) spans less than a decade.
     """
     R = float(np.max(r))
     lo, hi = 10.0 * R / ratio, 0.1 * R
-    if hi < 10 * lo:
-        return float("nan")
     grid = np.geomspace(lo, hi, 25)
-    rs = np.sort(r)
-    N = len(rs) - np.searchsorted(rs, grid, side="left")
-    return float(-np.polyfit(np.log(grid), np.log(N), 1)[0])
+    fit = power_law_fit(grid, cumulative_count(r, grid), lo, hi, name="strip N(r) range",
+                        min_span=10.0, no_range="result")
+    return None if isinstance(fit, NoRange) else -fit.slope
 
 
 def gap_packing(ratio: float, n1: int = 0, n2: int = 0, window: Window | None = None,
@@ -467,7 +474,7 @@ def gap_packing(ratio: float, n1: int = 0, n2: int = 0, window: Window | None = 
     pos, radii = cut_window(strip, window, r_cut)
     D = measured_dimension(strip.r, ratio)
     source = "measured"
-    if not np.isfinite(D):
+    if D is None:
         D, source = D_NOMINAL, "nominal"
     attrs = {"protocol": "gap", "bc": "zero", "D": D, "D_source": source,
              "ratio": ratio, "m": 1, "seed": 0, "trial": 0,

@@ -70,6 +70,46 @@ def test_range_beyond_the_usable_points_is_refused():
     assert fit.power_law_fit(x, x**1.7, 1e-4, 1.0).slope == pytest.approx(1.7, abs=1e-12)
 
 
+def test_one_rule_for_a_range_without_a_fit():
+    x = np.geomspace(1, 10, 10)
+    y = x**-1.5
+    # too few points: an error naming the field (a user's range) ...
+    with pytest.raises(ConfigError, match=r"fit.q = \[5, 6.5\] holds 1 usable points"):
+        fit.power_law_fit(x, y, 5, 6.5, name="fit.q")
+    # ... or an explicit "no range" result naming it (a derived range), never a NaN
+    res = fit.power_law_fit(x, y, 5, 6.5, name="D_p range", no_range="result")
+    assert isinstance(res, fit.NoRange) and "D_p range" in res.reason and "1 usable" in res.reason
+    # the same for a span under min_span and for a range that is not one
+    res = fit.power_law_fit(x, y, 2, 5, min_span=4, no_range="result")
+    assert isinstance(res, fit.NoRange) and "span a factor" in res.reason
+    with pytest.raises(ConfigError, match="less than 4"):
+        fit.power_law_fit(x, y, 2, 5, min_span=4)
+    assert isinstance(fit.power_law_fit(x, y, 3, np.nan, no_range="result"), fit.NoRange)
+    # distinct points count, not repeated ones; two points are never fitted
+    xs = np.repeat([1.0, 2.0, 4.0], 5)
+    assert isinstance(fit.power_law_fit(xs, xs**2, min_points=4, no_range="result"), fit.NoRange)
+    with pytest.raises(ValueError, match="min_points"):
+        fit.power_law_fit(x, y, 1, 10, min_points=2)
+    # a range that allows a fit gives the same slope either way
+    a = fit.power_law_fit(x, y, 2, 9, min_span=3)
+    b = fit.power_law_fit(x, y, 2, 9, min_span=3, no_range="result")
+    assert a == b and a.slope == pytest.approx(-1.5, abs=1e-12)
+
+
+def test_fit_over_the_points_given():
+    # no range given: every usable point, compared with numpy's own least squares
+    rng = np.random.default_rng(7)
+    x = np.sort(rng.uniform(1, 50, 30))
+    y = 3 * x**0.8 * np.exp(0.1 * rng.standard_normal(x.size))
+    y[4] = 0.0                                       # not usable: skipped
+    f = fit.power_law_fit(x, y)
+    ok = y > 0
+    slope, intercept = np.polyfit(np.log(x[ok]), np.log(y[ok]), 1)
+    assert f.n == ok.sum()
+    assert f.slope == pytest.approx(slope, abs=1e-10)
+    assert f.intercept == pytest.approx(intercept, abs=1e-10)
+
+
 def test_trial_slopes_and_spread():
     rng = np.random.default_rng(1)
     x = np.geomspace(1, 100, 30)

@@ -249,6 +249,8 @@ def test_space_filling_exponents():
     D_N = -np.polyfit(np.log(grid), np.log(N), 1)[0]
     assert 1.44 <= D_N <= 1.50
     assert gap.measured_dimension(s.r, 3000) == pytest.approx(D_N, abs=0.03)
+    # under a decade between 10 a and R/10: no measured dimension (None, not NaN)
+    assert gap.measured_dimension(s.r, 500) is None and gap.measured_dimension(s.r, 50) is None
 
 
 def test_two_cutoffs_give_the_same_large_circles():

@@ -23,17 +23,19 @@ Every public name is importable from :mod:`fracpack.pores` itself.
 
 from ._files import COPIED_ATTRS, analyse_packing, summarize
 from .exact import WALLS, ExactPores, exact_pores
-from .metrics import (CURVE_POINTS, FIT_MIN_SPAN, FIT_POINTS, FIT_TOP_COUNT, PARAMETERS, PoreSet,
-                      combined_distribution, cumulative_count, distributions, loglog_slope,
-                      mean_gap, pore_distribution, pore_parameters, pore_set)
+from .metrics import (CURVE_POINTS, FIT_MIN_RADII, FIT_MIN_SPAN, FIT_POINTS, FIT_TOP_COUNT,
+                      PARAMETERS, PoreSet, combined_distribution, cumulative_count,
+                      distributions, exponent_fit, mean_gap, pore_distribution, pore_parameters,
+                      pore_set)
+# the private names are for the CLI (_check_pixels) and benchmarks/bench_pores.py
 from .pixels import (COUNTS, EROSION_DEFAULTS, MAX_PIXELS, NEIGHBOURHOODS, _check_pixels,
                      _local_maxima, _raster_kernel, _transform_checked, distance_transform,
                      erosion_pores, erosion_pores_literal, erosion_window, find_pores, rasterize)
 
 __all__ = ["COPIED_ATTRS", "COUNTS", "CURVE_POINTS", "EROSION_DEFAULTS", "ExactPores",
-           "FIT_MIN_SPAN", "FIT_POINTS", "FIT_TOP_COUNT", "MAX_PIXELS", "NEIGHBOURHOODS",
-           "PARAMETERS", "PoreSet", "WALLS", "analyse_packing", "combined_distribution",
-           "cumulative_count", "distance_transform", "distributions", "erosion_pores",
-           "erosion_pores_literal", "erosion_window", "exact_pores", "find_pores",
-           "loglog_slope", "mean_gap", "pore_distribution", "pore_parameters", "pore_set",
-           "rasterize", "summarize"]
+           "FIT_MIN_RADII", "FIT_MIN_SPAN", "FIT_POINTS", "FIT_TOP_COUNT", "MAX_PIXELS",
+           "NEIGHBOURHOODS", "PARAMETERS", "PoreSet", "WALLS", "analyse_packing",
+           "combined_distribution", "cumulative_count", "distance_transform", "distributions",
+           "erosion_pores", "erosion_pores_literal", "erosion_window", "exact_pores",
+           "exponent_fit", "find_pores", "mean_gap", "pore_distribution", "pore_parameters",
+           "pore_set", "rasterize", "summarize"]

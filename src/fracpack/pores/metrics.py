@@ -9,12 +9,15 @@ D_p and D_c the negative log-log slopes of N_p and N + N_p over r >= a.
 
 from __future__ import annotations
 
-import math
+import logging
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..disks import ConfigError
+from ..fit import NoRange, PowerLawFit, power_law_fit
+
+log = logging.getLogger(__name__)
 
 #: the parameters a pores file and a case summary carry
 PARAMETERS = ("phi", "S_pcov", "F_p", "d", "d_over_a", "Np_d", "mean_rp_over_d", "S_d",
@@ -136,48 +139,51 @@ def combined_distribution(pores: PoreSet, disk_radii, r) -> np.ndarray:
     return cumulative_count(disk_radii, r) + pore_distribution(pores, r)
 
 
-def loglog_slope(x, y):
-    """Least-squares slope of log y on log x and its standard error.
-
-    Points with y <= 0 are dropped; fewer than 3 points give (nan, nan).
-    """
-    x = np.asarray(x, dtype=np.float64)
-    y = np.asarray(y, dtype=np.float64)
-    ok = (x > 0) & (y > 0)
-    if ok.sum() < 3:
-        return float("nan"), float("nan")
-    lx, ly = np.log(x[ok]), np.log(y[ok])
-    A = np.vstack([lx, np.ones_like(lx)]).T
-    coef = np.linalg.lstsq(A, ly, rcond=None)[0]
-    n = lx.size
-    resid = ly - A @ coef
-    s2 = float(resid @ resid) / (n - 2)
-    se = math.sqrt(s2 / float(np.sum((lx - lx.mean()) ** 2)))
-    return float(coef[0]), se
-
-
 #: most points per fit; fewer distinct radii are all used
 FIT_POINTS = 100
-#: a fit range must span at least this factor in r, else the exponent is NaN
-FIT_MIN_SPAN = 2.0
+#: a D_p or D_c fit needs its points to span at least this factor in r ...
+FIT_MIN_SPAN = 4.0
+#: ... and to hold at least this many distinct radii; else it has no range
+FIT_MIN_RADII = 10
+#: the default upper end of the D_p fit: the radius of this many-th largest pore
+FIT_TOP_COUNT = 10
 
 
 def _fit_points(values, lo, hi):
     """Where to evaluate a cumulative distribution for a log-log fit over [lo, hi].
 
-    At its own distinct values (the steps of a staircase, e.g. pixel radii
-    n/P), thinned to ``FIT_POINTS`` log-spaced ones; empty when the range
-    spans less than ``FIT_MIN_SPAN``.
+    At its own distinct values in the range (the steps of a staircase, e.g.
+    pixel radii n/P), thinned to ``FIT_POINTS`` log-spaced ones; empty for a
+    range with no finite upper end.
     """
-    if not (np.isfinite(hi) and lo > 0 and hi >= FIT_MIN_SPAN * lo):
-        return np.empty(0)
     v = np.unique(values[(values >= lo) & (values <= hi)])
     if v.size > FIT_POINTS:
         keep = np.searchsorted(v, np.geomspace(v[0], v[-1], FIT_POINTS)).clip(0, v.size - 1)
         v = v[np.unique(keep)]
     return v
-#: the default upper end of the D_p fit: the radius of this many-th largest pore
-FIT_TOP_COUNT = 10
+
+
+def exponent_fit(values, distribution, lo, hi, name) -> PowerLawFit | NoRange:
+    """Log-log fit of a cumulative distribution over [lo, hi] (box units).
+
+    Evaluated at the distinct ``values`` in the range (see ``_fit_points``);
+    no range (:class:`fracpack.fit.NoRange`) unless those points span a factor
+    ``FIT_MIN_SPAN`` and number at least ``FIT_MIN_RADII``.
+
+    Parameters
+    ----------
+    values : ndarray, shape (n,)
+        The radii the distribution counts (box units).
+    distribution : callable
+        r (box units) -> the distribution at r, same shape.
+    lo, hi : float
+        The fit range, box units (hi NaN: no range).
+    name : str
+        Named in the reason of a NoRange.
+    """
+    r = _fit_points(values, lo, hi)
+    return power_law_fit(r, distribution(r), name=name, min_points=FIT_MIN_RADII,
+                         min_span=FIT_MIN_SPAN, no_range="result")
 
 
 def pore_parameters(pores: PoreSet, disk_radii, *, p_range=None, c_range=None) -> dict:
@@ -199,10 +205,15 @@ def pore_parameters(pores: PoreSet, disk_radii, *, p_range=None, c_range=None) -
         ``phi, S_pcov, F_p, d`` (box units), ``d_over_a``, ``Np_d`` (N_p(d)),
         ``mean_rp_over_d`` (<r>_p / d), ``S_d``, ``D_p, D_p_err, D_c, D_c_err``
         (errors: standard errors of the slopes), ``K`` (pore disks) and the
-        fit ranges used (``p_lo, p_hi, c_lo, c_hi`` in units of a). A fit
-        is evaluated at the distinct radii in its range (pixel radii are a
-        staircase) and is NaN when the range spans less than a factor
-        ``FIT_MIN_SPAN`` or holds fewer than 3 distinct radii.
+        fit ranges asked for (``p_lo, p_hi, c_lo, c_hi`` in units of a). A
+        fit is evaluated at the distinct radii in its range (pixel radii are
+        a staircase) and is reported only when these span at least a factor
+        ``FIT_MIN_SPAN`` (4) and number at least ``FIT_MIN_RADII`` (10);
+        otherwise it has no range and its exponent and error are NaN, the
+        one meaning of a NaN D_p or D_c (tables print "no range"). The
+        thresholds: a cumulative count falls by only 4**D over a factor 4,
+        and below it, on packings whose pores stop near 1.5-2 a (DT), a fit
+        from a measures the cutoff, not a power law.
     """
     disk_radii = np.asarray(disk_radii, dtype=np.float64)
     a, R = float(disk_radii.min()), float(disk_radii.max())
@@ -221,9 +232,13 @@ def pore_parameters(pores: PoreSet, disk_radii, *, p_range=None, c_range=None) -
         lo, hi = (1.0, None) if rng is None else rng
         lo, hi = float(lo), float(default_hi if hi is None else hi)
         out[f"{key[-1]}_lo"], out[f"{key[-1]}_hi"] = lo, hi
-        r = _fit_points(np.concatenate([rp, disk_radii]) if key == "D_c" else rp, a * lo, a * hi)
-        slope, err = loglog_slope(r, fn(r)) if r.size else (float("nan"), float("nan"))
-        out[key], out[key + "_err"] = -slope, err
+        values = np.concatenate([rp, disk_radii]) if key == "D_c" else rp
+        res = exponent_fit(values, fn, a * lo, a * hi, f"{key} fit range (box units)")
+        if isinstance(res, NoRange):
+            log.info("%s: no range: %s", key, res.reason)
+            out[key], out[key + "_err"] = float("nan"), float("nan")
+        else:
+            out[key], out[key + "_err"] = -res.slope, res.stderr
     return out
 
 
