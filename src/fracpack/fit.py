@@ -11,8 +11,8 @@ range that allows no fit is an error naming the field when the user gave it,
 an explicit :class:`NoRange` when the code derived it. alpha is minus the slope of
 S(q), D_f the slope of M(r). Fit ranges of a case are given in units of the
 largest radius R: q*R in [Rq_min, Rq_max] and r/R in [r_min/R, r_max/R]. The
-spread of the per-trial slopes (their standard deviation, ddof = 1) is
-reported beside the error of the slope of the mean curve.
+spread of the per-trial slopes (:func:`fracpack.structure.trial_spread`, NaN
+for one trial) is reported beside the error of the slope of the mean curve.
 """
 
 from __future__ import annotations
@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .disks import ConfigError
+from .structure import trial_spread
 
 
 #: fewest distinct points a fit is ever made over (two always lie on a line)
@@ -175,12 +176,6 @@ def trial_slopes(x, ys, x_min, x_max, *, name="fit range") -> np.ndarray:
     return np.array([power_law_fit(x, row, x_min, x_max, name=name).slope for row in ys])
 
 
-def spread(values) -> float:
-    """Standard deviation (ddof = 1) of per-trial values; NaN for fewer than 2."""
-    v = np.asarray(values, dtype=np.float64)
-    return float(v.std(ddof=1)) if v.size >= 2 else float("nan")
-
-
 @dataclass(frozen=True)
 class CaseExponents:
     """alpha from S_smooth(q) ~ q**-alpha and D_f from M(r) ~ r**D_f.
@@ -246,6 +241,7 @@ def case_exponents(q, S_mean, S_trials, r, M_mean, M_trials, R, fit_q, fit_r) ->
     fm = power_law_fit(rR, M_mean, rlo, rhi, name="fit.r")
     sa = trial_slopes(qR, S_trials, qlo, qhi, name="fit.q")
     sm = trial_slopes(rR, M_trials, rlo, rhi, name="fit.r")
-    return CaseExponents(alpha=-fs.slope, alpha_err=fs.stderr, alpha_spread=spread(sa),
-                         D_f=fm.slope, D_f_err=fm.stderr, D_f_spread=spread(sm),
+    return CaseExponents(alpha=-fs.slope, alpha_err=fs.stderr,
+                         alpha_spread=float(trial_spread(sa)),
+                         D_f=fm.slope, D_f_err=fm.stderr, D_f_spread=float(trial_spread(sm)),
                          qR_range=(qlo, qhi), rR_range=(rlo, rhi), n_q=fs.n, n_r=fm.n)

@@ -12,6 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .structure import trial_mean
+
 #: Table II: (column, summary attribute, scale) -- value shown = attr * scale
 TABLE_COLUMNS = (
     ("D", "D", None), ("protocol", "protocol", None), ("N/1e3", "N", 1e-3), ("R/a", "ratio", None),
@@ -97,7 +99,7 @@ def pores_table(summaries, alpha=None):
             v = float(v) * scale if v is not None else float("nan")
             e = float(at.get(key + "_sem", float("nan"))) * scale
             nrow[col], nrow[col + "_err"] = v, e
-            trow[col] = _fmt(v, e if at.get("trials", 1) > 1 else None)
+            trow[col] = _fmt(v, e)
         num.append(nrow)
         txt.append(trow)
     return pd.DataFrame(num), pd.DataFrame(txt)
@@ -142,15 +144,13 @@ def plot_distributions(summaries, out_paths) -> None:
     for k, (cid, data, at) in enumerate(summaries):
         x = data["r_over_a"]
         for ax, key in zip(axes, ("Np", "Nc")):
-            y = data[key] * 10.0**k
-            mean = y.mean(axis=0)
+            mean, sem = trial_mean(data[key] * 10.0**k)
             ok = mean > 0
             line, = ax.loglog(x[ok], mean[ok], drawstyle="steps-post", label=f"{cid} (x10^{k})")
-            if y.shape[0] > 1:
-                sem = y.std(axis=0, ddof=1)[ok] / np.sqrt(y.shape[0])
-                ax.fill_between(x[ok], np.maximum(mean[ok] - sem, mean[ok] * 1e-3),
-                                mean[ok] + sem, color=line.get_color(), alpha=0.3, lw=0,
-                                step="post")
+            band = ok & np.isfinite(sem)          # no band for one trial
+            ax.fill_between(x[band], np.maximum(mean - sem, mean * 1e-3)[band],
+                            (mean + sem)[band], color=line.get_color(), alpha=0.3, lw=0,
+                            step="post")
             lo = at.get("p_lo" if key == "Np" else "c_lo")
             hi = at.get("p_hi" if key == "Np" else "c_hi")
             if lo and hi and np.isfinite(hi):

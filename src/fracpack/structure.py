@@ -876,25 +876,51 @@ def lognormal_smooth(q, S, sigma_r: float, order: int | None = None) -> np.ndarr
     return out
 
 
-def trial_mean(curves) -> tuple[np.ndarray, np.ndarray]:
-    """Mean over trials and its standard error.
+def trial_spread(values) -> np.ndarray:
+    """Standard deviation over trials (ddof = 1): the spread of per-trial values.
 
     Parameters
     ----------
-    curves : ndarray, shape (ntrials, n)
+    values : ndarray, shape (ntrials, ...)
 
     Returns
     -------
-    mean, stderr : ndarray, shape (n,)
-        stderr = std(ddof=1)/sqrt(ntrials); NaN when fewer than 2 trials.
+    ndarray, shape ``values.shape[1:]``
+        NaN for one trial (a spread is not defined), and wherever a trial is NaN.
     """
-    c = np.asarray(curves, dtype=np.float64)
-    if c.ndim != 2 or c.shape[0] < 1:
-        raise ConfigError(f"curves must have shape (ntrials >= 1, n), got {c.shape}")
-    mean = c.mean(axis=0)
-    if c.shape[0] < 2:
-        return mean, np.full(c.shape[1], np.nan)
-    return mean, c.std(axis=0, ddof=1) / math.sqrt(c.shape[0])
+    v = _trials(values)
+    if v.shape[0] < 2:
+        return np.full(v.shape[1:], np.nan)
+    return v.std(axis=0, ddof=1)
+
+
+def trial_mean(values) -> tuple[np.ndarray, np.ndarray]:
+    """Mean over trials and its standard error: fracpack's one rule for trials.
+
+    Used for curves, pore parameters and every table and figure: the mean is
+    the plain mean (a NaN in any trial makes that entry NaN, so a quantity is
+    reported only when every trial has it); the standard error is
+    :func:`trial_spread` / sqrt(ntrials), NaN for one trial (not defined;
+    tables then show the value without an error and say so).
+
+    Parameters
+    ----------
+    values : ndarray, shape (ntrials, ...)
+        E.g. curves (ntrials, n) or per-trial parameters (ntrials, nparams).
+
+    Returns
+    -------
+    mean, stderr : ndarray, shape ``values.shape[1:]``
+    """
+    v = _trials(values)
+    return v.mean(axis=0), trial_spread(v) / math.sqrt(v.shape[0])
+
+
+def _trials(values) -> np.ndarray:
+    v = np.asarray(values, dtype=np.float64)
+    if v.ndim < 1 or v.shape[0] < 1:
+        raise ConfigError(f"per-trial values must have shape (ntrials >= 1, ...), got {v.shape}")
+    return v
 
 
 # ---------------------------------------------------------------------------
@@ -969,7 +995,7 @@ def average_trials(trials) -> dict:
     dict
         ``qR``, ``rR``; ``q`` and ``r`` averaged over trials (equal for trials
         of equal R); ``S``, ``S_smooth``, ``M`` (means) with ``S_err``,
-        ``S_smooth_err``, ``M_err`` (standard errors, NaN for one trial) and
+        ``S_smooth_err``, ``M_err`` (standard errors, see :func:`trial_mean`) and
         ``S_trials``, ``S_smooth_trials``, ``M_trials`` of shape (ntrials, n).
 
     Raises

@@ -583,6 +583,8 @@ def test_cli_summary_and_table_round_trip(packing, tmp_path):
     assert np.isclose(sattrs["S_pcov"], np.mean(per_trial))
     assert np.isclose(sattrs["S_pcov_sem"], np.std(per_trial, ddof=1) / np.sqrt(2))
     assert sdata["Np"].shape == (2, pores.CURVE_POINTS)
+    _, one = pores.summarize([files[0][0]], [files[0][1]])      # one trial: no error (NaN)
+    assert one["S_pcov"] == per_trial[0] and np.isnan(one["S_pcov_sem"])
     out = [tmp_path / f"t.{e}" for e in ("csv", "md", "tex")]
     plots_pores.write_pores_table([("c1", sattrs)], *out, alpha={"c1": (1.49, 0.01)})
     import pandas as pd

@@ -36,6 +36,21 @@ def test_average_trials():
         structure.average_trials(bad)
 
 
+def test_one_trial_rule():
+    # the one rule: plain mean, std(ddof=1)/sqrt(T); one trial: NaN error (not 0)
+    v = np.array([[1.0, 2.0, np.nan], [3.0, 6.0, 1.0], [5.0, 7.0, 2.0]])
+    mean, sem = structure.trial_mean(v)
+    assert np.allclose(mean[:2], [3.0, 5.0]) and np.isnan(mean[2])   # NaN in a trial stays
+    assert np.allclose(sem[:2], [2.0 / np.sqrt(3), np.sqrt(7.0) / np.sqrt(3)])
+    m1, s1 = structure.trial_mean(v[:1, :2])
+    assert np.array_equal(m1, [1.0, 2.0]) and np.isnan(s1).all()
+    assert np.isnan(structure.trial_spread([4.2]))
+    m, s = structure.trial_mean([1.0, 2.0])                # per-trial scalars, shape (T,)
+    assert m == 1.5 and s == pytest.approx(0.5)
+    with pytest.raises(ConfigError, match="ntrials >= 1"):
+        structure.trial_mean(np.empty((0, 3)))
+
+
 def test_exponent_row_and_files(tmp_path):
     data, attrs = synthetic_case()
     row = tables.exponent_row("dt-292", data, attrs)

@@ -7,17 +7,19 @@ meant to move into the stage layer.
 
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
 
 from ..disks import ConfigError, check_range
+from ..structure import trial_mean
 from .exact import exact_pores
 from .metrics import CURVE_POINTS, PARAMETERS, distributions, pore_parameters, pore_set
 from .pixels import find_pores
 
 #: packing attributes copied into the pores file (labels for tables and plots)
 COPIED_ATTRS = ("protocol", "bc", "D", "ratio", "N", "m", "seed", "trial")
+#: packing attributes copied into a case summary besides: the protocol's options,
+#: for its label in Table II (:func:`fracpack.tables.protocol_label`)
+LABEL_ATTRS = ("placement", "trim")
 
 
 def _fit_range(rng, name):
@@ -71,7 +73,6 @@ def analyse_packing(packing, *, pixels: int = 2048, neighbourhood: int = 8,
     return ps, attrs
 
 
-
 def summarize(pore_files, packing_files) -> tuple[dict, dict]:
     """Trial means and standard errors of one case's pore parameters.
 
@@ -85,9 +86,11 @@ def summarize(pore_files, packing_files) -> tuple[dict, dict]:
         ``trial_<param>`` (T,) per-trial values, ``r_over_a`` (CURVE_POINTS,),
         ``Np`` and ``Nc`` (T, CURVE_POINTS) per-trial N_p and N + N_p.
     attrs : dict
-        ``<param>`` trial mean and ``<param>_sem`` standard error of the mean
-        (0 for one trial) for every parameter, ``trials``, and the labels of
-        the first trial.
+        ``<param>`` trial mean and ``<param>_sem`` its standard error, by
+        :func:`fracpack.structure.trial_mean` (NaN for one trial; a parameter
+        NaN in any trial, e.g. a D_p without a fit range, is NaN), for every
+        parameter; ``trials``; the labels of the first trial, and of its
+        packing those that name the protocol's options (``LABEL_ATTRS``).
     """
     from ..io import read_h5, read_packing
 
@@ -97,9 +100,11 @@ def summarize(pore_files, packing_files) -> tuple[dict, dict]:
     first = None
     for pf, kf in zip(pore_files, packing_files):
         data, attrs = read_h5(pf)
-        radii = read_packing(kf).radii
+        packing = read_packing(kf)
+        radii = packing.radii
         if first is None:
             first = attrs
+            labels = {k: packing.attrs[k] for k in LABEL_ATTRS if k in packing.attrs}
             eps_over_a = 1.0 / (attrs["pixels"] * attrs["a"]) if attrs["pixels"] else 1.0
             r_over_a = np.geomspace(0.5 * min(1.0, eps_over_a), 2.0 * attrs["R"] / attrs["a"],
                                     CURVE_POINTS)
@@ -108,16 +113,11 @@ def summarize(pore_files, packing_files) -> tuple[dict, dict]:
         Np.append(n_p)
         Nc.append(n_c)
     rows = np.array(rows)
-    T = len(rows)
-    with warnings.catch_warnings():     # a parameter NaN in every trial stays NaN
-        warnings.simplefilter("ignore", RuntimeWarning)
-        mean = np.nanmean(rows, axis=0)
-        sem = (np.nanstd(rows, axis=0, ddof=1) / np.sqrt(np.sum(np.isfinite(rows), axis=0))
-               if T > 1 else np.zeros(len(PARAMETERS)))
+    mean, sem = trial_mean(rows)
     out_attrs = {k: first[k] for k in COPIED_ATTRS + ("pixels", "neighbourhood", "count", "a", "R",
                                                       "p_lo", "p_hi", "c_lo", "c_hi")
                  if k in first}
-    out_attrs["trials"] = T
+    out_attrs.update(labels, trials=len(rows))
     for k, m, s in zip(PARAMETERS, mean, sem):
         out_attrs[k] = float(m)
         out_attrs[k + "_sem"] = float(s)
