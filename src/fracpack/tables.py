@@ -1,16 +1,37 @@
-"""Table I of the study: exponents alpha and D_f per case, as CSV, Markdown and LaTeX.
+"""The study's tables, each rendered from rows and one column specification to CSV, Markdown, LaTeX.
 
-Inputs are case curve files (``results/{case}/curves.h5``) whose attributes
-carry the packing's description (protocol, bc, phi, D, ratio, N) and the fit
-ranges ``fit_q`` (q*R) and ``fit_r`` (r/R); the fits are done by
-:func:`fracpack.fit.case_exponents`. In the rendered tables r ranges are
-given as r/R times 10^3, as in the study.
+Table I (:func:`write_exponents`): exponents alpha and D_f per case, fitted by
+:func:`fracpack.fit.case_exponents` over the fit ranges stored in the case
+curve files (``results/{case}/curves.h5``). Table II (:func:`write_pores`): the
+pore parameters of the case summaries (``results/{case}/pores-summary.h5``,
+see :func:`fracpack.pores.summarize`), with alpha from Table I's CSV.
+
+Conventions, the same for both tables
+-------------------------------------
+- Every table has a ``case`` column and labels protocols from one set
+  (:func:`protocol_label`): DT, CP, DT+CP, GAP, then the options, e.g.
+  "DT, contact" or "DT, trimmed".
+- CSV: every column of the rows, numbers rounded to ``CSV_DIGITS`` significant
+  digits and written without float noise (20000, not 20000.0; 100, not
+  99.99999999999997); integers exactly. Full precision is not kept in extra
+  columns: it is in the HDF5 files the tables are made from. An empty CSV
+  cell is a value that does not exist (a spread or error of one trial, an
+  alpha that Table I lacks); an exponent whose fit had no range reads
+  "no range".
+- Markdown and LaTeX (booktabs): the displayed columns; a value with an error
+  reads "1.297(6)", the error in the last digit(s). An empty cell reads "—"
+  and a note under the table says why.
+- In Table I r ranges are shown as r/R times 10^3, as in the study.
 """
 
 from __future__ import annotations
 
+import csv
 import math
+from dataclasses import dataclass
+from io import StringIO
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 
@@ -18,17 +39,193 @@ from .disks import ConfigError
 from .fit import case_exponents
 from .io import atomic_path
 
-#: CSV columns, in order
+#: significant digits of the numbers in a CSV table
+CSV_DIGITS = 6
+#: the text of an exponent whose fit range allowed no fit
+NO_RANGE = "no range"
+#: the text of an empty cell in Markdown and LaTeX (a note says why)
+EMPTY = "—"
+
+#: protocol names in tables, by the ``protocol`` attribute of a packing
+PROTOCOL_NAMES = {"dt": "DT", "cp": "CP", "dtcp": "DT+CP", "dt+cp": "DT+CP", "gap": "GAP"}
+
+
+# ----------------------------------------------------------------------------
+# the renderer: rows (dicts) + a column specification
+# ----------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Column:
+    """One displayed column of a table.
+
+    Attributes
+    ----------
+    head : str
+        Markdown header.
+    tex : str
+        LaTeX header.
+    text : callable
+        row (dict) -> the cell's text.
+    align : {"l", "r"}
+        LaTeX alignment.
+    """
+
+    head: str
+    tex: str
+    text: Callable[[dict], str]
+    align: str = "r"
+
+
+@dataclass(frozen=True)
+class Table:
+    """What a table shows: CSV keys, displayed columns and the notes under it.
+
+    Attributes
+    ----------
+    csv : tuple of str
+        Row keys written to the CSV, in order (its header).
+    columns : tuple of Column
+        Columns of the Markdown and LaTeX forms.
+    notes : callable
+        rows (list of dict) -> list of str, the notes under the table.
+    """
+
+    csv: tuple
+    columns: tuple
+    notes: Callable[[list], list]
+
+
+def significant(value: float, digits: int) -> str:
+    """``value`` rounded to ``digits`` significant digits, positional, no trailing zeros."""
+    return np.format_float_positional(float(value), precision=digits, unique=True,
+                                      fractional=False, trim="-")
+
+
+def csv_value(value) -> str:
+    """A CSV cell: text as is, integers exactly, other numbers to ``CSV_DIGITS`` digits."""
+    if value is None:
+        return ""
+    if isinstance(value, str):
+        return value
+    v = float(value)
+    if not math.isfinite(v):
+        return ""
+    if v.is_integer() and abs(v) < 2**53:
+        return str(int(v))
+    return f"{v:.{CSV_DIGITS}g}"
+
+
+def value_error(value, err=None, digits: int = 3) -> str:
+    """'1.297(6)': a value with its error in the last digit(s); the value alone without one.
+
+    The error is shown to one significant digit, two when that digit would be
+    a 1 (1.215(11), not 1.22(1)); the value to the same decimal place. Text
+    passes through (e.g. :data:`NO_RANGE`); a missing value is :data:`EMPTY`;
+    without a positive finite error the value is shown to ``digits``
+    significant digits.
+    """
+    if isinstance(value, str):
+        return value
+    if value is None or not math.isfinite(float(value)):
+        return EMPTY
+    value = float(value)
+    if err is None or not math.isfinite(float(err)) or err <= 0:
+        return significant(value, digits)
+    dec = -math.floor(math.log10(err))            # err * 10**dec in [1, 10)
+    if round(err * 10**dec) == 10:                # 0.0096 rounds to 0.01
+        dec -= 1
+    if round(err * 10**dec) == 1:
+        dec += 1
+    dec = min(max(dec, 0), 8)
+    return f"{value:.{dec}f}({max(round(err * 10**dec), 1)})"
+
+
+def to_csv(rows, table: Table) -> str:
+    out = StringIO()
+    w = csv.writer(out, lineterminator="\n")
+    w.writerow(table.csv)
+    for row in rows:
+        w.writerow([csv_value(row.get(k)) for k in table.csv])
+    return out.getvalue()
+
+
+def to_markdown(rows, table: Table) -> str:
+    lines = ["| " + " | ".join(c.head for c in table.columns) + " |",
+             "|" + "---|" * len(table.columns)]
+    lines += ["| " + " | ".join(c.text(row) for c in table.columns) + " |" for row in rows]
+    notes = table.notes(rows)
+    if notes:
+        lines += [""] + [f"{note}  " for note in notes]
+    return "\n".join(lines) + "\n"
+
+
+_TEX_ESCAPES = {"_": r"\_", "&": r"\&", "%": r"\%", "#": r"\#", "^": r"\^{}", "~": r"$\sim$",
+                "±": r"$\pm$", "—": "---", "<": r"$<$", ">": r"$>$"}
+
+
+def tex_escape(text: str) -> str:
+    """Text for LaTeX's text mode (the characters of tables' cells and notes)."""
+    return "".join(_TEX_ESCAPES.get(ch, ch) for ch in text)
+
+
+def to_latex(rows, table: Table) -> str:
+    """A booktabs tabular; the notes follow it as footnote-size paragraphs."""
+    lines = [r"\begin{tabular}{" + "".join(c.align for c in table.columns) + "}", r"\toprule",
+             " & ".join(c.tex for c in table.columns) + r" \\", r"\midrule"]
+    lines += [" & ".join(tex_escape(c.text(row)) for c in table.columns) + r" \\" for row in rows]
+    lines += [r"\bottomrule", r"\end{tabular}"]
+    lines += [r"\par{\footnotesize " + tex_escape(note) + "}" for note in table.notes(rows)]
+    return "\n".join(lines) + "\n"
+
+
+def write_table(rows, table: Table, csv_path, md_path, tex_path) -> None:
+    """Write the rows as CSV, Markdown and LaTeX, each atomically."""
+    rows = list(rows)
+    for path, render in ((csv_path, to_csv), (md_path, to_markdown), (tex_path, to_latex)):
+        with atomic_path(path, suffix=Path(path).suffix) as tmp:
+            Path(tmp).write_text(render(rows, table))
+
+
+def protocol_label(attrs) -> str:
+    """The protocol of a packing or case as tables name it: "DT", "DT, contact, trimmed"."""
+    protocol = str(attrs.get("protocol", "?"))
+    parts = [PROTOCOL_NAMES.get(protocol.lower(), protocol)]
+    placement = str(attrs.get("placement", "uniform"))
+    if placement != "uniform":
+        parts.append(placement)
+    if attrs.get("trimmed", False) or str(attrs.get("trim", "none")) not in ("none", "None"):
+        parts.append("trimmed")
+    return ", ".join(parts)
+
+
+def _number(key, digits, scale=1.0):
+    """Cell text of a plain number: ``digits`` significant digits, :data:`EMPTY` if missing."""
+    return lambda r: value_error(float(r[key]) * scale, None, digits)
+
+
+def _one_trial_cases(rows):
+    return [r["case"] for r in rows if r.get("trials") == 1]
+
+
+#: the columns that open both tables
+_LEADING = (Column("case", "case", lambda r: r["case"], "l"),
+            Column("D", r"$D$", _number("D", 4)),
+            Column("protocol", "protocol", lambda r: r["protocol"], "l"),
+            Column("BC", "BC", lambda r: r["bc"], "l"))
+
+
+# ----------------------------------------------------------------------------
+# Table I: exponents
+# ----------------------------------------------------------------------------
+
+#: CSV columns of Table I, in order
 COLUMNS = ("case", "D", "protocol", "bc", "N", "ratio", "phi", "trials",
            "alpha", "alpha_err", "alpha_spread", "Rq_min", "Rq_max",
            "D_f", "D_f_err", "D_f_spread", "rR_min", "rR_max")
 
-_PROTOCOL_NAMES = {"dt": "DT", "cp": "CP", "dtcp": "DT+CP", "dt+cp": "DT+CP", "gap": "GAP",
-                   "trim": "DT, trimmed"}
-
 
 def exponent_row(case_id: str, data: dict, attrs: dict) -> dict:
-    """One table row from a case file's datasets and attributes.
+    """One Table I row from a case file's datasets and attributes.
 
     Raises
     ------
@@ -43,14 +240,10 @@ def exponent_row(case_id: str, data: dict, attrs: dict) -> dict:
     res = case_exponents(data["q"], data["S_smooth"], data["S_smooth_trials"], data["r"],
                          data["M"], data["M_trials"], R,
                          tuple(np.ravel(attrs["fit_q"])), tuple(np.ravel(attrs["fit_r"])))
-    protocol = str(attrs.get("protocol", "?"))
-    if attrs.get("placement", "uniform") != "uniform":
-        protocol = f"{protocol}-{attrs['placement']}"
-    if attrs.get("trimmed", False) or "trim" in attrs and str(attrs["trim"]) not in ("none", "None"):
-        protocol = f"{protocol}-trimmed"
-    return {"case": case_id, "D": float(attrs.get("D", np.nan)), "protocol": protocol,
-            "bc": str(attrs.get("bc", "?")), "N": float(attrs.get("N", np.nan)),
-            "ratio": float(attrs.get("ratio", np.nan)), "phi": float(attrs.get("phi", np.nan)),
+    return {"case": case_id, "D": float(attrs.get("D", np.nan)),
+            "protocol": protocol_label(attrs), "bc": str(attrs.get("bc", "?")),
+            "N": float(attrs.get("N", np.nan)), "ratio": float(attrs.get("ratio", np.nan)),
+            "phi": float(attrs.get("phi", np.nan)),
             "trials": int(attrs.get("trials", data["M_trials"].shape[0])),
             "alpha": res.alpha, "alpha_err": res.alpha_err, "alpha_spread": res.alpha_spread,
             "Rq_min": res.qR_range[0], "Rq_max": res.qR_range[1],
@@ -58,64 +251,163 @@ def exponent_row(case_id: str, data: dict, attrs: dict) -> dict:
             "rR_min": res.rR_range[0], "rR_max": res.rR_range[1]}
 
 
-def _pm(v, e, digits=3):
-    if not math.isfinite(e):
-        return f"{v:.{digits}f}"
-    return f"{v:.{digits}f} ± {e:.{digits}f}"
+def _exponent_notes(rows):
+    notes = ["alpha from S_smooth(q) ~ q^-alpha over q*R in [Rq_min, Rq_max]; D_f from "
+             "M(r) ~ r^D_f over r/R in [r_min/R, r_max/R]; the error in parentheses is the "
+             "standard error of the slope of the trial-mean curve (the spreads of the "
+             "per-trial slopes are in the CSV, alpha_spread and D_f_spread)."]
+    one = _one_trial_cases(rows)
+    if one:
+        notes.append(f"One trial ({', '.join(one)}): no spread; alpha_spread and D_f_spread "
+                     "are empty in the CSV.")
+    return notes
 
 
-def _protocol_label(p):
-    """"dt-contact-trimmed" -> "DT, contact, trimmed"."""
-    base, *options = p.split("-")
-    return ", ".join([_PROTOCOL_NAMES.get(base.lower(), base), *options])
-
-
-def _display(row):
-    return [f"{row['D']:g}", _protocol_label(row["protocol"]), row["bc"], f"{row['N']:.0f}",
-            f"{row['ratio']:.0f}", f"{row['phi']:.3f}",
-            _pm(row["alpha"], row["alpha_err"]), f"{row['Rq_min']:g}", f"{row['Rq_max']:g}",
-            _pm(row["D_f"], row["D_f_err"]), f"{1e3 * row['rR_min']:.3g}",
-            f"{1e3 * row['rR_max']:.3g}"]
-
-
-_HEAD = ["D", "protocol", "BC", "N", "R/a", "phi", "alpha", "Rq_min", "Rq_max", "D_f",
-         "r_min/R ×10³", "r_max/R ×10³"]
-_TEX_HEAD = [r"$D$", "protocol", "BC", r"$N$", r"$R/a$", r"$\varphi$", r"$\alpha$",
-             r"$Rq_{\min}$", r"$Rq_{\max}$", r"$D_f$", r"$r_{\min}/R\cdot10^{3}$",
-             r"$r_{\max}/R\cdot10^{3}$"]
-
-
-def to_markdown(rows) -> str:
-    """Table I in Markdown; errors are the slopes' standard errors."""
-    lines = ["| case | " + " | ".join(_HEAD) + " |",
-             "|" + "---|" * (len(_HEAD) + 1)]
-    for row in rows:
-        lines.append(f"| {row['case']} | " + " | ".join(_display(row)) + " |")
-    lines.append("")
-    lines.append("alpha from S_smooth(q) ~ q^-alpha over q*R in [Rq_min, Rq_max]; D_f from "
-                 "M(r) ~ r^D_f over r/R in [r_min/R, r_max/R]; ± is the standard error of "
-                 "the slope of the trial-mean curve (per-trial spreads in exponents.csv).")
-    return "\n".join(lines) + "\n"
-
-
-def to_latex(rows) -> str:
-    """Table I as a LaTeX tabular (booktabs)."""
-    def tex(s):
-        return s.replace("±", r"$\pm$").replace("_", r"\_")
-    lines = [r"\begin{tabular}{" + "l" * 3 + "r" * 9 + "}", r"\toprule",
-             " & ".join(_TEX_HEAD) + r" \\", r"\midrule"]
-    for row in rows:
-        lines.append(" & ".join(tex(c) for c in _display(row)) + r" \\")
-    lines += [r"\bottomrule", r"\end{tabular}"]
-    return "\n".join(lines) + "\n"
+EXPONENTS = Table(
+    csv=COLUMNS,
+    columns=_LEADING + (
+        Column("N", r"$N$", lambda r: csv_value(r["N"])),
+        Column("R/a", r"$R/a$", _number("ratio", 4)),
+        Column("phi", r"$\varphi$", lambda r: f"{r['phi']:.3f}"),
+        Column("alpha", r"$\alpha$", lambda r: value_error(r["alpha"], r["alpha_err"])),
+        Column("Rq_min", r"$Rq_{\min}$", _number("Rq_min", 4)),
+        Column("Rq_max", r"$Rq_{\max}$", _number("Rq_max", 4)),
+        Column("D_f", r"$D_f$", lambda r: value_error(r["D_f"], r["D_f_err"])),
+        Column("r_min/R ×10³", r"$r_{\min}/R\cdot10^{3}$", _number("rR_min", 4, 1e3)),
+        Column("r_max/R ×10³", r"$r_{\max}/R\cdot10^{3}$", _number("rR_max", 4, 1e3))),
+    notes=_exponent_notes)
 
 
 def write_exponents(rows, csv_path, md_path, tex_path) -> None:
-    """Write the rows as CSV (all columns), Markdown and LaTeX, atomically."""
+    """Write Table I as CSV (all columns), Markdown and LaTeX, atomically."""
+    write_table(rows, EXPONENTS, csv_path, md_path, tex_path)
+
+
+def read_alpha(path) -> dict:
+    """Case id -> (alpha, alpha_err) from Table I's CSV; {} when the file is absent.
+
+    Accepts a CSV with a ``case`` (or ``id``) column and an ``alpha`` column
+    (and optionally ``alpha_err``).
+    """
     import pandas as pd
 
-    df = pd.DataFrame(list(rows), columns=list(COLUMNS))
-    for path, text in ((csv_path, df.to_csv(index=False)), (md_path, to_markdown(rows)),
-                       (tex_path, to_latex(rows))):
-        with atomic_path(path, suffix=Path(path).suffix) as tmp:
-            Path(tmp).write_text(text)
+    path = Path(path)
+    if not path.is_file():
+        return {}
+    df = pd.read_csv(path)
+    key = "case" if "case" in df.columns else "id" if "id" in df.columns else None
+    if key is None or "alpha" not in df.columns:
+        return {}
+    err = df["alpha_err"] if "alpha_err" in df.columns else [float("nan")] * len(df)
+    return {str(c): (float(a), float(e)) for c, a, e in zip(df[key], df["alpha"], err)}
+
+
+# ----------------------------------------------------------------------------
+# Table II: pores
+# ----------------------------------------------------------------------------
+
+#: pore parameters of Table II: (summary attribute, Markdown head, LaTeX head, scale of the
+#: displayed value); the CSV has the attribute unscaled and its standard error ``<attr>_sem``
+PORE_PARAMETERS = (
+    ("one_minus_phi", "1-phi", r"$1-\varphi$", 1.0),
+    ("S_pcov", "S_pcov", r"$S_{\rm pcov}$", 1.0),
+    ("d_over_a", "d/a", r"$d/a$", 1.0),
+    ("Np_d", "N_p(d)/1e3", r"$N_p(d)/10^3$", 1e-3),
+    ("mean_rp_over_d", "<r>_p/d", r"$\langle r\rangle_p/d$", 1.0),
+    ("S_d", "S_d", r"$S_d$", 1.0),
+    ("D_p", "D_p", r"$D_p$", 1.0),
+    ("D_c", "D_c", r"$D_c$", 1.0),
+)
+#: CSV columns of Table II, in order
+PORE_COLUMNS = (("case", "D", "protocol", "bc", "trials", "N", "ratio", "count", "pixels",
+                 "neighbourhood")
+                + sum(((k, k + "_sem") for k, *_ in PORE_PARAMETERS), ())
+                + ("alpha", "alpha_err", "p_lo", "p_hi", "c_lo", "c_hi"))
+
+
+def pores_row(case_id: str, attrs: dict, alpha=None) -> dict:
+    """One Table II row from a case summary's attributes.
+
+    Parameters
+    ----------
+    case_id : str
+    attrs : dict
+        Attributes of ``pores-summary.h5``.
+    alpha : (float, float), optional
+        alpha and its error for the case (from :func:`read_alpha`).
+
+    Returns
+    -------
+    dict
+        The ``PORE_COLUMNS``; D_p and D_c are :data:`NO_RANGE` where the
+        summary's value is NaN, which for them means that in at least one
+        trial the fit had no range (:func:`fracpack.pores.pore_parameters`).
+    """
+    at = dict(attrs)
+    row = {"case": case_id, "D": float(at.get("D", np.nan)), "protocol": protocol_label(at),
+           "bc": str(at.get("bc", "?")), "trials": int(at.get("trials", 1)),
+           "N": float(at.get("N", np.nan)), "count": at.get("count"),
+           "pixels": at.get("pixels"), "neighbourhood": at.get("neighbourhood")}
+    ratio = at.get("ratio")
+    row["ratio"] = float(at["R"] / at["a"] if ratio is None else ratio)   # measured if trimmed
+    at["one_minus_phi"], at["one_minus_phi_sem"] = 1.0 - at["phi"], at.get("phi_sem", np.nan)
+    for key, *_ in PORE_PARAMETERS:
+        row[key], row[key + "_sem"] = float(at[key]), float(at.get(key + "_sem", np.nan))
+    for key in ("D_p", "D_c"):
+        if not math.isfinite(row[key]):
+            row[key], row[key + "_sem"] = NO_RANGE, float("nan")
+    row["alpha"], row["alpha_err"] = alpha if alpha is not None else (float("nan"),) * 2
+    for key in ("p_lo", "p_hi", "c_lo", "c_hi"):
+        row[key] = at.get(key)
+    return row
+
+
+def _scaled(key, scale):
+    def text(r):
+        v, e = r[key], r[key + "_sem"]
+        return value_error(v if isinstance(v, str) else v * scale, e * scale)
+    return text
+
+
+def _pore_notes(rows):
+    notes = ["value(error): the mean over trials and its standard error in the last digit(s); "
+             "a value without an error comes from equal trials or from one trial."]
+    one = _one_trial_cases(rows)
+    if one:
+        notes.append(f"One trial ({', '.join(one)}): no standard errors (empty in the CSV).")
+    if any(r[k] == NO_RANGE for r in rows for k in ("D_p", "D_c")):
+        notes.append("no range: in at least one trial the fit points of N_p(r) (D_p) or "
+                     "N(r) + N_p(r) (D_c) span less than a factor 4 or hold fewer than 10 "
+                     "distinct radii, so no exponent is reported (fracpack.pores.metrics, "
+                     "FIT_MIN_SPAN and FIT_MIN_RADII).")
+    missing = [r["case"] for r in rows if not math.isfinite(r["alpha"])]
+    if missing:
+        notes.append(f"{EMPTY} in alpha ({', '.join(missing)}): the case is not in Table I.")
+    notes.append("alpha from Table I, with the standard error of its slope.")
+    return notes
+
+
+PORES = Table(
+    csv=PORE_COLUMNS,
+    columns=_LEADING + (
+        Column("N/1e3", r"$N/10^3$", _number("N", 4, 1e-3)),
+        Column("R/a", r"$R/a$", _number("ratio", 4)))
+    + tuple(Column(head, tex, _scaled(key, scale)) for key, head, tex, scale in PORE_PARAMETERS)
+    + (Column("alpha", r"$\alpha$", lambda r: value_error(r["alpha"], r["alpha_err"])),),
+    notes=_pore_notes)
+
+
+def write_pores(summaries, csv_path, md_path, tex_path, alpha=None) -> None:
+    """Write Table II from case summaries as CSV, Markdown and LaTeX, atomically.
+
+    Parameters
+    ----------
+    summaries : list of (case_id, attrs)
+        ``attrs`` of ``pores-summary.h5`` (see :func:`fracpack.pores.summarize`).
+    csv_path, md_path, tex_path : path
+    alpha : dict, optional
+        case id -> (alpha, alpha_err), e.g. from :func:`read_alpha`.
+    """
+    alpha = alpha or {}
+    rows = [pores_row(cid, at, alpha.get(cid)) for cid, at in summaries]
+    write_table(rows, PORES, csv_path, md_path, tex_path)

@@ -589,6 +589,6 @@ def test_cli_summary_and_table_round_trip(packing, tmp_path):
     plots_pores.write_pores_table([("c1", sattrs)], *out, alpha={"c1": (1.49, 0.01)})
     import pandas as pd
     row = pd.read_csv(out[0]).iloc[0]
-    assert np.isclose(row["S_pcov"], sattrs["S_pcov"]) and np.isclose(row["alpha"], 1.49)
-    assert np.isclose(row["N_p(d)/1e3"], sattrs["Np_d"] / 1e3)
+    assert np.isclose(row["S_pcov"], sattrs["S_pcov"], rtol=1e-5) and row["alpha"] == 1.49
+    assert np.isclose(row["Np_d"], sattrs["Np_d"], rtol=1e-5)
     assert "| c1 |" in out[1].read_text() and r"\end{tabular}" in out[2].read_text()

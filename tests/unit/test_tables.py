@@ -51,6 +51,12 @@ def test_one_trial_rule():
         structure.trial_mean(np.empty((0, 3)))
 
 
+def md_cells(text):
+    """The body cells of the Markdown table in ``text``, row by row."""
+    lines = [ln for ln in text.splitlines() if ln.startswith("| ")]
+    return [[c.strip() for c in ln.strip("|").split("|")] for ln in lines[1:]]
+
+
 def test_exponent_row_and_files(tmp_path):
     data, attrs = synthetic_case()
     row = tables.exponent_row("dt-292", data, attrs)
@@ -60,15 +66,66 @@ def test_exponent_row_and_files(tmp_path):
     tables.write_exponents([row], tmp_path / "e.csv", tmp_path / "e.md", tmp_path / "e.tex")
     df = pd.read_csv(tmp_path / "e.csv")
     assert list(df.columns) == list(tables.COLUMNS)
-    assert df.loc[0, "alpha"] == pytest.approx(row["alpha"])
+    assert df.loc[0, "alpha"] == float(f"{row['alpha']:.6g}")        # rounded, 6 digits
     md = (tmp_path / "e.md").read_text()
     assert "| dt-292 | 1.5 | DT | periodic | 125000 | 292 | 0.955 |" in md
     assert md.split("\n")[2].endswith("| 10 | 100 |")  # r/R in units of 1e-3
     tex = (tmp_path / "e.tex").read_text()
-    assert r"\pm" in tex and tex.count(r"\\") == 2
+    assert tex.count(r"\\") == 2 and r"\toprule" in tex and r"\hline" not in tex
+    assert tex.splitlines()[4].startswith("dt-292 & 1.5 & DT")     # a case column here too
     attrs.pop("fit_r")
     with pytest.raises(ConfigError, match="fit_r"):
         tables.exponent_row("dt-292", data, attrs)
+
+
+@pytest.mark.parametrize("value,text", [(20000.0, "20000"), (99.99999999999997, "100"),
+                                        (0.9500000000000001, "0.95"), (125000, "125000"),
+                                        (1.297326519231637, "1.29733"), (np.nan, ""),
+                                        (None, ""), ("no range", "no range")])
+def test_csv_values_are_rounded_without_float_noise(value, text):
+    assert tables.csv_value(value) == text
+
+
+@pytest.mark.parametrize("value,err,text", [(1.2974, 0.0064, "1.297(6)"),
+                                            (1.2152, 0.0111, "1.215(11)"),
+                                            (17064.5, 26.1, "17064(26)"),
+                                            (0.6304, 0.0, "0.63"), (0.6304, np.nan, "0.63"),
+                                            (np.nan, 0.1, "—")])
+def test_value_with_error_in_the_last_digit(value, err, text):
+    assert tables.value_error(value, err) == text
+
+
+def summary_attrs(**kw):
+    at = {"protocol": "dt", "bc": "zero", "D": 1.5, "ratio": 100.0, "N": 20000, "trials": 3,
+          "a": 1e-3, "R": 0.1, "count": "pixels", "pixels": 8192, "neighbourhood": 8,
+          "p_lo": 1.0, "p_hi": 1.08, "c_lo": 1.0, "c_hi": 100.0}
+    for k in ("phi", "S_pcov", "d_over_a", "Np_d", "mean_rp_over_d", "S_d", "D_p", "D_c"):
+        at[k], at[k + "_sem"] = 0.5, 0.01
+    at.update(kw)
+    return at
+
+
+def test_pores_table_no_range_labels_and_notes(tmp_path):
+    summaries = [("a", summary_attrs(D_p=np.nan, D_p_sem=np.nan, placement="contact")),
+                 ("b", summary_attrs(trials=1, phi_sem=np.nan, S_pcov_sem=np.nan,
+                                     protocol="dt+cp"))]
+    out = [tmp_path / f"p.{e}" for e in ("csv", "md", "tex")]
+    tables.write_pores(summaries, *out, alpha={"a": (1.31, 0.005)})
+    df = pd.read_csv(out[0], keep_default_na=False)
+    assert list(df.columns) == list(tables.PORE_COLUMNS)
+    assert df.loc[0, "D_p"] == "no range" and df.loc[0, "D_p_sem"] == ""
+    assert df.loc[1, "S_pcov_sem"] == "" and df.loc[1, "alpha"] == ""
+    md = out[1].read_text()
+    a, b = md_cells(md)
+    assert a[:4] == ["a", "1.5", "DT, contact", "zero"] and b[2] == "DT+CP"
+    heads = [c.strip() for c in md.splitlines()[0].strip("|").split("|")]
+    assert a[heads.index("D_p")] == "no range" and a[heads.index("alpha")] == "1.310(5)"
+    assert b[heads.index("S_pcov")] == "0.5" and b[heads.index("alpha")] == "—"
+    # every empty or unusual cell is explained under the table
+    assert "One trial (b)" in md and "no range:" in md and "— in alpha (b)" in md
+    tex = out[2].read_text()
+    assert r"\toprule" in tex and "DT, contact" in tex and "no range" in tex and "---" in tex
+    assert tex.count(r"\\") == 3
 
 
 @pytest.mark.parametrize("extra,label", [
