@@ -4,11 +4,13 @@ Curves are drawn against q*R and r/R (R the largest radius). Several cases
 share one panel, case k multiplied by 10**k so that they do not overlap (the
 factor is in the legend); the band is the trial mean +- its standard error
 and the dotted vertical lines of the case's colour mark its fit range.
-Every figure is written as PNG and PDF.
+Every figure is written as PNG and PDF. The style (:data:`STYLE`) and the
+saver (:func:`save`) here are those of every figure of fracpack.
 """
 
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 
 import numpy as np
@@ -16,7 +18,15 @@ import numpy as np
 from .io import atomic_path
 
 
-def _mpl():
+#: the one look of fracpack's figures (matplotlib rcParams, applied by :func:`styled`)
+STYLE = {"font.size": 9, "axes.titlesize": 9, "axes.labelsize": 9, "legend.fontsize": 7,
+         "legend.frameon": False}
+#: resolution of the raster formats (PNG); PDF is vector
+DPI = 200
+
+
+def pyplot():
+    """matplotlib.pyplot on the non-interactive Agg backend (files only)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -25,14 +35,35 @@ def _mpl():
     return plt
 
 
-def _save(fig, paths) -> list[Path]:
+def styled(func):
+    """Draw ``func``'s figure in :data:`STYLE` (fonts are fixed when artists are made)."""
+    @functools.wraps(func)
+    def wrapper(*args, **kwargs):
+        with pyplot().rc_context(STYLE):
+            return func(*args, **kwargs)
+    return wrapper
+
+
+def save(fig, paths) -> list[Path]:
+    """Write ``fig`` to every path (format from the suffix), atomically, then close it.
+
+    The one saver of fracpack's figures: :data:`DPI`, tight bounding box.
+    """
     out = []
-    for p in paths:
-        p = Path(p)
-        with atomic_path(p, suffix=p.suffix) as tmp:
-            fig.savefig(tmp, format=p.suffix.lstrip("."), dpi=200, bbox_inches="tight")
-        out.append(p)
+    try:
+        for p in paths:
+            p = Path(p)
+            with atomic_path(p, suffix=p.suffix) as tmp:
+                fig.savefig(tmp, format=p.suffix.lstrip("."), dpi=DPI, bbox_inches="tight")
+            out.append(p)
+    finally:
+        pyplot().close(fig)
     return out
+
+
+def shift_label(k: int, shift: float = 10.0) -> str:
+    """Legend suffix of case k drawn multiplied by shift**k ("" for k = 0)."""
+    return rf" (×${shift:g}^{{{k}}}$)" if k else ""
 
 
 def _label(case_id, attrs):
@@ -42,6 +73,7 @@ def _label(case_id, attrs):
     return ", ".join(parts)
 
 
+@styled
 def plot_curves(cases, paths, kind: str, *, shift: float = 10.0) -> list[Path]:
     """S_smooth(q) against qR (kind="S") or M(r) against r/R (kind="M").
 
@@ -58,7 +90,7 @@ def plot_curves(cases, paths, kind: str, *, shift: float = 10.0) -> list[Path]:
     """
     if kind not in ("S", "M"):
         raise ValueError(f"kind = {kind!r}; choose 'S' or 'M'")
-    plt = _mpl()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(5.5, 4.5))
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for k, (cid, data, attrs) in enumerate(cases):
@@ -69,7 +101,7 @@ def plot_curves(cases, paths, kind: str, *, shift: float = 10.0) -> list[Path]:
         else:
             x, y, e, fit = data["rR"], data["M"], data["M_err"], attrs.get("fit_r")
         ok = np.isfinite(y) & (y > 0)
-        lab = _label(cid, attrs) + (rf" (×${shift:g}^{{{k}}}$)" if k else "")
+        lab = _label(cid, attrs) + shift_label(k, shift)
         ax.loglog(x[ok], f * y[ok], color=c, lw=1.2, label=lab)
         e = np.where(np.isfinite(e), e, 0.0)
         lo = np.clip(y - e, y * 1e-3, None)
@@ -83,13 +115,12 @@ def plot_curves(cases, paths, kind: str, *, shift: float = 10.0) -> list[Path]:
     else:
         ax.set_xlabel("$r/R$")
         ax.set_ylabel("$M(r)$ (shifted)")
-    ax.legend(fontsize=7, frameon=False)
+    ax.legend()
     ax.grid(True, which="major", alpha=0.2)
-    out = _save(fig, paths)
-    plt.close(fig)
-    return out
+    return save(fig, paths)
 
 
+@styled
 def plot_packing(positions, radii, bc, paths, *, window=None, pores=None,
                  title=None) -> list[Path]:
     """Disks drawn to scale in the unit square (pores are the white background).
@@ -108,7 +139,7 @@ def plot_packing(positions, radii, bc, paths, *, window=None, pores=None,
     """
     from matplotlib.collections import EllipseCollection
 
-    plt = _mpl()
+    plt = pyplot()
     pos = np.asarray(positions, dtype=np.float64)
     rad = np.asarray(radii, dtype=np.float64)
     if bc == "periodic":
@@ -141,7 +172,5 @@ def plot_packing(positions, radii, bc, paths, *, window=None, pores=None,
     ax.set_xticks([])
     ax.set_yticks([])
     if title:
-        ax.set_title(title, fontsize=9)
-    out = _save(fig, paths)
-    plt.close(fig)
-    return out
+        ax.set_title(title)
+    return save(fig, paths)

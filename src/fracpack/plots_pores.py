@@ -13,11 +13,13 @@ from pathlib import Path
 
 import numpy as np
 
+from .plots import pyplot, save, shift_label, styled
 from .structure import trial_mean
 from .tables import read_alpha, write_pores as write_pores_table  # noqa: F401 (callers)
 
 
-def plot_distributions(summaries, out_paths) -> None:
+@styled
+def plot_distributions(summaries, out_paths) -> list[Path]:
     """N_p(r) and N(r) + N_p(r) against r/a, case k shifted up by 10**k.
 
     Parameters
@@ -26,18 +28,13 @@ def plot_distributions(summaries, out_paths) -> None:
         From ``pores-summary.h5``: ``r_over_a``, ``Np``, ``Nc`` (trials x points).
     out_paths : list of paths (e.g. .png and .pdf)
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4.5))
+    fig, axes = pyplot().subplots(1, 2, figsize=(10, 4.5))
     for k, (cid, data, at) in enumerate(summaries):
         x = data["r_over_a"]
         for ax, key in zip(axes, ("Np", "Nc")):
             mean, sem = trial_mean(data[key] * 10.0**k)
             ok = mean > 0
-            line, = ax.loglog(x[ok], mean[ok], drawstyle="steps-post", label=f"{cid} (x10^{k})")
+            line, = ax.loglog(x[ok], mean[ok], drawstyle="steps-post", label=cid + shift_label(k))
             band = ok & np.isfinite(sem)          # no band for one trial
             ax.fill_between(x[band], np.maximum(mean - sem, mean * 1e-3)[band],
                             (mean + sem)[band], color=line.get_color(), alpha=0.3, lw=0,
@@ -49,12 +46,13 @@ def plot_distributions(summaries, out_paths) -> None:
     axes[0].set(xlabel="r / a", ylabel=r"$N_p(r)$ (shifted)", title="pore-size distribution")
     axes[1].set(xlabel="r / a", ylabel=r"$N(r) + N_p(r)$ (shifted)", title="combined")
     for ax in axes:
-        ax.legend(fontsize=7)
+        ax.legend()
     fig.tight_layout()
-    _save(fig, out_paths)
+    return save(fig, out_paths)
 
 
-def plot_erosion(dt_window, out_paths, steps: int = 6, eps=None) -> None:
+@styled
+def plot_erosion(dt_window, out_paths, steps: int = 6, eps=None) -> list[Path]:
     """The erosion picture: pixels removed at steps 1..``steps`` in colours.
 
     Parameters
@@ -68,17 +66,13 @@ def plot_erosion(dt_window, out_paths, steps: int = 6, eps=None) -> None:
     eps : float, optional
         Pixel edge in box units, for the axis labels.
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     from matplotlib.colors import ListedColormap
     from matplotlib.patches import Patch
 
     colours = ["#d62728", "#ff7f0e", "#bcbd22", "#2ca02c", "#1f77b4", "#9467bd"][:steps]
     cmap = ListedColormap(["#404040"] + colours + ["white"])
     img = np.minimum(np.asarray(dt_window, dtype=np.int64), steps + 1)
-    fig, ax = plt.subplots(figsize=(6, 6))
+    fig, ax = pyplot().subplots(figsize=(6, 6))
     h, w = img.shape
     extent = None if eps is None else (0, w * eps, 0, h * eps)
     ax.imshow(img, cmap=cmap, vmin=-0.5, vmax=steps + 1.5, origin="lower",
@@ -86,20 +80,9 @@ def plot_erosion(dt_window, out_paths, steps: int = 6, eps=None) -> None:
     handles = [Patch(color="#404040", label="mass")] + [
         Patch(color=c, label=f"step {i + 1}") for i, c in enumerate(colours)] + [
         Patch(facecolor="white", edgecolor="k", label=f"step > {steps}")]
-    ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1), fontsize=8)
+    ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1))
     ax.set(title="erosion: pixels removed at each step",
            xlabel="x (box units)" if eps else "x (pixels)",
            ylabel="y (box units)" if eps else "y (pixels)")
     fig.tight_layout()
-    _save(fig, out_paths)
-
-
-def _save(fig, out_paths) -> None:
-    import matplotlib.pyplot as plt
-
-    from .io import atomic_path
-
-    for p in out_paths:
-        with atomic_path(p, suffix=Path(p).suffix) as tmp:
-            fig.savefig(tmp, dpi=150)
-    plt.close(fig)
+    return save(fig, out_paths)

@@ -4,7 +4,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from fracpack import plots, structure, tables
+from fracpack import plots, plots_pores, structure, tables
 from fracpack.disks import ConfigError
 
 
@@ -152,3 +152,21 @@ def test_figures_are_written(tmp_path):
     out = plots.plot_packing(rng.random((200, 2)), np.full(200, 0.02), "periodic",
                              [tmp_path / "p.png"], window=(0.2, 0.2, 0.5))
     assert out[0].stat().st_size > 1000
+
+
+def test_pore_figures_share_the_one_saver(tmp_path):
+    from PIL import Image
+
+    rng = np.random.default_rng(4)
+    x = np.geomspace(0.1, 50, 40)
+    summaries = [(cid, {"r_over_a": x, "Np": np.outer(1 + 0.1 * rng.random(t), x**-1.5),
+                        "Nc": np.outer(1 + 0.1 * rng.random(t), 2 * x**-1.5)},
+                  {"p_lo": 1.0, "p_hi": 5.0, "c_lo": 1.0, "c_hi": np.nan})
+                 for cid, t in (("three trials", 3), ("one trial", 1))]
+    out = plots_pores.plot_distributions(summaries, [tmp_path / "d.png", tmp_path / "d.pdf"])
+    out += plots_pores.plot_erosion(rng.integers(0, 9, (40, 40)), [tmp_path / "e.png"])
+    out += plots.plot_curves([("a", *synthetic_case(seed=1))], [tmp_path / "S.png"], "S")
+    assert all(p.stat().st_size > 1000 for p in out)
+    for name in ("d.png", "e.png", "S.png"):                  # one resolution for all
+        dpi = Image.open(tmp_path / name).info["dpi"]
+        assert np.allclose(dpi, plots.DPI, atol=0.5)
