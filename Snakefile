@@ -1,16 +1,18 @@
 # fracpack workflow: config -> disk sets -> packings -> curves -> tables and figures.
-# Rules are thin: they call the `fracpack` command line, or scripts/pores.py for the pore
-# summaries, Table II and the pore figures. The config is validated in common.smk. See README.md.
+# Every rule runs one `fracpack` subcommand (a stage of fracpack.stages) with options that
+# the settings classes write (fracpack.settings); the config is checked whole, at parse
+# time, in common.smk (fracpack.scene). See README.md.
 
-import re
-import shlex
-
-from snakemake.utils import min_version, validate
+from snakemake.utils import min_version
 
 min_version("8.0")
 
 
-configfile: "config.yaml"
+# A config given with --configfile is a scene of its own: config.yaml is read only when
+# none is given, so the given one's missing keys take the documented defaults.
+if not workflow.overwrite_configfiles:
+
+    configfile: "config.yaml"
 
 
 include: "workflow/rules/common.smk"

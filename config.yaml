@@ -30,7 +30,6 @@ cases:
   - id: gap-300
     protocol: gap
     ratio: 300
-    D: 1.46
     bc: zero
     sigma_r: 0.25
     fit: {q: [10.0, 60.0], r: [0.02, 0.2]}

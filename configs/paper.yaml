@@ -6,7 +6,6 @@ cases:
   - id: gap-1575
     protocol: gap
     ratio: 1575
-    D: 1.46
     bc: zero
     sigma_r: 0.25
     fit: {q: [15.2, 85.1], r: [0.00397, 0.0366]}

@@ -82,6 +82,7 @@ from tqdm import tqdm
 from .disks import ConfigError, _check_int, check_range
 from .geometry import contact_pairs
 from .io import Packing, read_packing, write_gsd, write_packing
+from .settings import Settings
 
 log = logging.getLogger(__name__)
 
@@ -110,12 +111,14 @@ def _param(default, help_text):
 
 
 @dataclass(frozen=True)
-class CPParams:
+class CPParams(Settings):
     """Parameters of one CP run (units: see the module docstring).
 
     The attributes and their meaning are listed below (generated from the
     field help that the command line shows too).
     """
+
+    section = "cp"
 
     pressure: float = _param(1e-4, "target pressure p_a (kn/a); methods.md: 1e-4")
     dt_fraction: float = _param(
@@ -161,16 +164,6 @@ class CPParams:
         if not isinstance(self.launcher, str):
             raise ConfigError(f"cp.launcher = {self.launcher!r} must be a string")
         return self
-
-    @classmethod
-    def from_dict(cls, d: dict | None) -> "CPParams":
-        """Build from a config mapping; unknown keys are an error naming them."""
-        d = dict(d or {})
-        names = {f.name for f in dataclasses.fields(cls)}
-        unknown = sorted(set(d) - names)
-        if unknown:
-            raise ConfigError(f"unknown cp parameters {unknown}; allowed: {sorted(names)}")
-        return cls(**d).validated()
 
     def attrs(self) -> dict:
         """The parameters as packing attributes (``cp_`` prefix; not the launcher or threads)."""

@@ -53,13 +53,11 @@ from numba import njit
 from scipy.spatial import ConvexHull, Delaunay
 from tqdm.auto import tqdm
 
-from .disks import ConfigError, check_bc, check_range
+from .disks import ConfigError, check_bc
 from .io import Packing
+from .settings import PLACEMENTS, TRIANGULATIONS, DTSettings, TrimSettings  # noqa: F401 (re-exported)
 
 log = logging.getLogger(__name__)
-
-TRIANGULATIONS = ("power", "delaunay")
-PLACEMENTS = ("uniform", "contact")
 
 #: relative slack of the contact distances of ``placement="contact"``
 CONTACT_SLACK = 1e-10
@@ -566,16 +564,13 @@ def _grid(rad):
 
 
 def validate_options(bc, rebuild_fraction, max_failures, triangulation, placement="uniform"):
-    """Raise :class:`ConfigError` naming the first DT option out of its range."""
+    """Raise :class:`ConfigError` naming the first DT option out of its range.
+
+    The rules are those of :class:`fracpack.settings.DTSettings`.
+    """
     check_bc(bc)
-    check_range("rebuild_fraction", rebuild_fraction, 0.0, 10.0)
-    if int(max_failures) < 1:
-        raise ConfigError(f"max_failures = {max_failures} is outside the allowed range [1, inf)")
-    if triangulation not in TRIANGULATIONS:
-        raise ConfigError(f"triangulation = {triangulation!r} is not allowed; choose one of "
-                          f"{TRIANGULATIONS}")
-    if placement not in PLACEMENTS:
-        raise ConfigError(f"placement = {placement!r} is not allowed; choose one of {PLACEMENTS}")
+    DTSettings.check_fields(rebuild_fraction=rebuild_fraction, max_failures=max_failures,
+                            triangulation=triangulation, placement=placement)
 
 
 def pack(radii, bc, rng, *, rebuild_fraction=0.5, max_failures=200_000,
@@ -683,7 +678,7 @@ def pack(radii, bc, rng, *, rebuild_fraction=0.5, max_failures=200_000,
     return Packing(positions=pos, radii=rad.copy(), attrs=meta), stats
 
 
-def trim(packing: Packing, edge: float = 0.92) -> Packing:
+def trim(packing: Packing, edge: float = TrimSettings.trim) -> Packing:
     """Boundary-trimmed construction: keep disks whose centres lie in the centred square of ``edge``.
 
     The kept disks are rescaled by 1/edge onto the unit square, so that the
@@ -691,7 +686,8 @@ def trim(packing: Packing, edge: float = 0.92) -> Packing:
     only: a periodic packing cut out of its torus and called periodic again
     would put disks from the two sides of the cut next to each other.
     """
-    edge = check_range("trim", edge, 0.0, 1.0, high_open=False)
+    TrimSettings.check_fields(trim=edge)
+    edge = float(edge)
     if packing.bc != "zero":
         raise ConfigError(f"trim applies to bc = zero only; this packing has bc = {packing.bc}")
     lo = 0.5 * (1.0 - edge)
@@ -726,8 +722,7 @@ def pack_power_law(disks, bc, make_rng, *, policy="target", phi_step=0.005, prog
     Packing
         With attributes ``phi_target`` (the requested phi) and ``phi_policy``.
     """
-    if policy not in ("target", "highest"):
-        raise ConfigError(f"phi_policy = {policy!r} is not allowed; choose target or highest")
+    DTSettings.check_fields(phi_policy=policy)
     phi = disks.phi
     while True:
         radii = disks.radii * np.sqrt(phi / disks.phi)

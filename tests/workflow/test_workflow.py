@@ -1,5 +1,7 @@
 """The workflow end to end on a tiny scene, through the snakemake command line."""
 
+import hashlib
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -8,7 +10,7 @@ import numpy as np
 import pytest
 import yaml
 
-from fracpack.io import read_packing
+from fracpack.io import read_h5, read_packing
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -27,8 +29,9 @@ TINY = {
 }
 
 
-def snakemake(workdir, config, *extra):
-    cfg = workdir / "config.yaml"
+def snakemake(workdir, config, *extra, name="tiny"):
+    """Run the workflow on ``config`` written to workdir/<name>.yaml (its scene: results-<name>)."""
+    cfg = workdir / f"{name}.yaml"
     cfg.write_text(yaml.safe_dump(config))
     return subprocess.run(
         [sys.executable, "-m", "snakemake", "-s", str(REPO / "Snakefile"), "--directory",
@@ -45,26 +48,39 @@ def tiny_run(tmp_path_factory):
 
 
 def test_tiny_scene_builds_every_packing(tiny_run, valid_packing):
+    res = tiny_run / "results-tiny"   # a --configfile without results: results-<stem>
     for case, trials in (("tiny-zero", 2), ("tiny-periodic", 1), ("tiny-zero-trim", 2)):
         for k in range(trials):
-            p = read_packing(tiny_run / f"results/{case}/trial-{k}/packing.h5")
+            p = read_packing(res / f"{case}/trial-{k}/packing.h5")
             assert p.attrs["trial"] == k
             # trimmed disks may overhang the trimmed square; they still never overlap
             valid_packing(p.positions, p.radii, p.bc, walls="trim" not in case)
-            assert (tiny_run / f"logs/{'trim' if 'trim' in case else 'dt'}/{case}/trial-{k}.log").exists()
+            assert (res / f"logs/{'trim' if 'trim' in case else 'dt'}/{case}/trial-{k}.log").exists()
     for table in ("exponents", "pores"):
         for ext in ("csv", "md", "tex"):
-            assert (tiny_run / f"results/tables/{table}.{ext}").stat().st_size > 0
+            assert (res / f"tables/{table}.{ext}").stat().st_size > 0
     for fig in ("structure-S", "structure-M", "pores-distributions", "erosion"):
-        assert (tiny_run / f"results/figures/{fig}.png").stat().st_size > 0
-    for log in ("pores_summary/tiny-zero", "pores_table/pores", "pores_figures/pores"):
-        assert "wrote" in (tiny_run / f"logs/{log}.log").read_text()
-    trimmed = read_packing(tiny_run / "results/tiny-zero-trim/trial-1/packing.h5")
+        assert (res / f"figures/{fig}.png").stat().st_size > 0
+    for log in ("pores_summary/tiny-zero", "pores_table/pores", "pores_figures/pores",
+                "structure/tiny-zero/trial-0", "structure_case/tiny-zero", "report/exponents"):
+        assert "wrote" in (res / f"logs/{log}.log").read_text()
+    assert not (tiny_run / "logs").exists() and not (tiny_run / "results").exists()
+    trimmed = read_packing(res / "tiny-zero-trim/trial-1/packing.h5")
     assert trimmed.attrs["trim"] == 0.92 and trimmed.N < 600
     # trials of one case are independent streams
-    a = read_packing(tiny_run / "results/tiny-zero/trial-0/packing.h5").positions
-    b = read_packing(tiny_run / "results/tiny-zero/trial-1/packing.h5").positions
+    a = read_packing(res / "tiny-zero/trial-0/packing.h5").positions
+    b = read_packing(res / "tiny-zero/trial-1/packing.h5").positions
     assert not np.array_equal(a, b)
+
+
+def test_outputs_get_the_umask_permissions(tiny_run):
+    mask = os.umask(0o022)
+    os.umask(mask)
+    res = tiny_run / "results-tiny"
+    files = [p for p in res.rglob("*") if p.is_file() and "logs" not in p.parts]
+    assert len(files) > 20
+    modes = {oct(p.stat().st_mode & 0o777) for p in files}
+    assert modes == {oct(0o666 & ~mask)}
 
 
 def test_rerun_has_nothing_to_do(tiny_run):
@@ -73,41 +89,21 @@ def test_rerun_has_nothing_to_do(tiny_run):
     assert "Nothing to be done" in proc.stdout + proc.stderr
 
 
-@pytest.mark.parametrize("bad,field", [
-    ({"D": 2.5}, "D"), ({"bc": "walls"}, "bc"), ({"protocol": "rsa"}, "protocol"),
-    ({"id": "bad id"}, "id"), ({"fit": {"q": [5.0, 30.0]}}, "r"),
-])
-def test_bad_config_is_refused_before_any_job(tmp_path, bad, field):
-    case = dict(TINY["cases"][0], **bad)
-    proc = snakemake(tmp_path, {"cases": [case]})
-    assert proc.returncode != 0
-    assert field in proc.stderr
-    assert not (tmp_path / "results").exists()
-
-
-CP_CASE = {"id": "c", "protocol": "cp", "D": 1.5, "N": 600, "m": 1, "bc": "periodic",
-           "phi": 0.66, "fit": FIT}
-
-
 @pytest.mark.parametrize("config,message", [
-    # cut out of a torus and called periodic again: disks from the two sides would touch
-    ({"cases": [TINY["cases"][1], dict(TINY["cases"][2], source="tiny-periodic")]},
-     "trim applies to bc = zero only"),
-    ({"cases": [TINY["cases"][0]], "structure": {"qr_max": 310}}, "qr_max"),
-    ({"cases": [dict(TINY["cases"][0], fit={"q": [5.0, 30.0], "r": [0.05, 2.0]})]},
-     "fit.r = [0.05, 2.0] must lie inside the grid"),
-    ({"cases": [dict(TINY["cases"][0], dt={"rebuild": 0.3})]}, "rebuild"),
-    ({"cases": [dict(CP_CASE, cp={"press": 1e-4})]}, "unknown cp parameters ['press']"),
-    ({"cases": [dict(CP_CASE, cp={"pressure": 1.0})]}, "cp.pressure = 1.0"),
-    ({"cases": [dict(CP_CASE, bc="zero")]}, "'periodic' was expected"),
-    ({"cases": [TINY["cases"][0]], "pores": {"neighbourhood": 6}}, "neighbourhood"),
-    # 1e-6 without a dot is a string to PyYAML; it is read as the number and range-checked
-    ({"cases": [TINY["cases"][0]], "structure": {"eps": "1e-20"}}, "1e-20 is less than"),
+    # a misspelt key was silently ignored (one trial ran); now the case and key are named
+    ({"cases": [dict(TINY["cases"][0], trails=5)]},
+     "case tiny-zero (protocol dt): unknown keys ['trails']"),
+    # R/a 100 at D 1.5 and N 3001 needs m = 3, and 3001 is no multiple of 3: was a job failure
+    ({"cases": [{k: v for k, v in dict(TINY["cases"][0], N=3001, ratio=100).items() if k != "m"}]},
+     "case tiny-zero: ratio = 100.0 with N = 3001 and D = 1.5 needs m = 3"),
+    ({"cases": [TINY["cases"][0]], "structure": {"eps": "1e-20"}}, "structure.eps = 1e-20"),
 ])
-def test_bad_config_blocks_are_refused_before_any_job(tmp_path, config, message):
+def test_bad_config_is_refused_in_a_dry_run(tmp_path, config, message):
+    """The checks of fracpack.scene (tests/unit/test_scene.py) run at parse time."""
     proc = snakemake(tmp_path, config, "-n")
     assert proc.returncode != 0
     assert message in proc.stdout + proc.stderr
+    assert not (tmp_path / "results-tiny").exists()
 
 
 def test_config_blocks_that_are_valid_parse(tmp_path):
@@ -123,7 +119,41 @@ def test_config_blocks_that_are_valid_parse(tmp_path):
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
     out = proc.stdout + proc.stderr
     assert "--phi-step 0.002" in out
-    assert not (tmp_path / "results").exists()
+    assert not (tmp_path / "results-tiny").exists()
+
+
+def _digests(root):
+    return {p: hashlib.sha256(p.read_bytes()).hexdigest() for p in sorted(root.rglob("*"))
+            if p.is_file()}
+
+
+OTHER = {"cases": [{"id": "other", "protocol": "dt", "D": 1.5, "N": 300, "m": 1, "bc": "zero",
+                    "phi": 0.7, "fit": FIT}],
+         "structure": {"nq": 30, "nr": 30}, "report": {"packing_figures": []}}
+
+
+def test_two_scenes_in_one_directory_do_not_write_over_each_other(tiny_run):
+    before = _digests(tiny_run / "results-tiny")
+    # a config.yaml in the directory must not lend the scene its keys (pixels, grids)
+    (tiny_run / "config.yaml").write_text(yaml.safe_dump(dict(TINY, structure={"nq": 77})))
+    proc = snakemake(tiny_run, OTHER, name="other")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert (tiny_run / "results-other/tables/exponents.csv").is_file()
+    assert read_h5(tiny_run / "results-other/other/curves.h5")[0]["q"].shape == (30,)
+    assert _digests(tiny_run / "results-tiny") == before
+    proc = snakemake(tiny_run, TINY, "-n")
+    assert "Nothing to be done" in proc.stdout + proc.stderr
+
+
+def test_missing_keys_take_the_documented_defaults(tmp_path):
+    """Not config.yaml's: the scene given with --configfile is the whole config."""
+    (tmp_path / "config.yaml").write_text(yaml.safe_dump(dict(TINY, results="results")))
+    one = dict(TINY["cases"][0], pores=False)
+    proc = snakemake(tmp_path, {"cases": [one]}, "-n", "-p", name="alone")
+    out = proc.stdout + proc.stderr
+    assert proc.returncode == 0, out[-2000:]
+    assert "--nq 300 " in out and "--nq 60" not in out   # the default, not config.yaml's 60
+    assert "results-alone/tiny-zero/trial-0/packing.h5" in out and " results/" not in out
 
 
 def test_lint_is_clean():

@@ -14,7 +14,7 @@ rule cp_start:
     params:
         options=dt_options,
     log:
-        "logs/cp_start/{case}/trial-{trial}.log",
+        f"{LOGS}/cp_start/{{case}}/trial-{{trial}}.log",
     conda:
         "../../envs/fracpack.yaml"
     threads: 1
@@ -39,7 +39,7 @@ rule cp_packing:
         options=cp_options,
         workdir=f"{RESULTS}/{{case}}/trial-{{trial}}/packing.lammps",
     log:
-        "logs/cp/{case}/trial-{trial}.log",
+        f"{LOGS}/cp/{{case}}/trial-{{trial}}.log",
     conda:
         "../../envs/fracpack.yaml"
     threads: cp_threads

@@ -11,7 +11,7 @@ rule dt_packing:
     params:
         options=dt_options,
     log:
-        "logs/dt/{case}/trial-{trial}.log",
+        f"{LOGS}/dt/{{case}}/trial-{{trial}}.log",
     conda:
         "../../envs/fracpack.yaml"
     threads: 1
@@ -33,9 +33,9 @@ rule trim_packing:
         case=ids_with("trim"),
         trial=r"\d+",
     params:
-        edge=trim_edge,
+        options=trim_options,
     log:
-        "logs/trim/{case}/trial-{trial}.log",
+        f"{LOGS}/trim/{{case}}/trial-{{trial}}.log",
     conda:
         "../../envs/fracpack.yaml"
     threads: 1
@@ -43,5 +43,5 @@ rule trim_packing:
         mem_mb=2000,
         runtime=10,
     shell:
-        "fracpack trim {input} --trim {params.edge} --out {output.packing} --gsd {output.gsd} "
+        "fracpack trim {input} {params.options} --out {output.packing} --gsd {output.gsd} "
         "--no-progress > {log} 2>&1"

@@ -13,7 +13,7 @@ rule gap_packing:
     params:
         options=gap_options,
     log:
-        "logs/gap/{case}/trial-0.log",
+        f"{LOGS}/gap/{{case}}/trial-0.log",
     conda:
         "../../envs/fracpack.yaml"
     threads: 1

@@ -9,12 +9,12 @@ rule pores:
     output:
         f"{RESULTS}/{{case}}/trial-{{trial}}/pores.h5",
     wildcard_constraints:
-        case=id_pattern(pore_case_ids()),
+        case=id_pattern(SCENE.pore_case_ids()),
         trial=r"\d+",
     params:
         options=pores_options,
     log:
-        "logs/pores/{case}/trial-{trial}.log",
+        f"{LOGS}/pores/{{case}}/trial-{{trial}}.log",
     conda:
         "../../envs/fracpack.yaml"
     threads: 2
@@ -32,15 +32,16 @@ rule pores_summary:
     output:
         f"{RESULTS}/{{case}}/pores-summary.h5",
     log:
-        "logs/pores_summary/{case}.log",
+        f"{LOGS}/pores_summary/{{case}}.log",
     conda:
         "../../envs/fracpack.yaml"
     threads: 1
     resources:
         mem_mb=2000,
         runtime=10,
-    script:
-        "../../scripts/pores.py"
+    shell:
+        "fracpack pores-summary {input.pores} --packings {input.packings} --out {output} "
+        "--case {wildcards.case} --no-progress > {log} 2>&1"
 
 
 rule pores_table:
@@ -52,15 +53,18 @@ rule pores_table:
         md=f"{RESULTS}/tables/pores.md",
         tex=f"{RESULTS}/tables/pores.tex",
     log:
-        "logs/pores_table/pores.log",
+        f"{LOGS}/pores_table/pores.log",
     conda:
         "../../envs/fracpack.yaml"
     threads: 1
     resources:
         mem_mb=1000,
         runtime=5,
-    script:
-        "../../scripts/pores.py"
+    params:
+        stem=table_stem,
+    shell:
+        "fracpack pores-table {input.summaries} --alpha {input.alpha} --out {params.stem} "
+        "--no-progress > {log} 2>&1"
 
 
 rule pores_figures:
@@ -72,15 +76,17 @@ rule pores_figures:
                        f"{RESULTS}/figures/pores-distributions.pdf"],
         erosion=[f"{RESULTS}/figures/erosion.png", f"{RESULTS}/figures/erosion.pdf"],
     params:
-        erosion=PORES.get("erosion", {}),
-        neighbourhood=PORES["neighbourhood"],
+        options=erosion_options,
     log:
-        "logs/pores_figures/pores.log",
+        f"{LOGS}/pores_figures/pores.log",
     conda:
         "../../envs/fracpack.yaml"
     threads: 1
     resources:
         mem_mb=2000,
         runtime=10,
-    script:
-        "../../scripts/pores.py"
+    shell:
+        "(fracpack plot pores {input.summaries} --out {output.distributions[0]} "
+        "--out {output.distributions[1]} --no-progress && "
+        "fracpack plot erosion {input.packing} {params.options} --out {output.erosion[0]} "
+        "--out {output.erosion[1]} --no-progress) > {log} 2>&1"

@@ -11,15 +11,17 @@ rule exponents_table:
         md=f"{RESULTS}/tables/exponents.md",
         tex=f"{RESULTS}/tables/exponents.tex",
     log:
-        "logs/report/exponents.log",
+        f"{LOGS}/report/exponents.log",
     conda:
         "../../envs/fracpack.yaml"
     threads: 1
     resources:
         mem_mb=2000,
         runtime=10,
-    script:
-        "../../scripts/report.py"
+    params:
+        stem=table_stem,
+    shell:
+        "fracpack table {input} --out {params.stem} --no-progress > {log} 2>&1"
 
 
 rule structure_figure:
@@ -31,15 +33,16 @@ rule structure_figure:
     wildcard_constraints:
         kind="S|M",
     log:
-        "logs/report/structure-{kind}.log",
+        f"{LOGS}/report/structure-{{kind}}.log",
     conda:
         "../../envs/fracpack.yaml"
     threads: 1
     resources:
         mem_mb=2000,
         runtime=10,
-    script:
-        "../../scripts/report.py"
+    shell:
+        "fracpack plot curves {input} --kind {wildcards.kind} --out {output.png} "
+        "--out {output.pdf} --no-progress > {log} 2>&1"
 
 
 rule packing_figure:
@@ -51,12 +54,13 @@ rule packing_figure:
     wildcard_constraints:
         case=id_pattern(CASES),
     log:
-        "logs/report/packing-{case}.log",
+        f"{LOGS}/report/packing-{{case}}.log",
     conda:
         "../../envs/fracpack.yaml"
     threads: 1
     resources:
         mem_mb=2000,
         runtime=10,
-    script:
-        "../../scripts/report.py"
+    shell:
+        "fracpack plot packing {input} --out {output.png} --out {output.pdf} --no-progress "
+        "> {log} 2>&1"

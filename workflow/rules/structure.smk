@@ -13,17 +13,18 @@ rule structure_trial:
         case=id_pattern(CASES),
         trial=r"\d+",
     params:
-        argv=structure_argv,
+        options=structure_options,
     log:
-        "logs/structure/{case}/trial-{trial}.log",
+        f"{LOGS}/structure/{{case}}/trial-{{trial}}.log",
     conda:
         "../../envs/fracpack.yaml"
     threads: 2
     resources:
         mem_mb=4000,
         runtime=30,
-    script:
-        "../../scripts/structure.py"
+    shell:
+        "fracpack structure {input} --out {output} {params.options} --threads {threads} "
+        "--no-progress > {log} 2>&1"
 
 
 rule structure_case:
@@ -34,14 +35,15 @@ rule structure_case:
     wildcard_constraints:
         case=id_pattern(CASES),
     params:
-        argv=fit_argv,
+        options=fit_options,
     log:
-        "logs/structure_case/{case}.log",
+        f"{LOGS}/structure_case/{{case}}.log",
     conda:
         "../../envs/fracpack.yaml"
     threads: 1
     resources:
         mem_mb=1000,
         runtime=5,
-    script:
-        "../../scripts/structure.py"
+    shell:
+        "fracpack average {input} --out {output} --case {wildcards.case} {params.options} "
+        "--no-progress > {log} 2>&1"

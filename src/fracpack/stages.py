@@ -1,0 +1,317 @@
+"""The workflow's stages: one function per stage, from input files to output files.
+
+Each stage takes paths and one settings object (:mod:`fracpack.settings`), checks its
+inputs before any expensive work, calls the science modules (arrays in, arrays out)
+and writes its outputs atomically through :mod:`fracpack.io`. The ``fracpack`` command
+line parses options into settings and calls these; the Snakemake rules call the command
+line. Every stage logs what it wrote.
+"""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+
+import numpy as np
+
+from . import io
+from .disks import ConfigError, check_bc
+from .settings import (DTSettings, ErosionSettings, FitSettings, GapSettings, PoreSettings,
+                       StructureSettings, TrimSettings)
+
+log = logging.getLogger("fracpack")
+
+
+def gsd_path(out, gsd=None, *, no_gsd: bool = False) -> Path | None:
+    """Where the GSD copy of a packing goes: ``gsd``, else beside ``out`` (suffix .gsd)."""
+    if no_gsd:
+        return None
+    return Path(gsd) if gsd else Path(out).with_suffix(".gsd")
+
+
+def _existing(path, what: str) -> Path:
+    if not Path(path).is_file():
+        raise ConfigError(f"{what} file {path} does not exist")
+    return Path(path)
+
+
+def read_packing(path) -> io.Packing:
+    """The packing of an input file (an error naming the file if there is none)."""
+    return io.read_packing(_existing(path, "packing"))
+
+
+def write_packing(packing: io.Packing, out, gsd: Path | None) -> None:
+    """The one writer of packings: the HDF5 contract layout and, if ``gsd``, its GSD copy."""
+    io.write_packing(out, packing)
+    if gsd is not None:
+        io.write_gsd(gsd, packing)
+    log.info("wrote %s: N = %d, phi = %.6f", out, packing.N, packing.phi)
+
+
+def use_threads(threads: int | None) -> None:
+    """Check a thread count and give numba that many (None: leave numba's default)."""
+    import numba
+
+    if threads is None:
+        return
+    if not 1 <= threads <= numba.config.NUMBA_NUM_THREADS:
+        raise ConfigError(f"threads = {threads} is outside the allowed range "
+                          f"[1, {numba.config.NUMBA_NUM_THREADS}]")
+    numba.set_num_threads(threads)
+
+
+# ---------------------------------------------------------------- packings
+
+
+def pack_dt(settings: DTSettings, out, *, gsd: Path | None = None,
+            trim: TrimSettings | None = None, progress: bool = False) -> io.Packing:
+    """A DT packing of a power-law disk set (methods.md sections 1-2), optionally trimmed.
+
+    Raises
+    ------
+    fracpack.dt.PackingFailed
+        When the target phi is not reached (``phi_policy: target``).
+    """
+    from . import dt
+    from .disks import power_law_disks, trial_rng
+
+    s = settings
+    if trim is not None and s.bc != "zero":
+        raise ConfigError("trim applies to bc = zero only")
+    disks = power_law_disks(s.D, s.N, s.phi, m=s.m, ratio=s.ratio)
+    attrs = dict(disks.attrs(), seed=s.seed, trial=s.trial, phi_target=s.phi)
+    packing = dt.pack_power_law(
+        disks, s.bc, lambda: trial_rng(s.seed, s.trial), policy=s.phi_policy,
+        phi_step=s.phi_step, progress=progress, attrs=attrs, rebuild_fraction=s.rebuild_fraction,
+        max_failures=s.max_failures, triangulation=s.triangulation, placement=s.placement)
+    if trim is not None:
+        packing = dt.trim(packing, trim.trim)
+    write_packing(packing, out, gsd)
+    return packing
+
+
+def pack_cp(start, out, params, *, protocol: str = "cp", workdir=None, gsd: Path | None = None,
+            keep_state: bool = False, progress: bool = False):
+    """A CP or DT+CP packing: the start packing compressed in LAMMPS (methods.md section 3).
+
+    ``params`` is a :class:`fracpack.cp.CPParams`; the run and its writing are
+    :func:`fracpack.cp.pack_file`'s.
+
+    Raises
+    ------
+    fracpack.cp.CPError
+        When the LAMMPS run fails or its final state is unusable.
+    """
+    from . import cp
+
+    _existing(start, "start packing")
+    result = cp.pack_file(start, out, params.validated(), protocol=protocol, workdir=workdir,
+                          gsd=gsd, progress=progress, keep_state=keep_state)
+    a = result.packing.attrs
+    log.info("wrote %s: N = %d, phi %.6f -> %.6f, P/p_a = %.5f, %d steps in %.0f s",
+             out, result.packing.N, a["phi_start"], result.packing.phi,
+             a["cp_P_final"] / params.pressure, a["cp_steps"], a["cp_wall_seconds"])
+    return result
+
+
+def pack_gap(settings: GapSettings, out, *, gsd: Path | None = None,
+             progress: bool = False) -> io.Packing:
+    """The windowed space-filling bearing (methods.md section 4)."""
+    from . import gap
+
+    s = settings.validated()
+    packing = gap.gap_packing(s.ratio, s.n1, s.n2, s.window(), progress=progress)
+    write_packing(packing, out, gsd)
+    return packing
+
+
+def trim(packing_path, out, settings: TrimSettings, *, gsd: Path | None = None) -> io.Packing:
+    """The boundary-trimmed copy of a zero-BC packing (methods.md section 2)."""
+    from . import dt
+
+    settings.validated()
+    packing = dt.trim(read_packing(packing_path), settings.trim)
+    write_packing(packing, out, gsd)
+    return packing
+
+
+# ---------------------------------------------------------------- structure
+
+
+def structure(packing_path, out, settings: StructureSettings, *, threads: int = 1) -> dict:
+    """S(q), smoothed S(q) and M(r) of one packing (methods.md section 5); the curves' attrs."""
+    from . import structure as st
+
+    s = settings.validated()
+    qR = st.log_grid(s.qR_min, s.qR_max, s.nq)
+    rR = st.log_grid(s.rR_min, s.rR_max, s.nr)
+    use_threads(threads)
+    packing = read_packing(packing_path)
+    check_bc(packing.bc)
+    R = float(packing.radii.max())
+    s.check_packing(R, packing.bc)
+    sigma_r = s.sigma_r_for(str(packing.attrs.get("protocol", "")))
+    res = st.analyse(packing.positions, packing.radii, packing.bc, qR=qR, rR=rR,
+                     sigma_r=sigma_r, eps=s.eps, max_vectors=s.max_vectors, nthreads=threads)
+    attrs = dict(packing.attrs, R=R, sigma_r=sigma_r, eps=s.eps, max_vectors=s.max_vectors,
+                 packing=str(packing_path))
+    io.write_curves(out, {k: v for k, v in res.items() if k != "R"}, attrs)
+    log.info("wrote %s", out)
+    return attrs
+
+
+def case_id(path, attrs) -> str:
+    """A case file's case id: its ``case`` attribute, else its directory's name."""
+    return str(attrs.get("case", Path(path).resolve().parent.name))
+
+
+def average(curve_paths, out, fit: FitSettings, *, case: str | None = None) -> dict:
+    """Trial means and standard errors of a case's curves, with its fit ranges; the attrs.
+
+    The case's description (phi, N, R) is the mean over trials, each trial's value kept
+    as ``<key>_trials``; the per-trial labels (trial, seed, packing) are dropped.
+    """
+    from .structure import average_trials
+
+    fit.validated()
+    trials = [io.read_h5(_existing(c, "curves")) for c in curve_paths]
+    data = average_trials([d for d, _ in trials])
+    attrs = dict(trials[0][1])
+    for key in ("trial", "seed", "packing"):
+        attrs.pop(key, None)
+    for key in ("phi", "N", "R"):
+        vals = np.array([float(a[key]) for _, a in trials])
+        attrs[key] = float(vals.mean())
+        attrs[key + "_trials"] = vals
+    attrs.update(trials=len(trials), case=case or Path(out).resolve().parent.name)
+    if fit.q is not None:
+        attrs["fit_q"] = np.array(fit.q)
+    if fit.r is not None:
+        attrs["fit_r"] = np.array(fit.r)
+    io.write_curves(out, data, attrs)
+    log.info("wrote %s: %d trials", out, len(trials))
+    return attrs
+
+
+def _read_cases(paths) -> list[tuple[str, dict, dict]]:
+    """(case id, datasets, attrs) of case files (curves or pore summaries)."""
+    cases = []
+    for c in [_existing(p, "case") for p in paths]:
+        data, attrs = io.read_h5(c)
+        cases.append((case_id(c, attrs), data, attrs))
+    return cases
+
+
+def exponents_table(case_curves, stem) -> list[dict]:
+    """Table I: alpha and D_f of each case, as STEM.csv, STEM.md and STEM.tex; the rows."""
+    from . import tables
+
+    rows = [tables.exponent_row(cid, data, attrs) for cid, data, attrs in _read_cases(case_curves)]
+    stem = str(stem)
+    tables.write_exponents(rows, stem + ".csv", stem + ".md", stem + ".tex")
+    for r in rows:
+        log.info("%s: alpha = %.3f ± %.3f, D_f = %.3f ± %.3f", r["case"], r["alpha"],
+                 r["alpha_err"], r["D_f"], r["D_f_err"])
+    log.info("wrote %s (.md, .tex): %d cases", stem + ".csv", len(rows))
+    return rows
+
+
+# ---------------------------------------------------------------- pores
+
+
+def pores(packing_path, out, settings: PoreSettings, *, threads: int | None = None) -> dict:
+    """The pores of one packing and their parameters (methods.md section 6); the attrs."""
+    from . import pores as pr
+
+    s = settings.validated()
+    use_threads(threads)
+    ps, attrs = pr.analyse_packing(read_packing(packing_path), pixels=s.pixels,
+                                   neighbourhood=s.neighbourhood, count=s.count,
+                                   p_range=s.p_range, c_range=s.c_range, exact=s.exact)
+    io.write_pores(out, ps.centers, ps.radii, attrs)
+    log.info("wrote %s: %d pore disks, F_p = %.4g, d/a = %.4g, D_p = %.3f, D_c = %.3f",
+             out, attrs["K"], attrs["F_p"], attrs["d_over_a"], attrs["D_p"], attrs["D_c"])
+    return attrs
+
+
+def pores_summary(pores_paths, packing_paths, out, *, case: str) -> dict:
+    """Trial means and standard errors of one case's pore parameters; the attrs."""
+    from . import pores as pr
+
+    for p in pores_paths:
+        _existing(p, "pores")
+    for p in packing_paths:
+        _existing(p, "packing")
+    data, attrs = pr.summarize(list(map(str, pores_paths)), list(map(str, packing_paths)))
+    attrs = dict(attrs, case=case)
+    io.write_h5(out, data, attrs)
+    log.info("wrote %s from %d trials: D_p = %.3f, D_c = %.3f", out, len(pores_paths),
+             attrs["D_p"], attrs["D_c"])
+    return attrs
+
+
+def pores_table(summary_paths, alpha_csv, stem) -> None:
+    """Table II from the cases' pore summaries (alpha from Table I's CSV), STEM.csv/.md/.tex."""
+    from . import plots_pores
+
+    summaries = [(cid, attrs) for cid, _, attrs in _read_cases(summary_paths)]
+    stem = str(stem)
+    plots_pores.write_pores_table(summaries, stem + ".csv", stem + ".md", stem + ".tex",
+                                  alpha=plots_pores.read_alpha(_existing(alpha_csv, "Table I")))
+    log.info("wrote %s (.md, .tex): %d cases", stem + ".csv", len(summaries))
+
+
+# ---------------------------------------------------------------- figures
+
+
+def figure_curves(case_curves, kind: str, outs) -> None:
+    """S_smooth against qR (kind S) or M against r/R (kind M) of several cases."""
+    from . import plots
+
+    if kind not in ("S", "M"):
+        raise ConfigError(f"kind = {kind!r} is not allowed; choose S or M")
+    plots.plot_curves(_read_cases(case_curves), outs, kind)
+    log.info("wrote %s", ", ".join(map(str, outs)))
+
+
+def figure_packing(packing_path, outs, *, window=None, pores_path=None) -> None:
+    """A packing with its disks drawn (and the pore disks of ``pores_path``)."""
+    from . import plots
+    from .disks import check_range
+
+    if window:
+        check_range("window side", window[2], 0.0, 1.0, high_open=False)
+    packing = read_packing(packing_path)
+    pore_disks = None
+    if pores_path:
+        d, _ = io.read_h5(_existing(pores_path, "pores"))
+        pore_disks = (d["centers"], d["radii"])
+    title = (f"{packing.attrs.get('protocol', '')} {packing.bc}, N = {packing.N}, "
+             f"phi = {packing.phi:.3f}")
+    plots.plot_packing(packing.positions, packing.radii, packing.bc, outs, window=window,
+                       pores=pore_disks, title=title)
+    log.info("wrote %s", ", ".join(map(str, outs)))
+
+
+def figure_pore_distributions(summary_paths, outs) -> None:
+    """N_p(r) and N(r) + N_p(r) of the cases' pore summaries."""
+    from . import plots_pores
+
+    plots_pores.plot_distributions(_read_cases(summary_paths), outs)
+    log.info("wrote %s", ", ".join(map(str, outs)))
+
+
+def figure_erosion(packing_path, outs, erosion: ErosionSettings, *,
+                   neighbourhood: int = PoreSettings.neighbourhood) -> None:
+    """The erosion picture: the distance map around the largest pore of a packing."""
+    from . import plots_pores
+    from . import pores as pr
+
+    e = erosion.validated()
+    PoreSettings.check_fields(neighbourhood=neighbourhood)
+    packing = read_packing(packing_path)
+    window, _ = pr.erosion_window(packing.positions, packing.radii, packing.bc,
+                                  neighbourhood=neighbourhood, pixels=e.pixels, size=e.size)
+    plots_pores.plot_erosion(window, outs, eps=1.0 / e.pixels)
+    log.info("wrote %s (erosion of %s, %d pixels)", ", ".join(map(str, outs)), packing_path,
+             e.pixels)
