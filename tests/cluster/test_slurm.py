@@ -258,8 +258,13 @@ def test_cancelled_job_reruns_cleanly(scene):
     reruns = [j for j, log in submitted_jobs(scene["second"]).items()
               if ("cp_packing", "case=slurm-cp, trial=0") in executed_jobs(log.read_text())]
     assert len(reruns) == 1 and records[reruns[0]]["JobState"] == "COMPLETED"
-    # the start packing, made in a job of its own, is kept, not made again
-    assert not any(rule == "cp_start" for rule, _ in executed_jobs(scene["second"]))
+    # what the first invocation finished is kept, not made again: the start packing of
+    # the cancelled CP run too (it is a job of its own)
+    finished_first = set()
+    for jobid, log in submitted_jobs(scene["first"]).items():
+        finished_first |= set(executed_jobs(log.read_text(), finished_only=True))
+    assert ("cp_start", "case=slurm-cp, trial=0") in finished_first
+    assert not finished_first & set(executed_jobs(scene["second"]))
     dry = subprocess.run(snakemake_argv(scene["slurm"], "-n"), capture_output=True, text=True)
     assert dry.returncode == 0 and "Nothing to be done" in dry.stdout + dry.stderr
 
