@@ -29,12 +29,16 @@ die() {
 
 say() { echo "local-slurm: $*"; }
 
-# pid from a pid file when that process is alive
+# pid of daemon $1 from its pid file when that process is alive and is that daemon
+# (a pid file left by a killed daemon may name a zombie or, later, another process)
 alive_pid() {
-    local file=$1 pid
-    [[ -s $file ]] || return 1
-    pid=$(<"$file")
-    [[ $pid =~ ^[0-9]+$ ]] && kill -0 "$pid" 2>/dev/null && echo "$pid"
+    local name=$1 pid state
+    [[ -s $DIR/run/$name.pid ]] || return 1
+    pid=$(<"$DIR/run/$name.pid")
+    [[ $pid =~ ^[0-9]+$ && -r /proc/$pid/stat ]] || return 1
+    [[ $(cat "/proc/$pid/comm" 2>/dev/null) == "$name" ]] || return 1
+    state=$(sed 's/^.*) //' "/proc/$pid/stat" | cut -d' ' -f1)
+    [[ $state != Z ]] && echo "$pid"
 }
 
 install_packages() {
@@ -110,7 +114,7 @@ EOF
 }
 
 start_munged() {
-    if alive_pid "$DIR/run/munged.pid" >/dev/null; then
+    if alive_pid munged >/dev/null; then
         return
     fi
     if [[ ! -s $DIR/munge/munge.key ]]; then
@@ -129,7 +133,7 @@ start_munged() {
 
 start_daemon() {
     local name=$1
-    if alive_pid "$DIR/run/$name.pid" >/dev/null; then
+    if alive_pid "$name" >/dev/null; then
         return
     fi
     "$name" -f "$CONF" ||
@@ -163,7 +167,7 @@ wait_idle() {
 start() {
     [[ $(id -u) == 0 ]] || die "start needs root (the daemons run as root: SlurmUser=root)"
     mkdir -p "$DIR"/{log,run,state,spool,munge}
-    chmod 700 "$DIR/munge"
+    chmod 755 "$DIR/munge"   # the socket must be reachable; the key itself is 0600
     install_packages
     link_system_conf
     if all_running; then
@@ -184,16 +188,16 @@ start() {
 all_running() {
     local name
     for name in munged slurmctld slurmd; do
-        alive_pid "$DIR/run/$name.pid" >/dev/null || return 1
+        alive_pid "$name" >/dev/null || return 1
     done
 }
 
 # ask a daemon to stop (SIGTERM to its pid) and wait until it is gone
 stop_daemon() {
     local name=$1 pid waited=0
-    pid=$(alive_pid "$DIR/run/$name.pid") || return 0
+    pid=$(alive_pid "$name") || return 0
     kill "$pid"
-    while kill -0 "$pid" 2>/dev/null; do
+    while alive_pid "$name" >/dev/null; do
         ((waited < 30)) || die "$name (pid $pid) did not stop within 30 s"
         sleep 1
         waited=$((waited + 1))
@@ -211,7 +215,7 @@ stop() {
 status() {
     local name pid rc=0
     for name in munged slurmctld slurmd; do
-        if pid=$(alive_pid "$DIR/run/$name.pid"); then
+        if pid=$(alive_pid "$name"); then
             say "$name running (pid $pid)"
         else
             say "$name not running"
