@@ -130,4 +130,5 @@ def test_attrs_are_the_fields():
     s = VALID[PoreSettings]
     assert s.attrs() == {f.name: getattr(s, f.name) for f in dataclasses.fields(s)}
     assert set(CPParams().attrs()) == {f"cp_{f.name}" for f in dataclasses.fields(CPParams)
-                                       if f.name not in ("threads", "launcher")}
+                                       if f.name not in ("threads", "ranks", "launcher",
+                                                         "restart_every")}
