@@ -176,10 +176,11 @@ class CPParams(Settings):
     max_overlap: float = _param(0.05, "largest allowed overlap r_i + r_j - d_ij of the final "
                                       "state (a)")
     threads: int = _param(1, "OpenMP threads of LAMMPS (-sf omp); 1 runs the plain styles")
-    ranks: int = _param(1, "MPI ranks of LAMMPS; more than one runs it under the mpiexec of the "
-                           "mpich package (or under `launcher`)")
-    launcher: str = _param("", "command prefix for MPI runs, e.g. 'srun -n {ranks}' ({ranks} is "
-                               "replaced); empty: mpiexec -n {ranks} when ranks > 1")
+    ranks: int = _param(1, "MPI ranks of LAMMPS; more than one runs it on this node under the "
+                           "mpiexec of the mpich package (or under `launcher`)")
+    launcher: str = _param("", "command prefix for MPI runs, e.g. 'srun -n {ranks}' across "
+                               "nodes ({ranks} is replaced); empty: mpiexec -launcher fork -n "
+                               "{ranks} when ranks > 1")
     restart_every: int = _param(20_000, "steps between LAMMPS restart files (a multiple of "
                                          "check_every; 0: none); an interrupted run resumes "
                                          "from the newest complete one")
@@ -393,7 +394,10 @@ def lammps_command(params: CPParams) -> tuple[list[str], dict]:
     launcher = params.launcher
     if not launcher and params.ranks > 1:
         mpiexec = Path(sys.executable).with_name("mpiexec")
-        launcher = f"{shlex.quote(str(mpiexec)) if mpiexec.exists() else 'mpiexec'} -n {{ranks}}"
+        # fork: the ranks run on this node, also inside a Slurm job (hydra would otherwise
+        # start them through srun as a job step the allocation may not allow)
+        launcher = (f"{shlex.quote(str(mpiexec)) if mpiexec.exists() else 'mpiexec'} "
+                    "-launcher fork -n {ranks}")
     prefix = _split_command("cp.launcher", launcher.replace("{ranks}", str(int(params.ranks))))
     return prefix + cmd, env
 

@@ -56,14 +56,15 @@ def trim_options(wildcards):
 
 
 def cp_options(wildcards):
-    """Options of `fracpack pack cp`; the rule passes --threads {threads} itself."""
+    """Options of `fracpack pack cp`, its threads and MPI ranks included."""
     case = case_of(wildcards)
     protocol = "dt+cp" if case.protocol == "dtcp" else "cp"
-    return f"--protocol {protocol} {case.cp.to_argv(skip=('threads',))}"
+    return f"--protocol {protocol} {case.cp.to_argv()}"
 
 
 def cp_threads(wildcards):
-    return case_of(wildcards).cp.threads
+    """Cores a CP job reserves: its MPI ranks times the OpenMP threads of each."""
+    return case_of(wildcards).cp.ranks * case_of(wildcards).cp.threads
 
 
 def cp_runtime(wildcards):

@@ -48,5 +48,5 @@ rule cp_packing:
         runtime=cp_runtime,
     shell:
         "fracpack pack cp --from {input.start} --out {output.packing} --gsd {output.gsd} "
-        "--workdir {params.workdir} {params.options} --threads {threads} --no-progress "
+        "--workdir {params.workdir} {params.options} --no-progress "
         "> {log} 2>&1"
