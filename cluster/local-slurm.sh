@@ -51,7 +51,8 @@ install_packages() {
     apt-get update -qq || die "apt-get update failed"
     DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
         slurm-wlm munge >"$DIR/log/apt.log" 2>&1 ||
-        die "apt-get install slurm-wlm munge failed; see $DIR/log/apt.log: $(tail -3 "$DIR/log/apt.log")"
+        die "apt-get install slurm-wlm munge failed ($DIR/log/apt.log):" \
+            "$(tail -3 "$DIR/log/apt.log")"
 }
 
 link_system_conf() {

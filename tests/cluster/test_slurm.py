@@ -196,7 +196,8 @@ def scene(node_cpus, tmp_path_factory):
     cancelled = None
     deadline = time.monotonic() + TIMEOUT
     while cancelled is None and time.monotonic() < deadline and first.proc.poll() is None:
-        cp_jobs = [j for j, log in submitted_jobs(first.output).items() if "rule_cp_packing" in str(log)]
+        cp_jobs = [j for j, log in submitted_jobs(first.output).items()
+                   if "rule_cp_packing" in str(log)]
         if cp_jobs and thermo.exists() and len(thermo.read_text().splitlines()) >= 5:
             assert not (slurm_dir / CP_TRIAL / "packing.h5").exists()
             subprocess.run(["scancel", cp_jobs[0]], check=True)
