@@ -64,7 +64,7 @@ def full_run(work, n, m, phi_start=0.66, seed=1, **params):
     t = res.thermo
     near = np.abs(t[:, 2] / a["cp_pressure"] - 1.0) < 0.01
     return {"N": n, "ratio": ratio, "steps": a["cp_steps"],
-            "steps_pa": int(t[np.argmax(near), 0]), "wall": a["cp_wall_seconds"],
+            "steps_pa": int(t[np.argmax(near), 0]), "wall": res.wall_seconds,
             "phi": res.packing.phi, "phi_at_pa": float(t[np.argmax(near), 1]),
             "overlap": a["cp_max_overlap_a"], "rattlers": a["cp_rattler_fraction"],
             "load": ld, "params": params}

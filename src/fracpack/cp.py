@@ -237,11 +237,15 @@ class CPResult:
         Rows of (step, phi, P, KE, KE_contact, n_contact, L), LAMMPS units.
     workdir : Path
         Directory holding the rendered input, the log and the thermo table.
+    wall_seconds : float
+        Wall time of the LAMMPS run of this call (since the resume, if it resumed); logged,
+        not stored in the packing, so that the same start and settings give the same bytes.
     """
 
     packing: Packing
     thermo: np.ndarray
     workdir: Path
+    wall_seconds: float
 
 
 def collision_time(m_min: float = math.pi, kn: float = KN) -> float:
@@ -740,7 +744,7 @@ def run_cp(start: Packing, params: CPParams, workdir, *, protocol: str = "cp",
         "protocol": protocol, "bc": "periodic",
         "start_protocol": start.attrs.get("protocol", "unknown"),
         "phi_start": start.phi,
-        "cp_steps": step, "cp_wall_seconds": wall, "cp_resumed_from_step": resumed_from,
+        "cp_steps": step, "cp_resumed_from_step": resumed_from,
         "cp_P_lammps": float(last[2]), "cp_ke_per_disk": float(last[3]),
         "cp_ke_contact": float(last[4]),
         "cp_rattler_fraction": 1.0 - float(last[5]) / len(rad0),
@@ -752,7 +756,7 @@ def run_cp(start: Packing, params: CPParams, workdir, *, protocol: str = "cp",
     for _, path in restart_files(workdir):
         path.unlink()
     (workdir / FINGERPRINT_NAME).unlink(missing_ok=True)
-    return CPResult(packing=packing, thermo=thermo, workdir=workdir)
+    return CPResult(packing=packing, thermo=thermo, workdir=workdir, wall_seconds=wall)
 
 
 def _resumable(workdir: Path, fingerprint: str) -> list[tuple[int, Path]]:

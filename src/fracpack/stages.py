@@ -110,7 +110,7 @@ def pack_cp(start, out, params, *, protocol: str = "cp", workdir=None, gsd: Path
     a = result.packing.attrs
     log.info("wrote %s: N = %d, phi %.6f -> %.6f, P/p_a = %.5f, %d steps in %.0f s",
              out, result.packing.N, a["phi_start"], result.packing.phi,
-             a["cp_P_final"] / params.pressure, a["cp_steps"], a["cp_wall_seconds"])
+             a["cp_P_final"] / params.pressure, a["cp_steps"], result.wall_seconds)
     return result
 
 

@@ -20,8 +20,6 @@ import threading
 import time
 from pathlib import Path
 
-import h5py
-import numpy as np
 import pytest
 
 REPO = Path(__file__).resolve().parents[2]
@@ -32,8 +30,6 @@ JOBCOMP = SLURM_DIR / "log" / "jobcomp.txt"
 # the tables need every packing, curve and pore file; the figures are left out (time)
 TARGETS = ["results/tables/exponents.csv", "results/tables/pores.csv"]
 CP_TRIAL = Path("results/slurm-cp/trial-0")
-# CP packings record the run's wall time; everything else in them must match
-WALL_CLOCK_ATTRS = {"cp_wall_seconds"}
 UP_STATES = ("idle", "mixed", "allocated", "completing")
 TIMEOUT = 900   # seconds for one snakemake invocation
 
@@ -159,22 +155,6 @@ def tres_mem_mb(rec):
     return int(mem.group(1))
 
 
-def h5_content(path):
-    """{(object, what): bytes} of every dataset and attribute of an HDF5 file."""
-    content = {}
-
-    def add(name, obj):
-        for key, value in obj.attrs.items():
-            content[(name, "@" + key)] = np.asarray(value).tobytes()
-        if isinstance(obj, h5py.Dataset):
-            content[(name, "data")] = np.asarray(obj[()]).tobytes()
-
-    with h5py.File(path, "r") as f:
-        add("/", f)
-        f.visititems(add)
-    return content
-
-
 def result_files(root):
     """The packings, curves, pore files and tables under root/results, relative."""
     return sorted(p.relative_to(root) for p in (root / "results").rglob("*")
@@ -276,12 +256,5 @@ def test_outputs_are_those_of_a_local_run(scene):
     assert files == result_files(slurm)
     assert {p.suffix for p in files} >= {".h5", ".csv"}
     for rel in files:
-        a, b = (local / rel).read_bytes(), (slurm / rel).read_bytes()
-        if a == b:
-            continue
-        # only a CP run's wall time may differ, in the packing and the curves that copy it
-        ca, cb = h5_content(local / rel), h5_content(slurm / rel)
-        assert ca.keys() == cb.keys(), rel
-        differ = {what for (obj, what) in ca if ca[(obj, what)] != cb[(obj, what)]}
-        assert differ <= {"@" + attr for attr in WALL_CLOCK_ATTRS}, (rel, differ)
+        assert (local / rel).read_bytes() == (slurm / rel).read_bytes(), rel
     print(f"\nscene through Slurm and locally: {scene['seconds']:.0f} s")

@@ -116,10 +116,21 @@ $defs:
         type: integer
         default: 1
         description: OpenMP threads of LAMMPS (-sf omp); 1 runs the plain styles
+      ranks:
+        type: integer
+        default: 1
+        description: MPI ranks of LAMMPS; more than one runs it on this node under the mpiexec of the
+          mpich package (or under `launcher`)
       launcher:
         type: string
         default: ''
-        description: 'command prefix for MPI runs, e.g. ''mpiexec -n 4''; empty: one rank'
+        description: 'command prefix for MPI runs, e.g. ''srun -n {ranks}'' across nodes ({ranks} is replaced);
+          empty: mpiexec -launcher fork -n {ranks} when ranks > 1'
+      restart_every:
+        type: integer
+        default: 20000
+        description: 'steps between LAMMPS restart files (a multiple of check_every; 0: none); an interrupted
+          run resumes from the newest complete one'
       runtime:
         type: integer
         minimum: 1
