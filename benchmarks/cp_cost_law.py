@@ -110,10 +110,11 @@ PROJECTED = (("cp-292", 1.5, 125_000, 292), ("cp-1575", 1.5, 125_000, 1575),
 def power_fit(ratio, n, steps):
     """Least squares of ln steps = ln A + b ln(R/a) [+ c ln N]; (coefficients, covariance).
 
-    The N term is fitted only when the runs span more than one N.
+    The N term is fitted only when the runs span a factor of 1.5 or more in N (runs at
+    "about 10000", e.g. 9980 and 10000, do not fix an exponent of N).
     """
     cols = [np.ones(len(steps)), np.log(ratio)]
-    if len(set(n)) > 1:
+    if max(n) / min(n) >= 1.5:
         cols.append(np.log(n))
     X = np.stack(cols, axis=1)
     y = np.log(steps)
