@@ -27,6 +27,7 @@ CURVE_POINTS = 120
 
 
 def _check_disks(positions, radii):
+    """Positions (N, 2) and radii (N,) as contiguous float64, finite, radii in (0, 0.5)."""
     positions = np.ascontiguousarray(positions, dtype=np.float64)
     radii = np.ascontiguousarray(radii, dtype=np.float64)
     if positions.ndim != 2 or positions.shape[1] != 2 or radii.shape != (positions.shape[0],):
@@ -40,7 +41,7 @@ def _check_disks(positions, radii):
 
 
 # ----------------------------------------------------------------------------
-# pores of a packing
+# pore sets and their normalisation
 # ----------------------------------------------------------------------------
 
 @dataclass
@@ -88,11 +89,23 @@ class PoreSet:
                 "bc": self.bc, "count": self.count, "K": len(self.radii)}
 
 
+def covered_area(radii) -> float:
+    """pi * sum r**2: the area disks of these radii cover, overlaps counted (box units)."""
+    return float(np.pi * np.sum(np.asarray(radii, dtype=np.float64) ** 2))
+
+
+def packing_fraction(disk_radii) -> float:
+    """phi of disjoint disks in the unit square, checked to lie in (0, 1)."""
+    phi = covered_area(disk_radii)
+    if not 0.0 < phi < 1.0:
+        raise ConfigError(f"phi = {phi} of the disks is outside the allowed range (0, 1)")
+    return phi
+
+
 def mean_gap(radii) -> float:
     """d = 2 (1 - phi) / L_tot: the mean width of the pore space (box units)."""
     radii = np.asarray(radii, dtype=np.float64)
-    phi = float(np.pi * np.sum(radii**2))
-    return 2.0 * (1.0 - phi) / (2.0 * np.pi * float(np.sum(radii)))
+    return 2.0 * (1.0 - covered_area(radii)) / (2.0 * np.pi * float(np.sum(radii)))
 
 
 def pore_set(centers, radii, disk_radii, *, pixels=0, neighbourhood=0, bc="periodic",
@@ -109,10 +122,8 @@ def pore_set(centers, radii, disk_radii, *, pixels=0, neighbourhood=0, bc="perio
     """
     disk_radii = np.asarray(disk_radii, dtype=np.float64)
     radii = np.asarray(radii, dtype=np.float64)
-    phi = float(np.pi * np.sum(disk_radii**2))
-    if not 0.0 < phi < 1.0:
-        raise ConfigError(f"phi = {phi} of the disks is outside the allowed range (0, 1)")
-    S_pcov = float(np.pi * np.sum(radii**2))
+    phi = packing_fraction(disk_radii)
+    S_pcov = covered_area(radii)
     return PoreSet(centers=np.asarray(centers, dtype=np.float64).reshape(-1, 2), radii=radii,
                    phi=phi, S_pcov=S_pcov, F_p=S_pcov / (1.0 - phi), d=mean_gap(disk_radii),
                    pixels=int(pixels), neighbourhood=int(neighbourhood), bc=bc, count=count)

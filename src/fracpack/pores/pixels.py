@@ -57,7 +57,7 @@ import numpy as np
 from numba import njit, prange
 
 from ..disks import ConfigError, check_bc, check_range
-from .metrics import PoreSet, _check_disks, pore_set
+from .metrics import PoreSet, _check_disks, packing_fraction, pore_set
 
 log = logging.getLogger(__name__)
 
@@ -482,6 +482,10 @@ def erosion_pores(image, neighbourhood: int = 8, bc: str = "periodic", count: st
     return _pores_of_map(dt, eight, bc == "periodic", count)
 
 
+# ----------------------------------------------------------------------------
+# the literal erosion, step by step (the test reference)
+# ----------------------------------------------------------------------------
+
 def _neighbour_any(mask, eight, periodic, outside):
     """For each pixel: is any neighbour True (outside the image: ``outside``)."""
     P = mask.shape[0]
@@ -592,6 +596,9 @@ def erosion_pores_literal(image, neighbourhood: int = 8, bc: str = "periodic",
     return res + (steps,) if return_steps else res
 
 
+# ----------------------------------------------------------------------------
+# a packing's erosion pores, and the erosion picture's window
+# ----------------------------------------------------------------------------
 
 def find_pores(positions, radii, bc: str = "periodic", pixels: int = 2048,
                neighbourhood: int = 8, count: str = "pixels") -> PoreSet:
@@ -624,9 +631,7 @@ def find_pores(positions, radii, bc: str = "periodic", pixels: int = 2048,
     eight = _check_neighbourhood(neighbourhood) == 8
     count = _check_count(count)
     positions, radii = _check_disks(positions, radii)
-    phi = float(np.pi * np.sum(radii**2))
-    if not 0.0 < phi < 1.0:
-        raise ConfigError(f"phi = {phi} of the disks is outside the allowed range (0, 1)")
+    packing_fraction(radii)               # checked before the P x P work
     t0 = time.perf_counter()
     dt = np.full((P, P), _INF, dtype=np.uint16)
     _raster_kernel(dt, positions, radii, bc == "periodic")
@@ -646,6 +651,7 @@ def find_pores(positions, radii, bc: str = "periodic", pixels: int = 2048,
                     count=count)
 
 
+#: raster edge and window size of :func:`erosion_window` (the workflow's config may override)
 EROSION_DEFAULTS = {"pixels": 4096, "size": 96}
 
 
