@@ -23,6 +23,11 @@ LABEL_ATTRS = ("placement", "trim")
 
 
 def _fit_range(rng, name):
+    """A user's D_p or D_c fit range (lo, hi or None) in units of a, checked as numbers.
+
+    Whether it then holds enough radii depends on the pores found, so that is
+    not an error but a "no range" result (:func:`pore_parameters`).
+    """
     if rng is None:
         return None
     lo, hi = rng
