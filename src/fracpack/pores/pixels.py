@@ -535,11 +535,7 @@ def erosion_pores_literal(image, neighbourhood: int = 8, bc: str = "periodic",
 
     Parameters
     ----------
-    image : ndarray, shape (P, P)
-        Nonzero = pore, 0 = mass.
-    neighbourhood : {8, 4}
-    bc : {"periodic", "zero"}
-    count : {"pixels", "islands"}
+    image, neighbourhood, bc, count
         As in :func:`erosion_pores`; islands are labelled at every step.
     return_steps : bool
         Also return the map of the step at which each pixel was removed.
