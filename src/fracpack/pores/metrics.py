@@ -247,9 +247,10 @@ def pore_parameters(pores: PoreSet, disk_radii, *, p_range=None, c_range=None) -
         res = exponent_fit(values, fn, a * lo, a * hi, f"{key} fit range (box units)")
         if isinstance(res, NoRange):
             log.info("%s: no range: %s", key, res.reason)
-            out[key], out[key + "_err"] = float("nan"), float("nan")
+            slope, err = float("nan"), float("nan")
         else:
-            out[key], out[key + "_err"] = -res.slope, res.stderr
+            slope, err = res.slope, res.stderr
+        out[key], out[key + "_err"] = -slope, err
     return out
 
 
