@@ -244,9 +244,15 @@ class Settings:
             m = _meta(f)
             has_default = f.default is not dataclasses.MISSING and f.name not in optional
             default = f.default if has_default else None
-            shown = (f" (default {_cli_text(default, m)})" if default is not None else "")
+            shown = (f" (default {_cli_text(default, m)})" if default is not None else
+                     " (default: not applied)" if f.name in optional else "")
             if m["choices"] is not None:
                 shown = f"; one of {', '.join(map(str, m['choices']))}" + shown
+            elif m["kind"] in (int, float) and (math.isfinite(m["low"]) or math.isfinite(m["high"])):
+                ints = m["kind"] is int
+                lo = "[" if math.isfinite(m["low"]) and (ints or not m["low_open"]) else "("
+                hi = "]" if math.isfinite(m["high"]) and (ints or not m["high_open"]) else ")"
+                shown = f"; in {lo}{m['low']}, {m['high']}{hi}" + shown
             kw = {"dest": cls._dest(f.name), "help": m["help"] + shown}
             if m["kind"] is bool:
                 kw.update(action="store_true", default=bool(default))

@@ -1,4 +1,5 @@
-# DT packings and their boundary-trimmed copies.
+# DT packings and their boundary-trimmed copies. Case keys and the `dt:` block: the fields
+# of fracpack.settings.DTSettings; a trim case's `trim`: fracpack.settings.TrimSettings.
 
 
 rule dt_packing:

@@ -1,7 +1,6 @@
 # GAP packings (methods.md section 4): the space-filling bearing cut to a square window.
-# Deterministic, so a gap case has the single trial 0. Case keys: ratio (R/a, required);
-# the optional `gap:` block holds n1, n2, window_side, window_x, window_y, keep (names of
-# the `fracpack pack gap` options; defaults 0, 0, 1.0, 0.0, 0.5, inside).
+# Deterministic, so a gap case has the single trial 0. Case key ratio (R/a, required) and
+# an optional `gap:` block: the fields of fracpack.settings.GapSettings.
 
 
 rule gap_packing:

@@ -1,6 +1,6 @@
 # Pore-size analysis (methods.md section 6): per trial, per case, Table II and figures.
-# Config: config["pores"] (pixels, neighbourhood, count, p_range, c_range, erosion) and
-# per case `pores: true`. Helpers specific to these rules are defined here.
+# Config: the `pores` block (fracpack.settings.PoreSettings) with its `erosion` block
+# (ErosionSettings), and per case `pores: true`.
 
 
 rule pores:

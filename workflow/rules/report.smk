@@ -1,6 +1,6 @@
 # Table I (exponents) and the figures of the structure analysis: S(q) and M(r) of all
-# cases, and a picture of one packing per listed case. Config: `report: {packing_figures:
-# [case ids]}` (default: the first case). Needs structure.smk. No physics here.
+# cases, and a picture of one packing per listed case. Config: the `report` block
+# (fracpack.settings.ReportSettings). Needs structure.smk. No physics here.
 
 
 rule exponents_table:

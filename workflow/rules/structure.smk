@@ -1,7 +1,7 @@
 # S(q), smoothed S(q) and M(r) per trial, and their trial averages per case
-# (methods.md section 5). Config: the top-level `structure` block (grids in units of R,
-# NUFFT tolerance, lattice vectors per shell), per case `sigma_r`, `fit` and an optional
-# `structure` block overriding the top-level one. No physics here.
+# (methods.md section 5). Config: the top-level `structure` block and per case `sigma_r`
+# and an optional `structure` block overriding it (fracpack.settings.StructureSettings),
+# and `fit` (FitSettings). No physics here.
 
 
 rule structure_trial:
