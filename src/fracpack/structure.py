@@ -512,7 +512,7 @@ def shell_vectors(q_lo, q_hi, stride=1):
     return 2 * np.pi * stride * nx[keep].astype(float), 2 * np.pi * stride * ny[keep].astype(float)
 
 
-def structure_factor_periodic(positions, q, *, eps=1e-6, max_vectors=20000, nthreads=1):
+def structure_factor_periodic(positions, q, *, eps=1e-6, max_vectors=20000):
     """S(q) of a periodic packing: lattice wavevectors averaged over log shells.
 
     Shell k averages |rho_q|^2 / N over the vectors q = 2 pi m_k n of the
@@ -534,8 +534,6 @@ def structure_factor_periodic(positions, q, *, eps=1e-6, max_vectors=20000, nthr
         finufft tolerance, 1e-15 < eps < 1e-1.
     max_vectors : int
         Vector budget per shell, >= 1.
-    nthreads : int
-        Threads finufft may use.
 
     Returns
     -------
@@ -564,7 +562,9 @@ def structure_factor_periodic(positions, q, *, eps=1e-6, max_vectors=20000, nthr
         # folded positions; the float remainder keeps the phases accurate at large m
         x = 2 * np.pi * np.mod(m * pos, 1.0)
         f = finufft.nufft2d1(np.ascontiguousarray(x[:, 0]), np.ascontiguousarray(x[:, 1]), c,
-                             (modes, modes), eps=eps, isign=-1, nthreads=int(nthreads),
+                             # one thread: finufft's threads add their sub-grids in a
+                             # varying order (S differed by 9e-16 between runs with two)
+                             (modes, modes), eps=eps, isign=-1, nthreads=1,
                              upsampfac=_upsampling(eps)[0])
         nx, ny = _half_plane_modes(nmax)
         power = np.abs(f[nx + modes // 2, ny + modes // 2]) ** 2 / n
@@ -942,6 +942,13 @@ def analyse(positions, radii, bc, *, qR, rR, sigma_r, eps=1e-6, max_vectors=2000
         r/R values.
     sigma_r : float
         Log-normal smoothing width.
+    eps, max_vectors : float, int
+        NUFFT tolerance; periodic BC: vector budget per shell.
+    order : int, optional
+        Quadrature order of the smoothing (default: :func:`lognormal_smooth`'s).
+    nthreads : int
+        Threads of the zero-BC NUFFT. The periodic one runs on one thread: with more,
+        finufft adds its sub-grids in a varying order and S changes between runs.
 
     Returns
     -------
@@ -965,9 +972,11 @@ def analyse(positions, radii, bc, *, qR, rR, sigma_r, eps=1e-6, max_vectors=2000
         npad = int(math.ceil(4 * s / dl))
     k = np.arange(1, npad + 1)
     qf = np.concatenate([q[0] * np.exp(-dl * k[::-1]) if npad else [], q])
-    kw = {"eps": eps, "nthreads": nthreads}
+    kw = {"eps": eps}
     if bc == "periodic":
         kw["max_vectors"] = max_vectors
+    else:
+        kw["nthreads"] = nthreads
     t0 = time.perf_counter()
     Sf, nf = structure_factor(positions, qf, bc, **kw)
     Ssf = lognormal_smooth(qf, Sf, sigma_r, order)
