@@ -25,7 +25,9 @@ def plot_distributions(summaries, out_paths) -> list[Path]:
     Parameters
     ----------
     summaries : list of (case_id, datasets, attrs)
-        From ``pores-summary.h5``: ``r_over_a``, ``Np``, ``Nc`` (trials x points).
+        From ``pores-summary.h5``: ``r_over_a``, ``Np``, ``Nc`` (trials x points);
+        the fit ranges (``p_lo``, ... in units of a) are shaded where ``D_p``
+        (``D_c``) has a value.
     out_paths : list of paths (e.g. .png and .pdf)
     """
     fig, axes = pyplot().subplots(1, 2, figsize=(10, 4.5))
@@ -39,9 +41,11 @@ def plot_distributions(summaries, out_paths) -> list[Path]:
             ax.fill_between(x[band], np.maximum(mean - sem, mean * 1e-3)[band],
                             (mean + sem)[band], color=line.get_color(), alpha=0.3, lw=0,
                             step="post")
+            # the fit range, where the fit had one (a NaN exponent: no range)
             lo = at.get("p_lo" if key == "Np" else "c_lo")
             hi = at.get("p_hi" if key == "Np" else "c_hi")
-            if lo and hi and np.isfinite(hi):
+            fitted = np.isfinite(at.get("D_p" if key == "Np" else "D_c", np.nan))
+            if fitted and lo and hi and np.isfinite(hi):
                 ax.axvspan(lo, hi, color=line.get_color(), alpha=0.06)
     axes[0].set(xlabel="r / a", ylabel=r"$N_p(r)$ (shifted)", title="pore-size distribution")
     axes[1].set(xlabel="r / a", ylabel=r"$N(r) + N_p(r)$ (shifted)", title="combined")

@@ -161,7 +161,7 @@ def test_pore_figures_share_the_one_saver(tmp_path):
     x = np.geomspace(0.1, 50, 40)
     summaries = [(cid, {"r_over_a": x, "Np": np.outer(1 + 0.1 * rng.random(t), x**-1.5),
                         "Nc": np.outer(1 + 0.1 * rng.random(t), 2 * x**-1.5)},
-                  {"p_lo": 1.0, "p_hi": 5.0, "c_lo": 1.0, "c_hi": np.nan})
+                  {"p_lo": 1.0, "p_hi": 5.0, "c_lo": 1.0, "c_hi": 30.0, "D_p": 1.5, "D_c": np.nan})
                  for cid, t in (("three trials", 3), ("one trial", 1))]
     out = plots_pores.plot_distributions(summaries, [tmp_path / "d.png", tmp_path / "d.pdf"])
     out += plots_pores.plot_erosion(rng.integers(0, 9, (40, 40)), [tmp_path / "e.png"])
