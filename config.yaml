@@ -34,7 +34,7 @@ cases:
     sigma_r: 0.25
     fit: {q: [10.0, 60.0], r: [0.02, 0.2]}
     pores: true
-  # CP and DT+CP: `phi` is that of the DT start (methods.md section 3)
+  # CP and DT+CP: `phi` is that of the DT start (docs/methods.md section 3)
   - id: cp-34
     protocol: cp
     D: 1.5
@@ -61,7 +61,7 @@ cases:
     fit: {q: [5.0, 30.0], r: [0.1, 0.5]}
     pores: true
 
-# Pore analysis (methods.md section 6); the paper uses 16384 pixels.
+# Pore analysis (docs/methods.md section 6); the paper uses 16384 pixels.
 pores:
   pixels: 8192        # a is about 5.5 pixels in this scene
   neighbourhood: 8

@@ -3,7 +3,7 @@
 Measures, on DT start packings (D = 1.5, periodic):
 
 * full runs to the stop criterion against N and R/a, with the default
-  parameters and with the alternatives named in methods.md section 3
+  parameters and with the alternatives named in docs/methods.md section 3
   (timestep t_c/50 against t_c/25, barostat product pdamp*modulus);
 * the cost per atom-step of ``neighbor multi`` against ``bin`` from short
   fixed-length runs on dense (phi 0.85) DT states, up to N = 20000 and
@@ -209,7 +209,7 @@ def projection(costs, runs):
              f"{', '.join(f'{p[0]:.0f}' for p in pts)}, one trial each): steps ~ "
              f"(R/a)^{beta:.2f}, times {extra:.2f} for the default threshold 1e-9 (the ratio "
              f"measured at R/a = {default['ratio']:.1f}). (b) The (R/a)^2 growth of "
-             "methods.md section 3 from the default run at R/a = "
+             "docs/methods.md section 3 from the default run at R/a = "
              f"{default['ratio']:.1f} ({default['steps']} steps). At these small N the "
              "stop is set by the slow decay of the rattlers' kinetic energy and the fit is "
              "weak; the two differ by orders of magnitude, and only one large run can tell "

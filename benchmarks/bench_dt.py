@@ -184,7 +184,7 @@ def main():
     if study_rows:
         cols = COLS + [("triangulation", lambda r: r.get("triangulation", "power")),
                        ("placement", lambda r: r.get("placement", "uniform"))]
-        lines += ["## The study's DT cases (methods.md section 7), one trial each", "",
+        lines += ["## The study's DT cases (docs/methods.md section 7), one trial each", "",
                   table(study_rows, cols), ""]
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     Path(args.out).write_text("\n".join(lines))

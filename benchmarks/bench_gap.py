@@ -6,7 +6,7 @@ Writes benchmarks/results/gap.md:
   integer orbit of tests/unit/test_gap.py (pure Python, same process) as the
   reference method;
 - N and phi of the window rules tried against the study's N = 52366,
-  phi = 0.943 (methods.md section 4).
+  phi = 0.943 (docs/methods.md section 4).
 
 Run: nice -n 10 python3 benchmarks/bench_gap.py
 """

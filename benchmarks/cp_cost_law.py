@@ -101,7 +101,7 @@ def main(argv=None) -> int:
     return 0
 
 
-#: the study's CP cases (methods.md section 7) projected: (label, D, N, R/a)
+#: the study's CP cases (docs/methods.md section 7) projected: (label, D, N, R/a)
 PROJECTED = (("cp-292", 1.5, 125_000, 292), ("cp-1575", 1.5, 125_000, 1575),
              ("cp-d17-292", 1.7, 124_400, 292), ("cp-d17-1497", 1.7, 250_000, 1497),
              ("cp-d19-292", 1.9, 125_000, 292))

@@ -1,4 +1,4 @@
-# The study's cases (methods.md section 7; arXiv:2504.10095, Table I).
+# The study's cases (docs/methods.md section 7; arXiv:2504.10095, Table I).
 # Fit ranges: q in units of 1/R (qR), r in units of R.
 # Run: snakemake --cores N --configfile configs/paper.yaml   (hours: CP cases are cluster work)
 results: results/paper

@@ -118,7 +118,7 @@ def _add_packings(sub) -> None:
 
     p = _command(pack_sub, "dt", _run_pack_dt,
                  help="random sequential addition, largest first, Delaunay gap finder",
-                 description="Pack a power-law disk set (methods.md sections 1-2) by random "
+                 description="Pack a power-law disk set (docs/methods.md sections 1-2) by random "
                              "sequential addition with a triangulation gap finder.")
     DTSettings.add_arguments(p)
     TrimSettings.add_arguments(p, optional=("trim",))
@@ -128,7 +128,7 @@ def _add_packings(sub) -> None:
     p = _command(pack_sub, "cp", _run_pack_cp,
                  help="constant-pressure compression of a periodic packing in LAMMPS",
                  description="Compress a periodic start packing (e.g. `fracpack pack dt --bc "
-                             "periodic --phi 0.66`) to the pressure p_a in LAMMPS (methods.md "
+                             "periodic --phi 0.66`) to the pressure p_a in LAMMPS (docs/methods.md "
                              "section 3) and store the result on the unit square. The rendered "
                              "LAMMPS input, its log and the thermo table (step, phi, P, KE) "
                              "are kept in --workdir.")
@@ -148,7 +148,7 @@ def _add_packings(sub) -> None:
                  help="the space-filling bearing (generalized Apollonian packing), windowed",
                  description="Generate the Oron-Herrmann F2 bearing (base loop l = 4) down to "
                              "r = R/ratio and cut a square window of the strip with zero BC "
-                             "(methods.md section 4). Window lengths are in strip units (strip "
+                             "(docs/methods.md section 4). Window lengths are in strip units (strip "
                              "height 1, R = 1/4 for n1 = n2 = 0).")
     GapSettings.add_arguments(p)
     _packing_output(p)
@@ -156,7 +156,7 @@ def _add_packings(sub) -> None:
 
     p = _command(sub, "trim", _run_trim, help="boundary-trimmed construction of a packing",
                  description="Keep the disks whose centres lie in the centred square of edge "
-                             "--trim and rescale them to the unit square (methods.md section 2).")
+                             "--trim and rescale them to the unit square (docs/methods.md section 2).")
     p.add_argument("packing", help="packing file (HDF5)")
     TrimSettings.add_arguments(p)
     _packing_output(p)
@@ -188,7 +188,7 @@ def _add_structure(sub) -> None:
                  description="Structure factor of the disk centres (zero BC: exact angular mean "
                              "by NUFFT on a polar grid; periodic: reciprocal-lattice shells) "
                              "with log-normal smoothing, and the mass-radius relation M(r) by "
-                             "exact pair counts (methods.md section 5). Grids are log-spaced "
+                             "exact pair counts (docs/methods.md section 5). Grids are log-spaced "
                              "in units of the largest radius R: q*R and r/R. Writes the curves "
                              "layout (q in 1/box, r in box units).")
     p.add_argument("packing", help="packing file (HDF5)")
@@ -245,7 +245,7 @@ def _add_pores(sub) -> None:
     p = _command(sub, "pores", _run_pores,
                  help="pore-size analysis of a packing (erosion on pixels, or exact)",
                  description="Rasterise a packing on P x P pixels and find the erosion pores "
-                             "(methods.md section 6) as local maxima of the chessboard (8) or "
+                             "(docs/methods.md section 6) as local maxima of the chessboard (8) or "
                              "city-block (4) distance transform; store the pore disks and the "
                              "parameters S_pcov, F_p, d, N_p(d), <r>_p/d, S_d, D_p, D_c.")
     p.add_argument("packing", help="packing file (HDF5)")

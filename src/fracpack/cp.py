@@ -1,4 +1,4 @@
-"""CP protocol: compression to a constant pressure in LAMMPS (methods.md section 3).
+"""CP protocol: compression to a constant pressure in LAMMPS (docs/methods.md section 3).
 
 A periodic start packing (a DT packing at phi ~ 0.66, or at 0.955 for DT+CP)
 is scaled into LAMMPS units, compressed by a Berendsen barostat to the
@@ -118,7 +118,7 @@ log = logging.getLogger(__name__)
 
 #: timestep bound in units of t_c: velocity-Verlet stability, omega**2 <= 12 kn/m_min
 DT_FRACTION_MAX = 2.0 / (math.pi * math.sqrt(12.0))
-#: the contact model of methods.md section 3, fixed: kn, gamma_n
+#: the contact model of docs/methods.md section 3, fixed: kn, gamma_n
 KN = 1.0
 GAMMA_N = 0.5
 STOP_ON = ("all", "contacts")
@@ -156,7 +156,7 @@ class CPParams(Settings):
 
     section = "cp"
 
-    pressure: float = _param(1e-4, "target pressure p_a (kn/a); methods.md: 1e-4")
+    pressure: float = _param(1e-4, "target pressure p_a (kn/a); docs/methods.md: 1e-4")
     dt_fraction: float = _param(
         1.0 / 25.0, f"timestep in units of t_c = pi sqrt(m_min/kn), in (0, {DT_FRACTION_MAX:.4f}]")
     pdamp: float = _param(5.0, "barostat damping time (LAMMPS time); only pdamp*modulus matters")

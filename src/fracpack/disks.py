@@ -1,4 +1,4 @@
-"""Power-law polydisperse disk sets (methods.md section 1).
+"""Power-law polydisperse disk sets (docs/methods.md section 1).
 
 Conventions
 -----------
@@ -131,7 +131,7 @@ def resolve_counts(D: float, N: int, m: int | None = None, ratio: float | None =
 
 def power_law_disks(D: float, N: int, phi: float, m: int | None = None,
                     ratio: float | None = None) -> DiskSet:
-    """The disk set of methods.md section 1, scaled to packing fraction ``phi``.
+    """The disk set of docs/methods.md section 1, scaled to packing fraction ``phi``.
 
     Parameters
     ----------

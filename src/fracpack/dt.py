@@ -2,7 +2,7 @@
 
 Disks are placed one at a time, largest first, each at a uniformly random
 position among those where it overlaps nothing (random sequential addition,
-RSA; methods.md section 2). Box: the unit square, radii and positions in box
+RSA; docs/methods.md section 2). Box: the unit square, radii and positions in box
 units. ``bc = "zero"``: every disk lies wholly inside the square;
 ``bc = "periodic"``: the unit torus.
 

@@ -1,6 +1,6 @@
 """Power-law exponents from curves: least-squares slopes in log-log over a range.
 
-Conventions (methods.md sections 5 and 7)
+Conventions (docs/methods.md sections 5 and 7)
 -----------------------------------------
 A fit of y ~ x**slope uses the points with x_min <= x <= x_max (closed range)
 and finite y > 0; it is ordinary least squares of ln y on ln x, and its error

@@ -1,4 +1,4 @@
-"""Generalized Apollonian packing: the space-filling bearing (methods.md section 4).
+"""Generalized Apollonian packing: the space-filling bearing (docs/methods.md section 4).
 
 Oron & Herrmann, J. Phys. A 33, 1417 (2000), family F2, base loop l = 4.
 
@@ -52,7 +52,7 @@ from .pores.metrics import cumulative_count
 
 log = logging.getLogger(__name__)
 
-#: The study's value of the fractal dimension of this member (methods.md section 4).
+#: The study's value of the fractal dimension of this member (docs/methods.md section 4).
 D_NOMINAL = 1.46
 #: Largest size ratio accepted (N grows like ratio**1.48; 1e5 is ~2e7 circles a period).
 RATIO_MAX = 1.0e5

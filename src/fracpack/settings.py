@@ -354,7 +354,7 @@ def document(cls):
 @document
 @dataclass(frozen=True)
 class DTSettings(Settings):
-    """A DT packing: the disk set (methods.md section 1) and the DT protocol (section 2)."""
+    """A DT packing: the disk set (docs/methods.md section 1) and the DT protocol (section 2)."""
 
     section = "dt"
 
@@ -398,7 +398,7 @@ class DTSettings(Settings):
 @document
 @dataclass(frozen=True)
 class TrimSettings(Settings):
-    """The boundary-trimmed construction (methods.md section 2)."""
+    """The boundary-trimmed construction (docs/methods.md section 2)."""
 
     section = "trim"
 
@@ -410,7 +410,7 @@ class TrimSettings(Settings):
 @document
 @dataclass(frozen=True)
 class GapSettings(Settings):
-    """The windowed space-filling bearing (methods.md section 4); lengths in strip units."""
+    """The windowed space-filling bearing (docs/methods.md section 4); lengths in strip units."""
 
     section = "gap"
 
@@ -512,7 +512,7 @@ class FitSettings(Settings):
 @document
 @dataclass(frozen=True)
 class PoreSettings(Settings):
-    """The erosion pores of one packing and their parameters (methods.md section 6)."""
+    """The erosion pores of one packing and their parameters (docs/methods.md section 6)."""
 
     section = "pores"
 

@@ -65,7 +65,7 @@ def use_threads(threads: int | None) -> None:
 
 def pack_dt(settings: DTSettings, out, *, gsd: Path | None = None,
             trim: TrimSettings | None = None, progress: bool = False) -> io.Packing:
-    """A DT packing of a power-law disk set (methods.md sections 1-2), optionally trimmed.
+    """A DT packing of a power-law disk set (docs/methods.md sections 1-2), optionally trimmed.
 
     Raises
     ------
@@ -92,7 +92,7 @@ def pack_dt(settings: DTSettings, out, *, gsd: Path | None = None,
 
 def pack_cp(start, out, params, *, protocol: str = "cp", workdir=None, gsd: Path | None = None,
             keep_state: bool = False, progress: bool = False):
-    """A CP or DT+CP packing: the start packing compressed in LAMMPS (methods.md section 3).
+    """A CP or DT+CP packing: the start packing compressed in LAMMPS (docs/methods.md section 3).
 
     ``params`` is a :class:`fracpack.cp.CPParams`; the run and its writing are
     :func:`fracpack.cp.pack_file`'s.
@@ -116,7 +116,7 @@ def pack_cp(start, out, params, *, protocol: str = "cp", workdir=None, gsd: Path
 
 def pack_gap(settings: GapSettings, out, *, gsd: Path | None = None,
              progress: bool = False) -> io.Packing:
-    """The windowed space-filling bearing (methods.md section 4)."""
+    """The windowed space-filling bearing (docs/methods.md section 4)."""
     from . import gap
 
     s = settings.validated()
@@ -126,7 +126,7 @@ def pack_gap(settings: GapSettings, out, *, gsd: Path | None = None,
 
 
 def trim(packing_path, out, settings: TrimSettings, *, gsd: Path | None = None) -> io.Packing:
-    """The boundary-trimmed copy of a zero-BC packing (methods.md section 2)."""
+    """The boundary-trimmed copy of a zero-BC packing (docs/methods.md section 2)."""
     from . import dt
 
     settings.validated()
@@ -139,7 +139,7 @@ def trim(packing_path, out, settings: TrimSettings, *, gsd: Path | None = None) 
 
 
 def structure(packing_path, out, settings: StructureSettings, *, threads: int = 1) -> dict:
-    """S(q), smoothed S(q) and M(r) of one packing (methods.md section 5); the curves' attrs."""
+    """S(q), smoothed S(q) and M(r) of one packing (docs/methods.md section 5); the curves' attrs."""
     from . import structure as st
 
     s = settings.validated()
@@ -220,7 +220,7 @@ def exponents_table(case_curves, stem) -> list[dict]:
 
 
 def pores(packing_path, out, settings: PoreSettings, *, threads: int | None = None) -> dict:
-    """The pores of one packing and their parameters (methods.md section 6); the attrs."""
+    """The pores of one packing and their parameters (docs/methods.md section 6); the attrs."""
     from . import pores as pr
 
     s = settings.validated()

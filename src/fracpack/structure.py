@@ -1,6 +1,6 @@
 """Structure factor S(q), mass-radius relation M(r), log-normal smoothing, trial means.
 
-Conventions (methods.md section 5)
+Conventions (docs/methods.md section 5)
 ----------------------------------
 Positions are disk centres in the unit square, shape (N, 2), box units.
 Wavenumbers ``q`` are in 1/box (so q*R with R in box units is dimensionless),
@@ -817,7 +817,7 @@ def lognormal_nodes(sigma_r: float, order: int = 24):
 
 
 def lognormal_smooth(q, S, sigma_r: float, order: int | None = None) -> np.ndarray:
-    """S_s(q) = integral p(x) S(q x) dx (methods.md section 5).
+    """S_s(q) = integral p(x) S(q x) dx (docs/methods.md section 5).
 
     S(q x) between grid points is interpolated linearly in S against ln q. The
     smoothing is then linear in S (it commutes with the mean over trials) and

@@ -3,7 +3,7 @@ import pytest
 
 from fracpack.disks import ConfigError, power_law_disks, resolve_counts, trial_rng
 
-# (D, N, m, N0, R/a) as published in the study (methods.md section 1)
+# (D, N, m, N0, R/a) as published in the study (docs/methods.md section 1)
 STUDY_SETS = [
     (1.5, 125000, 25, 5000, 292), (1.5, 125000, 2, 62500, 1575), (1.5, 125000, 1, 125000, 2500),
     (1.7, 124400, 8, 15550, 292), (1.7, 250000, 1, 250000, 1497), (1.7, 483000, 1, 483000, 2205),

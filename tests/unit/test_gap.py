@@ -292,7 +292,7 @@ def test_default_window_and_file_round_trip(tmp_path):
 
 
 def test_study_window_numbers():
-    """The default window at R/a = 1575 against methods.md section 4: a unit-square
+    """The default window at R/a = 1575 against docs/methods.md section 4: a unit-square
     window keeping the circles of r >= R/1575 wholly inside holds about 64600 of
     them at phi 0.946 (the study's unpublished rule gives N = 52366, phi = 0.943)."""
     p = gap.gap_packing(1575)

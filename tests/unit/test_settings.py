@@ -96,7 +96,7 @@ def test_cross_field_rules():
 
 
 def test_sigma_r_default_follows_the_protocol():
-    """methods.md section 5: 0.25 for the bearing, 0.2 for the random packings."""
+    """docs/methods.md section 5: 0.25 for the bearing, 0.2 for the random packings."""
     s = StructureSettings()
     assert (s.sigma_r_for("gap"), s.sigma_r_for("dt"), s.sigma_r_for("cp")) == (0.25, 0.2, 0.2)
     assert StructureSettings(sigma_r=0.3).sigma_r_for("gap") == 0.3

@@ -1,4 +1,4 @@
-# GAP packings (methods.md section 4): the space-filling bearing cut to a square window.
+# GAP packings (docs/methods.md section 4): the space-filling bearing cut to a square window.
 # Deterministic, so a gap case has the single trial 0. Case key ratio (R/a, required) and
 # an optional `gap:` block: the fields of fracpack.settings.GapSettings.
 

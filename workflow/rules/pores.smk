@@ -1,4 +1,4 @@
-# Pore-size analysis (methods.md section 6): per trial, per case, Table II and figures.
+# Pore-size analysis (docs/methods.md section 6): per trial, per case, Table II and figures.
 # Config: the `pores` block (fracpack.settings.PoreSettings) with its `erosion` block
 # (ErosionSettings), and per case `pores: true`.
 

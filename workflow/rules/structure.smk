@@ -1,5 +1,5 @@
 # S(q), smoothed S(q) and M(r) per trial, and their trial averages per case
-# (methods.md section 5). Config: the top-level `structure` block and per case `sigma_r`
+# (docs/methods.md section 5). Config: the top-level `structure` block and per case `sigma_r`
 # and an optional `structure` block overriding it (fracpack.settings.StructureSettings),
 # and `fit` (FitSettings). No physics here.
 

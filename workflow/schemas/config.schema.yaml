@@ -62,7 +62,7 @@ $defs:
       pressure:
         type: number
         default: 0.0001
-        description: 'target pressure p_a (kn/a); methods.md: 1e-4'
+        description: 'target pressure p_a (kn/a); docs/methods.md: 1e-4'
       dt_fraction:
         type: number
         default: 0.04

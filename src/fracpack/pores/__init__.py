@@ -1,4 +1,4 @@
-"""Pore-size analysis of a packing (methods.md section 6), along PoreSpy's lines.
+"""Pore-size analysis of a packing (docs/methods.md section 6), along PoreSpy's lines.
 
 Submodules
 ----------
