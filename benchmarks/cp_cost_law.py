@@ -54,7 +54,7 @@ def run(spec: str, runs: Path, extra: list[str]) -> None:
         print(f"{spec}: fracpack pack cp exited {rc}; see {out / 'cp.log'}", flush=True)
         return
     summary = summarize(out)
-    summary.update(spec=spec, wall_s_last_invocation=time.time() - t0,
+    summary.update(spec=spec, dir=str(out), wall_s_last_invocation=time.time() - t0,
                    cpu_s_last_invocation=(cpu1.ru_utime - cpu0.ru_utime)
                    + (cpu1.ru_stime - cpu0.ru_stime), host=socket.gethostname(),
                    load_at_end=os.getloadavg()[0])
@@ -96,6 +96,8 @@ def main(argv=None) -> int:
         run(spec, args.runs, args.cp)
     if args.table:
         rows = [json.loads(line) for line in open(args.runs / "summary.jsonl")]
+        for r in rows:    # runs written before the summary recorded its directory
+            r.setdefault("dir", str(args.runs / f"R{r['spec'].split(':')[0]}-N{r['spec'].split(':')[1]}"))
         args.table.write_text(report(rows))
         print(args.table.read_text())
     return 0
@@ -163,6 +165,9 @@ def report(rows) -> str:
         law = f"{what} = {math.exp(coef[0]):.3g} (R/a)^({coef[1]:.2f} +- {err[1]:.2f})"
         if len(coef) == 3:
             law += f" N^({coef[2]:.2f} +- {err[2]:.2f})"
+        else:
+            law += (" (all runs at one N: the projection assumes the steps do not depend on N,"
+                    " only the cost per step grows with N)")
         lines += [f"**Fit** ({len(rows)} runs): {law}.", "",
                   f"| case | D | N | R/a | {what} (x/÷ one sigma) | CPU hours a trial |",
                   "|---|---|---|---|---|---|"]
@@ -174,7 +179,41 @@ def report(rows) -> str:
         lines.append("")
     lines += ["The D = 1.7 and 1.9 rows assume the D = 1.5 law in R/a and N (no run at those D).",
               ""]
-    return "\n".join(lines)
+    return "\n".join(lines + stop_criteria(rows))
+
+
+#: kinetic-energy thresholds (kn a^2 per disk) compared with the default stop
+THRESHOLDS = (1e-6, 1e-7, 1e-8)
+
+
+def stop_criteria(rows) -> list[str]:
+    """Where cheaper stop criteria would have stopped each run, from its thermo table.
+
+    The stop criterion is evaluated on the thermo rows (every cp.check_every steps), so a
+    run with a looser threshold is exactly a prefix of the default run: its step and phi
+    are read off the default run's table.
+    """
+    from fracpack.cp import read_thermo
+
+    lines = ["## Cheaper stop criteria, read off the same runs", "",
+             "First thermo row with |P/p_a - 1| < 0.005 and KE per disk below the threshold "
+             "(what `cp.ke_threshold` would stop at); `first p_a`: first row with P within 1% "
+             "of p_a. phi difference against the default stop (KE < 1e-9).", "",
+             "| N | R/a | criterion | steps | share of the default's steps | phi | phi - phi(1e-9) |",
+             "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        th = read_thermo(Path(r["dir"]) / "run.lammps" / "thermo.txt")
+        rel = np.abs(th[:, 2] / 1e-4 - 1.0)
+        picks = [("first p_a", th[np.argmax(rel < 0.01)])]
+        for t in THRESHOLDS:
+            hit = np.flatnonzero((rel < 0.005) & (th[:, 3] < t))
+            picks.append((f"KE < {t:g}", th[hit[0]] if len(hit) else None))
+        for label, row in picks:
+            if row is None:
+                continue
+            lines.append(f"| {r['N']} | {r['ratio']:.1f} | {label} | {int(row[0])} | "
+                         f"{row[0] / r['steps']:.2f} | {row[1]:.5f} | {row[1] - r['phi']:+.5f} |")
+    return lines + [""]
 
 
 if __name__ == "__main__":
