@@ -702,6 +702,8 @@ def run_cp(start: Packing, params: CPParams, workdir, *, protocol: str = "cp",
         (workdir / INPUT_NAME).write_text(render_input(params, ratio, restart_file=restart.name))
         try:
             wall = _run_lammps(cmd, env, workdir, params.max_steps, progress, first_step=step0)
+        except CPInterrupted:
+            raise
         except CPError as err:
             # the rest of the input ran before: a resume that fails before its first thermo
             # row failed on the restart file (LAMMPS may not say so: a garbled one can end
