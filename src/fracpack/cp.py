@@ -418,13 +418,18 @@ def _split_command(name: str, text: str) -> list[str]:
     return argv
 
 
+def _is_thermo_row(line: str) -> bool:
+    """A data row of the thermo table (not blank, not its title or a header)."""
+    return bool(line.strip()) and not line.startswith("#") and not line.startswith("step")
+
+
 def read_thermo(path) -> np.ndarray:
     """The thermo table as an array of shape (T, 7); empty (0, 7) if no row was written."""
     rows = []
     path = Path(path)
     if path.exists():
         for line in path.read_text().splitlines():
-            if line.strip() and not line.startswith("#") and not line.startswith("step"):
+            if _is_thermo_row(line):
                 rows.append([float(v) for v in line.split()])
     return np.array(rows, dtype=np.float64).reshape(-1, 7)
 
@@ -542,18 +547,24 @@ def _raise_interrupted(signum, frame):
                         "command again to resume from the newest restart file")
 
 
+def _step_named(workdir) -> list[tuple[int, Path]]:
+    """Every file ``restart.<step>`` of a run directory, complete or not, as (step, path)."""
+    found = []
+    for path in Path(workdir).glob(RESTART_PREFIX + "*"):
+        step = path.name[len(RESTART_PREFIX):]
+        if step.isdigit():
+            found.append((int(step), path))
+    return found
+
+
 def restart_files(workdir) -> list[tuple[int, Path]]:
     """The complete restart files of a run directory, newest first, as (step, path).
 
     A restart file is complete when it ends with LAMMPS's magic string (it writes it last);
     one cut short by a kill is left out.
     """
-    found = []
-    for path in Path(workdir).glob(RESTART_PREFIX + "*"):
-        step = path.name[len(RESTART_PREFIX):]
-        if step.isdigit() and _is_complete_restart(path):
-            found.append((int(step), path))
-    return sorted(found, reverse=True)
+    return sorted(((step, path) for step, path in _step_named(workdir)
+                   if _is_complete_restart(path)), reverse=True)
 
 
 def _is_complete_restart(path: Path) -> bool:
@@ -573,11 +584,10 @@ def _prune_restarts(workdir: Path, keep: int = 2) -> None:
     than the newest complete one (a newer incomplete one may be being written)."""
     complete = restart_files(workdir)
     kept = {path for _, path in complete[:keep]}
+    complete_paths = {path for _, path in complete}
     newest = complete[0][0] if complete else -1
-    for path in workdir.glob(RESTART_PREFIX + "*"):
-        step = path.name[len(RESTART_PREFIX):]
-        if step.isdigit() and path not in kept and (int(step) < newest
-                                                     or _is_complete_restart(path)):
+    for step, path in _step_named(workdir):
+        if path not in kept and (step < newest or path in complete_paths):
             path.unlink(missing_ok=True)
 
 
@@ -784,8 +794,7 @@ def _truncate_thermo(path: Path, step: int) -> None:
     if not path.exists():
         return
     keep = [line for line in path.read_text().splitlines()
-            if not line.strip() or line.startswith("#") or line.startswith("step")
-            or float(line.split()[0]) < step]
+            if not _is_thermo_row(line) or float(line.split()[0]) < step]
     tmp = path.with_name(path.name + ".tmp")
     tmp.write_text("".join(line + "\n" for line in keep))
     tmp.replace(path)
