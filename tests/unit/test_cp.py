@@ -453,3 +453,11 @@ def test_bad_lammps_command_refused_before_the_workdir(tmp_path, monkeypatch, en
     with pytest.raises(ConfigError, match=message):
         cp.run_cp(rsa_start(n=60, m=3, phi=0.3), cp.CPParams(launcher=launcher), tmp_path / "w")
     assert not (tmp_path / "w").exists()
+
+
+@pytest.mark.parametrize("signum", [9, 15])
+def test_killed_fracpack_leaves_no_lammps_in_a_long_run(tmp_path, signum):
+    # a threshold no run reaches: LAMMPS would go on for minutes if it outlived fracpack
+    endless = cp.CPParams(ke_threshold=1e-30, restart_every=5000)
+    _, _, work = _interrupted_run(tmp_path, 20000, endless, signum)
+    assert _no_lammps_left(work, seconds=3.0), "LAMMPS outlived the killed fracpack"
