@@ -111,7 +111,7 @@ from tqdm import tqdm
 
 from .disks import ConfigError, _check_int, check_range
 from .geometry import contact_pairs
-from .io import Packing, read_packing, write_gsd, write_packing
+from .io import Packing, gsd_beside, read_packing, write_gsd, write_packing
 from .settings import Settings
 
 log = logging.getLogger(__name__)
@@ -881,7 +881,7 @@ def pack_file(start_path, out, params: CPParams, *, protocol: str = "cp", workdi
     result.packing.attrs["start_file"] = str(start_path)
     write_packing(out, result.packing)
     if gsd is True:
-        gsd = Path(out).with_suffix(".gsd")
+        gsd = gsd_beside(out)
     if gsd:
         write_gsd(gsd, result.packing)
     if not keep_state:

@@ -140,6 +140,11 @@ def read_packing(path) -> Packing:
     return Packing(positions=data["positions"], radii=data["radii"], attrs=attrs)
 
 
+def gsd_beside(out) -> Path:
+    """The default GSD copy of a packing file: beside it, suffix ``.gsd``."""
+    return Path(out).with_suffix(".gsd")
+
+
 def write_gsd(path, packing: Packing) -> None:
     """A GSD copy (one frame) that OVITO and HOOMD open with the diameters set.
 

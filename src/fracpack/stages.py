@@ -26,7 +26,7 @@ def gsd_path(out, gsd=None, *, no_gsd: bool = False) -> Path | None:
     """Where the GSD copy of a packing goes: ``gsd``, else beside ``out`` (suffix .gsd)."""
     if no_gsd:
         return None
-    return Path(gsd) if gsd else Path(out).with_suffix(".gsd")
+    return Path(gsd) if gsd else io.gsd_beside(out)
 
 
 def _existing(path, what: str) -> Path:
