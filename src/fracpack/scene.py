@@ -8,21 +8,28 @@ the protocol and boundary-condition rules. The rules read :attr:`Scene.cases` an
 each job's settings to the ``fracpack`` command line with ``to_argv()``.
 
 Config layout (workflow/schemas/config.schema.yaml describes it too): top-level
-``results``, ``cases``, and the blocks ``structure``, ``pores`` (with ``erosion``),
-``cp`` and ``report``; a case has the keys of :class:`CaseSettings`, its protocol's
-settings keys (``D``, ``N``, ...) and the blocks ``dt``, ``cp``, ``gap``, ``structure``
-and ``fit``.
+``results``, ``cases``, ``sweeps`` (:mod:`fracpack.sweep`: expanded here into cases),
+and the blocks ``structure``, ``pores`` (with ``erosion``), ``cp`` and ``report``; a
+case has the keys of :class:`CaseSettings`, its protocol's settings keys (``D``, ``N``,
+...) and the blocks ``dt``, ``cp``, ``gap``, ``structure`` and ``fit``.
+
+Two case keys are resolved here, before the settings see them (docs/methods.md section
+8): ``N_min`` (with ``ratio``) becomes N = m N0 with N0 = round((R/a)^D) and the
+smallest m that gives N >= N_min; the fit forms ``q_a``, ``q_frac``, ``r_a``, ``r_frac``
+become ``q`` (in qR) and ``r`` (in r/R) with the case's R/a.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import math
 import re
 from dataclasses import dataclass
 from pathlib import Path
 
 from .cp import CPParams
-from .disks import ConfigError, power_law_disks
+from . import sweep as sweeps
+from .disks import ConfigError, check_range, power_law_disks, resolve_counts
 from .settings import (DTSettings, ErosionSettings, FitSettings, GapSettings, PoreSettings,
                        ReportSettings, Settings, StructureSettings, TrimSettings, document,
                        setting)
@@ -32,7 +39,7 @@ PROTOCOLS = ("dt", "trim", "cp", "dtcp", "gap")
 DT_PROTOCOLS = ("dt", "cp", "dtcp")
 #: keys of a cp block that are scheduler hints, not CPParams: runtime (minutes), mem_mb
 CP_SCHEDULER = {"runtime": 60, "mem_mb": 2000}
-TOP_KEYS = ("results", "cases", "structure", "pores", "cp", "report")
+TOP_KEYS = ("results", "cases", "sweeps", "structure", "pores", "cp", "report")
 ID_PATTERN = r"[A-Za-z0-9][A-Za-z0-9._-]*"
 
 
@@ -104,6 +111,10 @@ class Scene:
     pores: PoreSettings
     erosion: ErosionSettings
     report: ReportSettings
+    #: ids of the cases listed under ``cases`` (the scene's own tables and figures)
+    listed: tuple = ()
+    #: name -> :class:`fracpack.sweep.Sweep`
+    sweeps: dict = dataclasses.field(default_factory=dict)
 
     def n_trials(self, case_id: str) -> int:
         case = self.cases[case_id]
@@ -117,10 +128,11 @@ class Scene:
         return case.dt.bc if case.dt is not None else "zero"
 
     def pore_case_ids(self) -> list[str]:
-        return [cid for cid, case in self.cases.items() if case.keys.pores]
+        """The listed cases with pores (sweep points have theirs in the sweep table)."""
+        return [cid for cid in self.listed if self.cases[cid].keys.pores]
 
     def packing_figure_cases(self) -> list[str]:
-        return list(self.report.packing_figures or [next(iter(self.cases))])
+        return list(self.report.packing_figures or self.listed[:1])
 
 
 def numbers_from_yaml(node, key=None):
@@ -175,21 +187,91 @@ def _settings(cls, where: str, block: dict, case: dict | None = None, **given):
         raise ConfigError(f"config: {where}: {err}") from None
 
 
+def resolve_n_min(raw: dict, where: str) -> dict:
+    """A case with ``N_min`` and ``ratio``: N = m N0, N0 = round((R/a)^D), m the smallest
+    that gives N >= N_min. The case then has N and m instead (R/a = N0^(1/D) is the one
+    its packings use and report)."""
+    if "N_min" not in raw:
+        return raw
+    if "N" in raw or "m" in raw or "ratio" not in raw:
+        raise ConfigError(f"config: {where}: N_min needs ratio (R/a) and neither N nor m")
+    try:
+        D = check_range("D", raw.get("D"), 0.0, 2.0, high_open=False)
+        ratio = check_range("ratio", raw["ratio"], 1.0, math.inf, low_open=False)
+        n_min = raw["N_min"]
+        if isinstance(n_min, bool) or not float(n_min).is_integer() or n_min < 1:
+            raise ConfigError(f"N_min = {n_min!r} must be an integer >= 1")
+    except (ConfigError, TypeError, ValueError) as err:
+        raise ConfigError(f"config: {where}: {err}") from None
+    n0 = max(1, round(ratio ** D))
+    m = max(1, math.ceil(int(n_min) / n0))
+    out = {k: v for k, v in raw.items() if k not in ("N_min", "ratio")}
+    return {**out, "N": m * n0, "m": m}
+
+
+#: the forms of a fit range: key -> (axis, the conversion to q*R or r/R at R/a = ratio)
+FIT_FORMS = {
+    "q": ("q", lambda v, ratio: v),                               # q*R
+    "q_a": ("q", lambda v, ratio: v * ratio),                     # q*a
+    "q_frac": ("q", lambda v, ratio: 2 * math.pi * ratio ** v),   # of log(2pi/R .. 2pi/a)
+    "r": ("r", lambda v, ratio: v),                               # r/R
+    "r_a": ("r", lambda v, ratio: v / ratio),                     # r/a
+    "r_frac": ("r", lambda v, ratio: ratio ** (v - 1.0)),          # of log(a .. R)
+}
+
+
+def case_ratio(protocol: str, raw: dict):
+    """The R/a of a case's packings from its keys (None where it depends on another case)."""
+    if protocol in DT_PROTOCOLS:
+        try:
+            m, n0, ratio = resolve_counts(raw.get("D"), raw.get("N"), raw.get("m"),
+                                          raw.get("ratio"))
+        except (ConfigError, TypeError, ValueError):
+            return None     # the DT settings say what is wrong
+        return n0 ** (1.0 / float(raw["D"]))
+    if protocol == "gap":
+        return raw.get("ratio")
+    return None
+
+
+def resolve_fit(block: dict, ratio, where: str) -> dict:
+    """A fit block with one form per range (:data:`FIT_FORMS`) as ``q`` (qR) and ``r`` (r/R)."""
+    out = {k: v for k, v in block.items() if k not in FIT_FORMS}
+    for axis in ("q", "r"):
+        given = [k for k in FIT_FORMS if FIT_FORMS[k][0] == axis and k in block]
+        if len(given) != 1:
+            raise ConfigError(f"config: {where}: fit needs one of {axis}, {axis}_a, {axis}_frac "
+                              f"(the {axis} fit range in units of R, of a, or as fractions of "
+                              f"the log range between them), got {given or 'none'}")
+        key = given[0]
+        pair = block[key]
+        if not (isinstance(pair, list) and len(pair) == 2
+                and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in pair)):
+            raise ConfigError(f"config: {where}: fit.{key} = {pair!r} must be [lo, hi]")
+        if key == axis:
+            out[axis] = list(pair)
+            continue
+        if ratio is None:
+            raise ConfigError(f"config: {where}: fit.{key} needs the case's R/a; give fit.{axis} "
+                              f"in units of R for this protocol")
+        out[axis] = [FIT_FORMS[key][1](float(v), float(ratio)) for v in pair]
+    return out
+
+
 def _read_case(raw, config: dict) -> Case:
     if not isinstance(raw, dict):
         raise ConfigError(f"config: a case must be a mapping, got {raw!r}")
     where = f"case {raw.get('id', '?')}"
     keys = _settings(CaseSettings, where, {}, raw)
     where = f"case {keys.id}"
+    if keys.protocol in DT_PROTOCOLS:
+        raw = resolve_n_min(raw, where)
     own = [k for k in CaseSettings.keys() if (k != "trials" or keys.protocol in DT_PROTOCOLS)
            and (k != "source" or keys.protocol == "trim")]
     _unknown(raw, own + list(COMMON_KEYS) + list(PROTOCOL_KEYS[keys.protocol]),
              f"{where} (protocol {keys.protocol})")
-    fit_block = _block(raw, "fit", where)
-    missing = sorted({"q", "r"} - set(fit_block))
-    if missing:
-        raise ConfigError(f"config: {where}: fit needs {missing} (fit ranges q in qR, r in r/R)")
-    fit = _settings(FitSettings, where, fit_block)
+    fit = _settings(FitSettings, where, resolve_fit(_block(raw, "fit", where),
+                                                    case_ratio(keys.protocol, raw), where))
     structure = _settings(StructureSettings, where,
                           {**_block(config, "structure", "structure"),
                            **_block(raw, "structure", where)}, raw)
@@ -272,15 +354,19 @@ def read_scene(config: dict, *, default_results: str = "results") -> Scene:
     results = config.get("results", default_results)
     if not isinstance(results, str) or not results:
         raise ConfigError(f"config: results = {results!r} must be a directory name")
-    raw = config.get("cases")
-    if not isinstance(raw, list) or not raw:
-        raise ConfigError("config: cases must be a non-empty list of cases")
+    raw = config.get("cases") or []
+    raw_sweeps = config.get("sweeps") or []
+    if not isinstance(raw, list) or not isinstance(raw_sweeps, list) or not (raw or raw_sweeps):
+        raise ConfigError("config: cases must be a list of cases and sweeps a list of sweeps, "
+                          "one of them non-empty")
     cases = {}
     for c in raw:
         case = _read_case(c, config)
         if case.id in cases:
             raise ConfigError(f"config: case {case.id}: case ids must be unique")
         cases[case.id] = case
+    listed = tuple(cases)
+    sweep_map, raw = _read_sweeps(raw_sweeps, config, cases, list(raw))
     pores_block = _block(config, "pores", "pores")
     erosion = _settings(ErosionSettings, "pores", _block(pores_block, "erosion", "pores"))
     pores_block.pop("erosion", None)
@@ -295,9 +381,44 @@ def read_scene(config: dict, *, default_results: str = "results") -> Scene:
                                 if k not in CP_SCHEDULER})
         except (ConfigError, TypeError) as err:
             raise ConfigError(f"config: cp: {err}") from None
-    scene = Scene(results=results, cases=cases, pores=pores, erosion=erosion, report=report)
+    scene = Scene(results=results, cases=cases, pores=pores, erosion=erosion, report=report,
+                  listed=listed, sweeps=sweep_map)
     _check_protocol_rules(scene, {c["id"]: c for c in raw})
     return scene
+
+
+def _same_case_key(case: Case) -> str:
+    """What makes two cases the same computation: everything but the id."""
+    return repr(dataclasses.replace(case, keys=dataclasses.replace(case.keys, id="")))
+
+
+def _read_sweeps(raw_sweeps, config: dict, cases: dict, raw_cases: list):
+    """Expand the sweeps into ``cases`` (in place); a point equal to a known case is that
+    case. Returns (name -> Sweep, the raw cases with the new points appended)."""
+    known = {_same_case_key(c): cid for cid, c in cases.items()}
+    out = {}
+    for raw in raw_sweeps:
+        info, points, skipped = sweeps.expand(raw)
+        if info["name"] in out:
+            raise ConfigError(f"config: sweep {info['name']}: sweep names must be unique")
+        refs = []
+        for values, c in points:
+            try:
+                case = _read_case(c, config)
+            except ConfigError as err:
+                raise sweeps.point_error(info["name"], info["axes"], values, err) from None
+            cid = known.get(_same_case_key(case))
+            if cid is None:
+                if case.id in cases:
+                    raise ConfigError(f"config: sweep {info['name']}: point id {case.id} is "
+                                      f"already the id of another case")
+                cid = case.id
+                cases[cid] = case
+                known[_same_case_key(case)] = cid
+                raw_cases.append(c)
+            refs.append((cid, tuple(values)))
+        out[info["name"]] = sweeps.Sweep(points=tuple(refs), skipped=tuple(skipped), **info)
+    return out, raw_cases
 
 
 # ---------------------------------------------------------------- the config schema
@@ -325,6 +446,30 @@ def _block_properties(cls) -> dict:
     return {k: props[k] for k in cls.keys(case_level=False)}
 
 
+def sweep_schema() -> dict:
+    """A sweep block (its points are checked as cases by :func:`read_scene`)."""
+    axes = {"type": "object", "additionalProperties": {"type": "array", "minItems": 1},
+            "description": "axis (a case key, dotted for a block: dt.placement) -> values"}
+    names = {"oneOf": [{"type": "string"}, {"type": "array", "items": {"type": "string"}}]}
+    return _object(
+        {"name": {"type": "string", "pattern": f"^{ID_PATTERN}$",
+                  "description": "names tables/sweep-<name>.* and figures/sweep-<name>.*"},
+         "id": {"type": "string", "description": "id template of the points: {axis} fields "
+                                                 "(default <name>-<axis><value>-...)"},
+         "base": {"type": "object", "description": "the keys every point shares (a case "
+                                                   "without id)"},
+         "product": {**axes, "description": "axes whose every combination is a point"},
+         "zip": {**axes, "description": "axes varied together (equal lengths), combined "
+                                        "with the product axes"},
+         "max_N0": {"type": "number", "minimum": 1,
+                    "description": "leave out points with round((R/a)^D) above this"},
+         "figure": _object({"x": {"type": "string"}, "series": names, "panels": names},
+                           description="axes of the sweep figure (defaults: ratio or phi on "
+                                       "x, panels by bc, placement or protocol)")},
+        required=["name", "base"],
+        description="a sweep: points expanded into cases (fracpack.sweep)")
+
+
 def config_schema() -> dict:
     """The JSON schema of the workflow config, generated from the settings classes.
 
@@ -338,10 +483,24 @@ def config_schema() -> dict:
                              "description": "scheduler hint: memory of one CP job (MB)"}},
                  description="fracpack.cp.CPParams and the scheduler hints; a case's cp block "
                              "overrides the top-level one")
-    fit = _object(FitSettings.schema_properties(), required=["q", "r"],
-                  description="fit ranges: q in units of 1/R (qR), r in units of R")
+    pair = {"type": "array", "minItems": 2, "maxItems": 2, "items": {"type": "number"}}
+    fit = _object(
+        {**FitSettings.schema_properties(),
+         "q_a": {**pair, "description": "fit range of S(q) in q*a"},
+         "q_frac": {**pair, "description": "fit range of S(q) as fractions f of the log range: "
+                                           "qR = 2pi (R/a)^f"},
+         "r_a": {**pair, "description": "fit range of M(r) in r/a"},
+         "r_frac": {**pair, "description": "fit range of M(r) as fractions f of the log range: "
+                                           "r/a = (R/a)^f"}},
+        allOf=[{"oneOf": [{"required": [k]} for k in FIT_FORMS if k.startswith(axis)]}
+               for axis in ("q", "r")],
+        description="fit ranges, each in one form: q in qR, q*a or log fraction; r in r/R, "
+                    "r/a or log fraction (docs/methods.md section 8)")
     case = _object(
         {**_case_level(CaseSettings, DTSettings, TrimSettings, GapSettings, StructureSettings),
+         "N_min": {"type": "integer", "minimum": 1,
+                   "description": "with ratio: N = m round((R/a)^D), the smallest m with "
+                                  "N >= N_min (instead of N and m)"},
          "fit": fit, "structure": {"$ref": "#/$defs/structure"},
          "dt": _object(_block_properties(DTSettings), description="options of the DT protocol"),
          "cp": {"$ref": "#/$defs/cp"},
@@ -349,8 +508,10 @@ def config_schema() -> dict:
                         description="gap window (strip units) and truncation")},
         required=["id", "protocol", "fit"],
         allOf=[{"if": {"properties": {"protocol": {"enum": list(DT_PROTOCOLS)}}},
-                "then": {"required": ["D", "N", "bc", "phi"],
-                         "oneOf": [{"required": ["ratio"]}, {"required": ["m"]}]}},
+                "then": {"required": ["D", "bc", "phi"],
+                         "oneOf": [{"required": ["N"], "oneOf": [{"required": ["ratio"]},
+                                                                 {"required": ["m"]}]},
+                                   {"required": ["N_min", "ratio"]}]}},
                {"if": {"properties": {"protocol": {"enum": ["cp", "dtcp"]}}},
                 "then": {"properties": {"bc": {"const": "periodic"}}}},
                {"if": {"properties": {"protocol": {"enum": ["gap", "trim"]}}},
@@ -368,7 +529,8 @@ def config_schema() -> dict:
         "description": "fracpack workflow configuration, generated from fracpack.settings "
                        "by `python -m fracpack.scene` (fracpack.scene.read_scene checks the "
                        "same and more, naming the case)",
-        "type": "object", "additionalProperties": False, "required": ["cases"],
+        "type": "object", "additionalProperties": False,
+        "anyOf": [{"required": ["cases"]}, {"required": ["sweeps"]}],
         "$defs": {"structure": _object(_block_properties(StructureSettings),
                                        description="grids (units of R) and methods of S(q) "
                                                    "and M(r); a case's block overrides the "
@@ -378,7 +540,8 @@ def config_schema() -> dict:
             "results": {"type": "string",
                         "description": "directory of all outputs (default: results for "
                                        "config.yaml, results-<stem> for a --configfile)"},
-            "cases": {"type": "array", "minItems": 1, "items": case},
+            "cases": {"type": "array", "items": case},
+            "sweeps": {"type": "array", "items": sweep_schema()},
             "structure": {"$ref": "#/$defs/structure"},
             "pores": pores,
             "cp": {"$ref": "#/$defs/cp"},

@@ -79,7 +79,7 @@ def test_unknown_keys_are_refused_naming_key_and_case(config, message):
     ({"cases": [dict(DT, id="bad id")]}, "id = 'bad id' must match"),
     ({"cases": [dict(DT, trials=0)]}, "case z: trials = 0 is outside the allowed range [1"),
     ({"cases": [dict(DT, pores="yes")]}, "case z: pores = 'yes' must be true or false"),
-    ({"cases": [dict(DT, fit={"q": [5.0, 30.0]})]}, "case z: fit needs ['r']"),
+    ({"cases": [dict(DT, fit={"q": [5.0, 30.0]})]}, "case z: fit needs one of r, r_a, r_frac"),
     ({"cases": [dict(DT, dt={"placement": "tangent"})]}, "case z: dt.placement = 'tangent'"),
     ({"cases": [dict(DT, phi_policy="best")]}, "case z: phi_policy = 'best' is not allowed"),
     ({"cases": [dict(DT, sigma_r=-0.1)]}, "case z: sigma_r = -0.1 is outside"),

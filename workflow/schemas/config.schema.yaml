@@ -4,8 +4,11 @@ description: fracpack workflow configuration, generated from fracpack.settings b
   (fracpack.scene.read_scene checks the same and more, naming the case)
 type: object
 additionalProperties: false
-required:
-- cases
+anyOf:
+- required:
+  - cases
+- required:
+  - sweeps
 $defs:
   structure:
     type: object
@@ -149,7 +152,6 @@ properties:
     description: 'directory of all outputs (default: results for config.yaml, results-<stem> for a --configfile)'
   cases:
     type: array
-    minItems: 1
     items:
       type: object
       additionalProperties: false
@@ -230,6 +232,11 @@ properties:
           exclusiveMaximum: 10.0
           description: 'relative width of the log-normal smoothing (none: the study''s for the packing''s
             protocol, fracpack.structure.default_sigma_r)'
+        N_min:
+          type: integer
+          minimum: 1
+          description: 'with ratio: N = m round((R/a)^D), the smallest m with N >= N_min (instead of N
+            and m)'
         fit:
           type: object
           additionalProperties: false
@@ -252,10 +259,48 @@ properties:
                 exclusiveMinimum: 0.0
               - type: number
               description: fit range of M(r) in r/R
-          required:
-          - q
-          - r
-          description: 'fit ranges: q in units of 1/R (qR), r in units of R'
+            q_a:
+              type: array
+              minItems: 2
+              maxItems: 2
+              items: &id001
+                type: number
+              description: fit range of S(q) in q*a
+            q_frac:
+              type: array
+              minItems: 2
+              maxItems: 2
+              items: *id001
+              description: 'fit range of S(q) as fractions f of the log range: qR = 2pi (R/a)^f'
+            r_a:
+              type: array
+              minItems: 2
+              maxItems: 2
+              items: *id001
+              description: fit range of M(r) in r/a
+            r_frac:
+              type: array
+              minItems: 2
+              maxItems: 2
+              items: *id001
+              description: 'fit range of M(r) as fractions f of the log range: r/a = (R/a)^f'
+          allOf:
+          - oneOf:
+            - required:
+              - q
+            - required:
+              - q_a
+            - required:
+              - q_frac
+          - oneOf:
+            - required:
+              - r
+            - required:
+              - r_a
+            - required:
+              - r_frac
+          description: 'fit ranges, each in one form: q in qR, q*a or log fraction; r in r/R, r/a or log
+            fraction (docs/methods.md section 8)'
         structure:
           $ref: '#/$defs/structure'
         dt:
@@ -347,14 +392,19 @@ properties:
         then:
           required:
           - D
-          - N
           - bc
           - phi
           oneOf:
           - required:
-            - ratio
+            - N
+            oneOf:
+            - required:
+              - ratio
+            - required:
+              - m
           - required:
-            - m
+            - N_min
+            - ratio
       - if:
           properties:
             protocol:
@@ -389,6 +439,55 @@ properties:
         then:
           required:
           - ratio
+  sweeps:
+    type: array
+    items:
+      type: object
+      additionalProperties: false
+      properties:
+        name:
+          type: string
+          pattern: ^[A-Za-z0-9][A-Za-z0-9._-]*$
+          description: names tables/sweep-<name>.* and figures/sweep-<name>.*
+        id:
+          type: string
+          description: 'id template of the points: {axis} fields (default <name>-<axis><value>-...)'
+        base:
+          type: object
+          description: the keys every point shares (a case without id)
+        product:
+          type: object
+          additionalProperties: &id002
+            type: array
+            minItems: 1
+          description: axes whose every combination is a point
+        zip:
+          type: object
+          additionalProperties: *id002
+          description: axes varied together (equal lengths), combined with the product axes
+        max_N0:
+          type: number
+          minimum: 1
+          description: leave out points with round((R/a)^D) above this
+        figure:
+          type: object
+          additionalProperties: false
+          properties:
+            x:
+              type: string
+            series: &id003
+              oneOf:
+              - type: string
+              - type: array
+                items:
+                  type: string
+            panels: *id003
+          description: 'axes of the sweep figure (defaults: ratio or phi on x, panels by bc, placement
+            or protocol)'
+      required:
+      - name
+      - base
+      description: 'a sweep: points expanded into cases (fracpack.sweep)'
   structure:
     $ref: '#/$defs/structure'
   pores:

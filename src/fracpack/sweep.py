@@ -1,0 +1,229 @@
+"""Sweeps: a config's ``sweeps`` block expanded, at parse time, into ordinary cases.
+
+A sweep has a ``name``, a ``base`` case (any keys of a case), and axes: ``product``
+(every combination of the listed values) and optionally ``zip`` (lists of equal length
+varied together; the zipped rows are combined with the product axes). An axis is any
+case key, a dotted key for a case block (``dt.placement``, ``structure.sigma_r``) or
+one of the resolved keys ``N_min`` and the fit-range forms (docs/methods.md section 8).
+Each point is base + axis values, then checked by :func:`fracpack.scene.read_scene`
+exactly like a hand-written case, naming the sweep, the axis and the value.
+
+Ids come from a template (``id``: ``{axis}`` fields; default ``<name>-<axis><value>-...``)
+and values are written exactly: an integer as itself, a float as its shortest
+round-trip form (``repr``), so two distinct values never share an id or a path.
+A point equal to a case already in the scene (hand-written or another sweep's) is that
+case: it is computed once and appears in both tables.
+"""
+
+from __future__ import annotations
+
+import copy
+import itertools
+import re
+from dataclasses import dataclass
+
+from .disks import ConfigError
+
+SWEEP_KEYS = ("name", "id", "base", "product", "zip", "max_N0", "figure")
+FIGURE_KEYS = ("x", "series", "panels")
+#: short prefixes of numeric axes in default ids (string axes show their value only)
+ID_PREFIX = {"D": "D", "ratio": "R", "m": "m", "N": "N", "N_min": "N", "phi": "phi",
+             "trials": "t", "seed": "s", "sigma_r": "sr"}
+#: axes that split a sweep's figure into panels by default (the first one present)
+PANEL_AXES = ("bc", "dt.placement", "protocol")
+#: axes that can be a figure's x axis by default, in order of preference
+X_AXES = ("ratio", "phi", "D", "N_min", "N")
+
+
+@dataclass(frozen=True)
+class Sweep:
+    """One expanded sweep.
+
+    Attributes
+    ----------
+    name : str
+    axes : tuple of str
+        Axis keys in config order (zip axes first).
+    points : tuple of (str, tuple)
+        (case id, the axis values as configured) per point, in expansion order.
+    skipped : tuple of (tuple, str)
+        (axis values, why) of the points left out (``max_N0``).
+    x, series, panels : str, tuple of str, tuple of str
+        The figure: x axis, the axes whose values make the series, those of the panels.
+    """
+
+    name: str
+    axes: tuple
+    points: tuple
+    skipped: tuple
+    x: str
+    series: tuple
+    panels: tuple
+
+    @property
+    def case_ids(self) -> list[str]:
+        return [cid for cid, _ in self.points]
+
+
+def value_text(value) -> str:
+    """An axis value as ids and tables write it: exact, and the same for equal values."""
+    if isinstance(value, bool):
+        return "on" if value else "off"
+    if isinstance(value, float) and value.is_integer() and abs(value) < 1e15:
+        return str(int(value))
+    if isinstance(value, float):
+        return repr(value)
+    return str(value)
+
+
+def _where(name, axis=None, value=None) -> str:
+    out = f"sweep {name}"
+    if axis is not None:
+        out += f": axis {axis}"
+    if value is not None:
+        out += f" = {value!r}"
+    return out
+
+
+def _set(case: dict, key: str, value, where: str) -> None:
+    """Set a case key, dotted for a block (``dt.placement``)."""
+    *blocks, last = key.split(".")
+    node = case
+    for b in blocks:
+        child = node.setdefault(b, {})
+        if not isinstance(child, dict):
+            raise ConfigError(f"config: {where}: {b} is not a block of the base case")
+        node = child
+    node[last] = value
+
+
+def _default_template(name: str, axes) -> str:
+    parts = [name]
+    for axis in axes:
+        short = ID_PREFIX.get(axis.split(".")[-1])
+        parts.append(f"{short}{{{axis}}}" if short else f"{{{axis}}}")
+    return "-".join(parts)
+
+
+def _fill(template: str, values: dict, where: str) -> str:
+    def field(match):
+        key = match.group(1)
+        if key not in values:
+            raise ConfigError(f"config: {where}: id template field {{{key}}} is not an axis; "
+                              f"axes: {sorted(values)}")
+        return value_text(values[key])
+    return re.sub(r"\{([A-Za-z0-9_.]+)\}", field, template)
+
+
+def _axes(raw: dict, key: str, where: str) -> dict:
+    block = raw.get(key) or {}
+    if not isinstance(block, dict):
+        raise ConfigError(f"config: {where}: {key} must be a mapping of axis -> list of values")
+    for axis, values in block.items():
+        if not isinstance(values, list) or not values:
+            raise ConfigError(f"config: {where}: {key}.{axis} must be a non-empty list, "
+                              f"got {values!r}")
+        if len({value_text(v) for v in values}) != len(values):
+            raise ConfigError(f"config: {where}: {key}.{axis} lists a value twice: {values}")
+    return dict(block)
+
+
+def _figure(raw: dict, axes: tuple, where: str) -> tuple[str, tuple, tuple]:
+    fig = raw.get("figure") or {}
+    if not isinstance(fig, dict):
+        raise ConfigError(f"config: {where}: figure must be a mapping with {list(FIGURE_KEYS)}")
+    unknown = sorted(set(fig) - set(FIGURE_KEYS))
+    if unknown:
+        raise ConfigError(f"config: {where}: figure: unknown keys {unknown}; allowed: "
+                          f"{list(FIGURE_KEYS)}")
+    x = fig.get("x", next((a for a in X_AXES if a in axes), axes[0]))
+    panels = fig.get("panels", [next((a for a in PANEL_AXES if a in axes and a != x), None)])
+    panels = tuple(p for p in ([panels] if isinstance(panels, str) else panels) if p)
+    series = fig.get("series", [a for a in axes if a != x and a not in panels])
+    series = tuple([series] if isinstance(series, str) else series)
+    for role, names in (("x", (x,)), ("panels", panels), ("series", series)):
+        for n in names:
+            if n not in axes:
+                raise ConfigError(f"config: {where}: figure.{role} = {n!r} is not an axis; "
+                                  f"axes: {list(axes)}")
+    return x, series, panels
+
+
+def _n0(case: dict):
+    """N0 = round((R/a)^D) of a point that gives ratio and D, else None."""
+    try:
+        return round(float(case["ratio"]) ** float(case["D"]))
+    except (KeyError, TypeError, ValueError, OverflowError):
+        return None
+
+
+def expand(raw: dict) -> tuple[dict, list[tuple[tuple, dict]], list[tuple[tuple, str]]]:
+    """Expand one sweep block into raw cases.
+
+    Returns
+    -------
+    info : dict
+        name, axes, figure (x, series, panels).
+    points : list of (values, case)
+        The axis values (tuple, config order) and the raw case of each point, ``id`` set.
+    skipped : list of (values, why)
+    """
+    if not isinstance(raw, dict):
+        raise ConfigError(f"config: a sweep must be a mapping, got {raw!r}")
+    name = raw.get("name")
+    if not isinstance(name, str) or not re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9._-]*", name):
+        raise ConfigError(f"config: sweep name = {name!r} must match [A-Za-z0-9][A-Za-z0-9._-]* "
+                          f"(it names tables and figures)")
+    where = _where(name)
+    unknown = sorted(set(raw) - set(SWEEP_KEYS))
+    if unknown:
+        raise ConfigError(f"config: {where}: unknown keys {unknown}; allowed: {list(SWEEP_KEYS)}")
+    base = raw.get("base")
+    if not isinstance(base, dict) or "id" in base:
+        raise ConfigError(f"config: {where}: base must be a mapping of case keys without id")
+    zipped, product = _axes(raw, "zip", where), _axes(raw, "product", where)
+    if not zipped and not product:
+        raise ConfigError(f"config: {where}: give axes in product (and optionally zip)")
+    both = sorted(set(zipped) & set(product))
+    if both:
+        raise ConfigError(f"config: {where}: axes {both} are in both zip and product")
+    lengths = {len(v) for v in zipped.values()}
+    if len(lengths) > 1:
+        raise ConfigError(f"config: {where}: zip lists must have equal lengths, got "
+                          f"{ {k: len(v) for k, v in zipped.items()} }")
+    axes = tuple(zipped) + tuple(product)
+    max_n0 = raw.get("max_N0")
+    if max_n0 is not None and (isinstance(max_n0, bool) or not isinstance(max_n0, (int, float))
+                               or not max_n0 >= 1):
+        raise ConfigError(f"config: {where}: max_N0 = {max_n0!r} must be a number >= 1")
+    template = raw.get("id", _default_template(name, axes))
+    if not isinstance(template, str):
+        raise ConfigError(f"config: {where}: id must be a template string, got {template!r}")
+    rows = list(zip(*zipped.values())) if zipped else [()]
+    points, skipped = [], []
+    for zrow, prow in itertools.product(rows, itertools.product(*product.values())):
+        values = zrow + prow
+        case = copy.deepcopy(base)
+        for axis, value in zip(axes, values):
+            _set(case, axis, value, _where(name, axis, value))
+        n0 = _n0(case)
+        if max_n0 is not None and n0 is not None and n0 > max_n0:
+            skipped.append((values, f"N0 = round((R/a)^D) = {n0} > max_N0 = "
+                                    f"{value_text(max_n0)}"))
+            continue
+        case["id"] = _fill(template, dict(zip(axes, values)), where)
+        points.append((values, case))
+    ids = [c["id"] for _, c in points]
+    if len(set(ids)) != len(ids):
+        dup = sorted({i for i in ids if ids.count(i) > 1})
+        raise ConfigError(f"config: {where}: the id template {template!r} gives the same id to "
+                          f"several points ({dup[:3]}); put every axis in it")
+    x, series, panels = _figure(raw, axes, where)
+    return {"name": name, "axes": axes, "x": x, "series": series, "panels": panels}, \
+        points, skipped
+
+
+def point_error(name: str, axes, values, err: ConfigError) -> ConfigError:
+    """A case error of a sweep point, naming the sweep and the point's axis values."""
+    point = ", ".join(f"{a} = {value_text(v)}" for a, v in zip(axes, values))
+    return ConfigError(f"config: {_where(name)}: point {point}: {err}")
