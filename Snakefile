@@ -22,6 +22,7 @@ include: "workflow/rules/gap.smk"
 include: "workflow/rules/structure.smk"
 include: "workflow/rules/report.smk"
 include: "workflow/rules/pores.smk"
+include: "workflow/rules/sweep.smk"
 
 
 rule all:
@@ -29,4 +30,5 @@ rule all:
         all_packings(),
         structure_targets(),
         pores_targets(),
+        sweep_targets(),
     default_target: True

@@ -274,6 +274,45 @@ def _add_pores(sub) -> None:
     _common(p)
 
 
+def _points(texts, n_axes: int, option: str) -> list[tuple]:
+    points = [tuple(t.split(",")) for t in texts]
+    bad = [t for t, p in zip(texts, points) if len(p) != n_axes]
+    if bad:
+        raise ConfigError(f"{option} {bad[0]!r}: give {n_axes} comma-separated axis values")
+    return points
+
+
+def _run_sweep_table(args) -> int:
+    skipped = []
+    for text in args.skipped:
+        values, sep, why = text.partition("=")
+        if not sep:
+            raise ConfigError(f"--skipped {text!r}: give VALUES=WHY")
+        skipped.append((_points([values], len(args.axes), "--skipped")[0], why))
+    stages.sweep_table(args.cases, args.out, sweep=args.sweep, axes=args.axes,
+                       values=_points(args.point, len(args.axes), "--point"),
+                       pore_summaries=args.pores, skipped=skipped)
+    return 0
+
+
+def _add_sweep(sub) -> None:
+    p = _command(sub, "sweep-table", _run_sweep_table, help="the table of a sweep",
+                 description="Write a sweep's table (STEM.csv, STEM.md, STEM.tex): one row per "
+                             "point with its axis values, Table I's columns and, with --pores, "
+                             "Table II's (docs/methods.md section 8).")
+    p.add_argument("cases", nargs="+", help="the points' case curves files")
+    p.add_argument("--sweep", required=True, help="sweep name")
+    p.add_argument("--axes", nargs="+", required=True, help="the sweep's axes")
+    p.add_argument("--point", action="append", required=True, metavar="V1,V2,...",
+                   help="axis values of one point, once per curves file, in their order")
+    p.add_argument("--pores", nargs="+", metavar="SUMMARY.h5",
+                   help="the points' pore summaries (same order)")
+    p.add_argument("--skipped", action="append", default=[], metavar="V1,V2,...=WHY",
+                   help="a point left out and why (repeatable)")
+    p.add_argument("--out", required=True, metavar="STEM", help="output path without suffix")
+    _common(p)
+
+
 # ------------------------------------------------------------------ figures
 
 
@@ -295,6 +334,11 @@ def _run_plot_pores(args) -> int:
 def _run_plot_erosion(args) -> int:
     stages.figure_erosion(args.packing, args.out, ErosionSettings.from_args(args),
                           neighbourhood=args.pores_neighbourhood)
+    return 0
+
+
+def _run_plot_sweep(args) -> int:
+    stages.figure_sweep(args.table, args.out, x=args.x, series=args.series, panels=args.panels)
     return 0
 
 
@@ -331,6 +375,15 @@ def _add_plot(sub) -> None:
     PoreSettings.add_arguments(e, skip=[n for n in PoreSettings.__dataclass_fields__
                                         if n != "neighbourhood"])
     _figure_outputs(e)
+    w = _command(ps, "sweep", _run_plot_sweep, help="alpha and D_f of a sweep against an axis",
+                 description="From a sweep table: alpha (top) and D_f (bottom) against X, a "
+                             "series per value of the series axes, a panel per value of the "
+                             "panel axes, dashed lines at D.")
+    w.add_argument("table", help="sweep table (CSV)")
+    w.add_argument("--x", required=True, help="axis on the x axis")
+    w.add_argument("--series", nargs="*", default=[], help="axes of the series")
+    w.add_argument("--panels", nargs="*", default=[], help="axes of the panels")
+    _figure_outputs(w)
 
 
 # ------------------------------------------------------------------ main
@@ -346,6 +399,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_packings(sub)
     _add_pores(sub)
     _add_structure(sub)
+    _add_sweep(sub)
     _add_plot(sub)
     return parser
 

@@ -127,9 +127,11 @@ class Scene:
         case = self.cases[case_id]
         return case.dt.bc if case.dt is not None else "zero"
 
-    def pore_case_ids(self) -> list[str]:
-        """The listed cases with pores (sweep points have theirs in the sweep table)."""
-        return [cid for cid in self.listed if self.cases[cid].keys.pores]
+    def pore_case_ids(self, *, listed: bool = False) -> list[str]:
+        """The cases with pores; ``listed``: only those under ``cases`` (Table II and the
+        pore figures; sweep points have theirs in their sweep table)."""
+        ids = self.listed if listed else self.cases
+        return [cid for cid in ids if self.cases[cid].keys.pores]
 
     def packing_figure_cases(self) -> list[str]:
         return list(self.report.packing_figures or self.listed[:1])

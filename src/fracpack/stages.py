@@ -216,6 +216,43 @@ def exponents_table(case_curves, stem) -> list[dict]:
     return rows
 
 
+def sweep_table(case_curves, stem, *, sweep: str, axes, values, pore_summaries=None,
+                skipped=()) -> list[dict]:
+    """A sweep's table, STEM.csv/.md/.tex: one row per point, from its case files; the rows.
+
+    Parameters
+    ----------
+    case_curves : list of path
+        The points' case curves, in the order of ``values``.
+    sweep : str
+    axes : sequence of str
+    values : sequence of sequence of str
+        Each point's axis values as configured.
+    pore_summaries : list of path, optional
+        The points' pore summaries (same order): the table gets Table II's columns.
+    skipped : sequence of (values, why)
+    """
+    from . import tables
+
+    if len(values) != len(case_curves) or any(len(v) != len(axes) for v in values):
+        raise ConfigError(f"sweep {sweep}: give one point of {len(axes)} axis values per "
+                          f"curves file ({len(case_curves)} files, {len(values)} points)")
+    cases = _read_cases(case_curves)
+    pores = [None] * len(cases)
+    if pore_summaries:
+        if len(pore_summaries) != len(cases):
+            raise ConfigError(f"sweep {sweep}: give one pore summary per curves file")
+        pores = [tables.pores_row(cid, attrs) for cid, _, attrs in _read_cases(pore_summaries)]
+    rows = [tables.sweep_row(sweep, axes, v, tables.exponent_row(cid, data, attrs), p)
+            for v, (cid, data, attrs), p in zip(values, cases, pores)]
+    stem = str(stem)
+    tables.write_sweep(rows, axes, stem + ".csv", stem + ".md", stem + ".tex",
+                       with_pores=bool(pore_summaries), skipped=skipped)
+    log.info("wrote %s (.md, .tex): sweep %s, %d points, %d left out", stem + ".csv", sweep,
+             len(rows), len(skipped))
+    return rows
+
+
 # ---------------------------------------------------------------- pores
 
 
@@ -315,3 +352,11 @@ def figure_erosion(packing_path, outs, erosion: ErosionSettings, *,
     plots_pores.plot_erosion(window, outs, eps=1.0 / e.pixels)
     log.info("wrote %s (erosion of %s, %d pixels)", ", ".join(map(str, outs)), packing_path,
              e.pixels)
+
+
+def figure_sweep(table_csv, outs, *, x: str, series=(), panels=()) -> None:
+    """The sweep figure from its table (:func:`fracpack.plots_sweep.plot_sweep`)."""
+    from .plots_sweep import plot_sweep
+
+    plot_sweep(_existing(table_csv, "sweep table"), outs, x=x, series=series, panels=panels)
+    log.info("wrote %s", ", ".join(map(str, outs)))

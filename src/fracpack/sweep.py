@@ -73,6 +73,8 @@ def value_text(value) -> str:
         return str(int(value))
     if isinstance(value, float):
         return repr(value)
+    if isinstance(value, (list, tuple)):     # a range: lo_hi
+        return "_".join(value_text(v) for v in value)
     return str(value)
 
 
@@ -123,7 +125,7 @@ def _axes(raw: dict, key: str, where: str) -> dict:
         if not isinstance(values, list) or not values:
             raise ConfigError(f"config: {where}: {key}.{axis} must be a non-empty list, "
                               f"got {values!r}")
-        if len({value_text(v) for v in values}) != len(values):
+        if key == "product" and len({value_text(v) for v in values}) != len(values):
             raise ConfigError(f"config: {where}: {key}.{axis} lists a value twice: {values}")
     return dict(block)
 
@@ -200,6 +202,8 @@ def expand(raw: dict) -> tuple[dict, list[tuple[tuple, dict]], list[tuple[tuple,
     if not isinstance(template, str):
         raise ConfigError(f"config: {where}: id must be a template string, got {template!r}")
     rows = list(zip(*zipped.values())) if zipped else [()]
+    if len({tuple(map(value_text, r)) for r in rows}) != len(rows):
+        raise ConfigError(f"config: {where}: zip lists the same row of values twice")
     points, skipped = [], []
     for zrow, prow in itertools.product(rows, itertools.product(*product.values())):
         values = zrow + prow
@@ -226,4 +230,5 @@ def expand(raw: dict) -> tuple[dict, list[tuple[tuple, dict]], list[tuple[tuple,
 def point_error(name: str, axes, values, err: ConfigError) -> ConfigError:
     """A case error of a sweep point, naming the sweep and the point's axis values."""
     point = ", ".join(f"{a} = {value_text(v)}" for a, v in zip(axes, values))
-    return ConfigError(f"config: {_where(name)}: point {point}: {err}")
+    return ConfigError(f"config: {_where(name)}: point {point}: "
+                       f"{str(err).removeprefix('config: ')}")

@@ -411,3 +411,67 @@ def write_pores(summaries, csv_path, md_path, tex_path, alpha=None) -> None:
     alpha = alpha or {}
     rows = [pores_row(cid, at, alpha.get(cid)) for cid, at in summaries]
     write_table(rows, PORES, csv_path, md_path, tex_path)
+
+
+# ----------------------------------------------------------------------------
+# sweep tables: one row per point, Table I's columns and, with pores, Table II's
+# ----------------------------------------------------------------------------
+
+#: CSV columns of a sweep table after its axis columns (``set_<axis>``)
+SWEEP_COLUMNS = ("sweep",) + COLUMNS
+#: pore columns of a sweep table with pores (Table II's parameters, errors and fit ranges)
+SWEEP_PORE_COLUMNS = tuple(k for k in PORE_COLUMNS[PORE_COLUMNS.index("count"):]
+                           if not k.startswith("alpha"))
+
+
+def sweep_row(sweep: str, axes, values, exponents: dict, pores: dict | None = None) -> dict:
+    """One sweep-table row: the point's axis values as configured, its Table I row and,
+    with ``pores`` (a Table II row, :func:`pores_row`), its pore columns."""
+    row = {"sweep": sweep, **{f"set_{a}": v for a, v in zip(axes, values)}, **exponents}
+    if pores is not None:
+        row.update({k: pores[k] for k in SWEEP_PORE_COLUMNS})
+    return row
+
+
+def _sweep_table(axes, with_pores: bool, skipped) -> Table:
+    axis_columns = tuple(Column(a, tex_escape(a), lambda r, a=a: str(r[f"set_{a}"]), "l")
+                         for a in axes)
+    # an axis column replaces Table I's column of the same key (D, protocol, BC); R/a and
+    # phi stay: they show the values used and reached beside the configured ones
+    shown = [c for c in EXPONENTS.columns
+             if not (c.head in ("D", "protocol", "BC") and c.head.lower() in
+                     {a.lower() for a in axes})]
+    pore_columns = ()
+    if with_pores:
+        pore_columns = tuple(c for c in PORES.columns[len(_LEADING) + 2:]
+                             if c.head != "alpha")
+
+    def notes(rows):
+        out = _exponent_notes(rows) + (_pore_notes(rows)[:-1] if with_pores else [])
+        out += [f"Left out: {', '.join(f'{a} = {v}' for a, v in zip(axes, values))}: {why}."
+                for values, why in skipped]
+        return out
+
+    return Table(csv=tuple(f"set_{a}" for a in axes) + SWEEP_COLUMNS
+                 + (SWEEP_PORE_COLUMNS if with_pores else ()),
+                 columns=(shown[0],) + axis_columns + tuple(shown[1:]) + pore_columns,
+                 notes=notes)
+
+
+def write_sweep(rows, axes, csv_path, md_path, tex_path, *, with_pores=False,
+                skipped=()) -> None:
+    """Write a sweep table (rows of :func:`sweep_row`) as CSV, Markdown and LaTeX.
+
+    Parameters
+    ----------
+    rows : list of dict
+    axes : sequence of str
+        The sweep's axes; the CSV holds each as ``set_<axis>`` (the configured value,
+        beside the value used: ``ratio`` is N0^(1/D), ``phi`` the one reached).
+    with_pores : bool
+        The rows hold pore columns.
+    skipped : sequence of (values, why)
+        Points left out, listed in the notes.
+    """
+    write_table(rows, _sweep_table(tuple(axes), with_pores, tuple(skipped)),
+                csv_path, md_path, tex_path)

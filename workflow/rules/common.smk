@@ -3,10 +3,12 @@
 # each mistake naming the case and the key; then the schema. No physics here.
 
 import re
+import shlex
 
 from snakemake.utils import validate
 
 from fracpack import scene as fscene
+from fracpack import sweep as fsweep
 
 config.update(fscene.numbers_from_yaml(config))
 SCENE = fscene.read_scene(
@@ -100,11 +102,14 @@ def trial_curves(wildcards):
 
 
 def case_curves():
-    return [f"{RESULTS}/{cid}/curves.h5" for cid in CASES]
+    """The curves of the cases listed under `cases` (Table I and its figures)."""
+    return [f"{RESULTS}/{cid}/curves.h5" for cid in SCENE.listed]
 
 
 def structure_targets():
     """What `rule all` needs for the structure analysis and its report."""
+    if not SCENE.listed:
+        return []
     figs = [f"{RESULTS}/figures/structure-{kind}.{ext}" for kind in ("S", "M")
             for ext in ("png", "pdf")]
     figs += [f"{RESULTS}/figures/packing-{cid}.{ext}" for cid in SCENE.packing_figure_cases()
@@ -136,16 +141,56 @@ def pores_summary_inputs(wildcards):
 
 def erosion_packing(wildcards):
     """The packing of the erosion picture: trial 0 of the first pore case."""
-    return f"{RESULTS}/{SCENE.pore_case_ids()[0]}/trial-0/packing.h5"
+    return f"{RESULTS}/{SCENE.pore_case_ids(listed=True)[0]}/trial-0/packing.h5"
 
 
 def pores_summaries():
-    return [f"{RESULTS}/{cid}/pores-summary.h5" for cid in SCENE.pore_case_ids()]
+    return [f"{RESULTS}/{cid}/pores-summary.h5" for cid in SCENE.pore_case_ids(listed=True)]
 
 
 def pores_targets():
-    """What `rule all` needs for the pore analysis (nothing without pore cases)."""
-    if not SCENE.pore_case_ids():
+    """What `rule all` needs for the pore analysis (nothing without listed pore cases)."""
+    if not SCENE.pore_case_ids(listed=True):
         return []
     return [f"{RESULTS}/tables/pores.csv", f"{RESULTS}/figures/pores-distributions.png",
             f"{RESULTS}/figures/erosion.png"]
+
+
+# ---- sweeps (sweep.smk)
+
+
+def sweep_has_pores(name):
+    """A sweep table has pore columns when every point of it has pores."""
+    return all(CASES[cid].keys.pores for cid in SCENE.sweeps[name].case_ids)
+
+
+def sweep_inputs(wildcards):
+    ids = SCENE.sweeps[wildcards.sweep].case_ids
+    out = {"curves": [f"{RESULTS}/{cid}/curves.h5" for cid in ids]}
+    if sweep_has_pores(wildcards.sweep):
+        out["pores"] = [f"{RESULTS}/{cid}/pores-summary.h5" for cid in ids]
+    return out
+
+
+def sweep_table_options(wildcards, input):
+    """Axes, points, left-out points and pore summaries of `fracpack sweep-table`."""
+    s = SCENE.sweeps[wildcards.sweep]
+    text = lambda values: ",".join(fsweep.value_text(v) for v in values)
+    words = ["--sweep", s.name, "--axes", *s.axes]
+    words += [w for _, values in s.points for w in ("--point", text(values))]
+    words += [w for values, why in s.skipped for w in ("--skipped", f"{text(values)}={why}")]
+    if sweep_has_pores(wildcards.sweep):
+        words += ["--pores", *input.pores]
+    return shlex.join(words)
+
+
+def sweep_figure_options(wildcards):
+    s = SCENE.sweeps[wildcards.sweep]
+    return shlex.join(["--x", s.x, "--series", *s.series, "--panels", *s.panels])
+
+
+def sweep_targets():
+    """What `rule all` needs for the sweeps: each one's table and figure."""
+    return [f"{RESULTS}/{kind}/sweep-{name}.{ext}" for name in SCENE.sweeps
+            for kind, exts in (("tables", ("csv", "md", "tex")), ("figures", ("png", "pdf")))
+            for ext in exts]

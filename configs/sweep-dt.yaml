@@ -1,0 +1,25 @@
+# DT over D and R/a, both BCs (issue 13, sweep 1): where do alpha and D_f reach D?
+# N >= 125000 (N = m round((R/a)^D)); points with N0 = round((R/a)^D) above 1e6 are left
+# out (the table lists them); phi is the highest DT reaches from 0.98 down in steps of
+# 0.005 (the table gives it). Fit ranges scale with R/a as fractions of the log range
+# (docs/methods.md section 8), about those of the study's dt-292, dt-1575 and dt-2500.
+# Large: 56 points x 10 trials, N up to 5e5 -- run it in the background:
+#   nohup snakemake --cores 2 --configfile configs/sweep-dt.yaml > sweep-dt.log 2>&1 &
+results: results/sweep-dt
+sweeps:
+  - name: dt
+    base:
+      protocol: dt
+      N_min: 125000
+      phi: 0.98
+      phi_policy: highest
+      trials: 10
+      seed: 1301
+      sigma_r: 0.2
+      fit: {q_frac: [0.0, 0.4], r_frac: [0.2, 0.7]}
+    product:
+      D: [1.4, 1.5, 1.6, 1.7, 1.8, 1.9]
+      ratio: [50, 100, 292, 1000, 2500]
+      bc: [zero, periodic]
+    max_N0: 1000000
+    figure: {x: ratio, series: D, panels: bc}

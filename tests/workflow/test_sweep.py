@@ -1,0 +1,71 @@
+"""A tiny sweep through snakemake: its table equals the per-case tables it is built from."""
+
+import csv
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+REPO = Path(__file__).resolve().parents[2]
+FIT = {"q_frac": [0.15, 0.85], "r_frac": [0.2, 0.9]}
+BASE = {"protocol": "dt", "phi": 0.8, "trials": 2, "seed": 5, "pores": True, "N_min": 300,
+        "ratio": 10, "fit": FIT}
+SCENE = {
+    # the same computation as the sweep's point D = 1.3, bc = zero (N0 = 20, m = 15)
+    "cases": [{"id": "hand", "protocol": "dt", "D": 1.3, "N": 300, "m": 15, "bc": "zero",
+               "phi": 0.8, "trials": 2, "seed": 5, "pores": True, "fit": FIT}],
+    "sweeps": [{"name": "tiny", "base": BASE, "product": {"D": [1.3, 1.5],
+                                                          "bc": ["zero", "periodic"]},
+                "max_N0": 25}],       # D = 1.5: N0 = round(10^1.5) = 32, left out
+    "structure": {"nq": 60, "nr": 60},
+    "pores": {"pixels": 512, "erosion": {"pixels": 512, "size": 48}},
+}
+
+
+def rows(path):
+    with open(path) as f:
+        return list(csv.DictReader(f))
+
+
+@pytest.fixture(scope="module")
+def sweep_run(tmp_path_factory):
+    workdir = tmp_path_factory.mktemp("sweep")
+    cfg = workdir / "sw.yaml"
+    cfg.write_text(yaml.safe_dump(SCENE))
+    proc = subprocess.run([sys.executable, "-m", "snakemake", "-s", str(REPO / "Snakefile"),
+                           "--directory", str(workdir), "--configfile", str(cfg),
+                           "--cores", "2"], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    return workdir / "results-sw"
+
+
+def test_the_sweep_table_equals_the_per_case_tables(sweep_run, tmp_path):
+    table = rows(sweep_run / "tables/sweep-tiny.csv")
+    assert [(r["case"], r["set_D"], r["set_bc"]) for r in table] == \
+        [("hand", "1.3", "zero"), ("tiny-D1.3-periodic", "1.3", "periodic")]
+    # the shared point was computed once, under the listed case's id
+    assert not (sweep_run / "tiny-D1.3-zero").exists()
+    assert not any(sweep_run.glob("tiny-D1.5-*"))
+    # Table I of each point, made by `fracpack table` from its curves alone
+    for r in table:
+        stem = tmp_path / r["case"]
+        subprocess.run(["fracpack", "table", str(sweep_run / r["case"] / "curves.h5"),
+                        "--out", str(stem), "--no-progress"], check=True)
+        (one,) = rows(f"{stem}.csv")
+        for key in ("N", "ratio", "phi", "alpha", "alpha_err", "D_f", "D_f_err", "Rq_min",
+                    "Rq_max", "rR_min", "rR_max", "trials"):
+            assert r[key] == one[key], (r["case"], key)
+        assert int(r["N"]) == 300
+        assert float(r["ratio"]) == pytest.approx(20 ** (1 / 1.3), rel=1e-5)   # CSV: 6 digits
+    # the listed case's Table I and Table II rows are the sweep's
+    (hand_i,) = [r for r in rows(sweep_run / "tables/exponents.csv") if r["case"] == "hand"]
+    (hand_ii,) = [r for r in rows(sweep_run / "tables/pores.csv") if r["case"] == "hand"]
+    for key in ("alpha", "D_f"):
+        assert table[0][key] == hand_i[key]
+    for key in ("S_pcov", "d_over_a", "Np_d", "D_c", "D_c_sem", "S_d"):
+        assert table[0][key] == hand_ii[key]
+    md = (sweep_run / "tables/sweep-tiny.md").read_text()
+    assert "Left out: D = 1.5, bc = zero: N0 = round((R/a)^D) = 32 > max_N0 = 25" in md
+    assert (sweep_run / "figures/sweep-tiny.png").stat().st_size > 0
