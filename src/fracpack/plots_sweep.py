@@ -26,6 +26,14 @@ def _label(axes, values) -> str:
     return ", ".join(f"{a.split('.')[-1]} = {v}" for a, v in zip(axes, values))
 
 
+def _is_number(value) -> bool:
+    try:
+        float(value)
+    except (TypeError, ValueError):
+        return False
+    return True
+
+
 def _numbers(frame, column):
     import pandas as pd
 
@@ -52,6 +60,12 @@ def plot_sweep(table_csv, outs, *, x: str, series=(), panels=()) -> None:
     plt = pyplot()
     frame = pd.read_csv(table_csv, dtype={f"set_{a}": str for a in (*series, *panels)})
     frame = frame[frame["case"].notna()]
+    categories = None          # a non-numeric x axis (labels, sources): one tick per value
+    if frame[f"set_{x}"].map(lambda v: _is_number(v)).all():
+        frame["_x"] = _numbers(frame, f"set_{x}")
+    else:
+        categories = list(dict.fromkeys(frame[f"set_{x}"].astype(str)))
+        frame["_x"] = frame[f"set_{x}"].astype(str).map(categories.index).astype(float)
     panel_keys = sorted({tuple(r) for r in frame[[f"set_{a}" for a in panels]].to_numpy()}) \
         if panels else [()]
     series_keys = sorted({tuple(r) for r in frame[[f"set_{a}" for a in series]].to_numpy()}) \
@@ -69,13 +83,14 @@ def plot_sweep(table_csv, outs, *, x: str, series=(), panels=()) -> None:
             part = frame[sel]
             if part.empty:
                 continue
-            xs = _numbers(part, f"set_{x}")
+            xs = part["_x"].to_numpy(float)
             order = np.argsort(xs)
             for i, (col, label) in enumerate(ROWS):
                 ax = axs[i, j]
                 ax.errorbar(xs[order], _numbers(part, col)[order],
                             yerr=_numbers(part, f"{col}_err")[order], color=colour,
                             marker=marker, ms=4, lw=1, capsize=2,
+                            ls="-" if categories is None else "none",
                             label=_label(series, skey) if j == 0 and i == 0 else None)
                 if x == "D":
                     ax.axline((xs.min(), xs.min()), slope=1, color="0.5", ls="--", lw=0.7)
@@ -86,8 +101,10 @@ def plot_sweep(table_csv, outs, *, x: str, series=(), panels=()) -> None:
             axs[0, j].set_title(_label(panels, pkey))
         axs[1, j].set_xlabel(x.split(".")[-1].replace("ratio", "$R/a$"))
         for i in range(2):
-            if x in LOG_AXES:
+            if x in LOG_AXES and categories is None:
                 axs[i, j].set_xscale("log")
+        if categories is not None:
+            axs[1, j].set_xticks(range(len(categories)), categories, rotation=30, ha="right")
     for i, (_, label) in enumerate(ROWS):
         axs[i, 0].set_ylabel(label)
     if series:

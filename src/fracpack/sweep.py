@@ -4,7 +4,8 @@ A sweep has a ``name``, a ``base`` case (any keys of a case), and axes: ``produc
 (every combination of the listed values) and optionally ``zip`` (lists of equal length
 varied together; the zipped rows are combined with the product axes). An axis is any
 case key, a dotted key for a case block (``dt.placement``, ``structure.sigma_r``) or
-one of the resolved keys ``N_min`` and the fit-range forms (docs/methods.md section 8).
+one of the resolved keys ``N_min`` and the fit-range forms (docs/methods.md section 8);
+an axis named ``label`` only names the points (ids, tables), for a zip of several cases.
 Each point is base + axis values, then checked by :func:`fracpack.scene.read_scene`
 exactly like a hand-written case, naming the sweep, the axis and the value.
 
@@ -24,6 +25,8 @@ from dataclasses import dataclass
 
 from .disks import ConfigError
 
+#: the axis that only names points (ids, tables): not a case key
+LABEL = "label"
 SWEEP_KEYS = ("name", "id", "base", "product", "zip", "max_N0", "figure")
 FIGURE_KEYS = ("x", "series", "panels")
 #: short prefixes of numeric axes in default ids (string axes show their value only)
@@ -209,7 +212,8 @@ def expand(raw: dict) -> tuple[dict, list[tuple[tuple, dict]], list[tuple[tuple,
         values = zrow + prow
         case = copy.deepcopy(base)
         for axis, value in zip(axes, values):
-            _set(case, axis, value, _where(name, axis, value))
+            if axis != LABEL:
+                _set(case, axis, value, _where(name, axis, value))
         n0 = _n0(case)
         if max_n0 is not None and n0 is not None and n0 > max_n0:
             skipped.append((values, f"N0 = round((R/a)^D) = {n0} > max_N0 = "
