@@ -81,6 +81,11 @@ def value_text(value) -> str:
     return str(value)
 
 
+def values_text(values) -> str:
+    """A point's axis values as the sweep-table command takes them: comma-separated."""
+    return ",".join(value_text(v) for v in values)
+
+
 def _where(name, axis=None, value=None) -> str:
     out = f"sweep {name}"
     if axis is not None:

@@ -175,10 +175,10 @@ def sweep_inputs(wildcards):
 def sweep_table_options(wildcards, input):
     """Axes, points, left-out points and pore summaries of `fracpack sweep-table`."""
     s = SCENE.sweeps[wildcards.sweep]
-    text = lambda values: ",".join(fsweep.value_text(v) for v in values)
     words = ["--sweep", s.name, "--axes", *s.axes]
-    words += [w for _, values in s.points for w in ("--point", text(values))]
-    words += [w for values, why in s.skipped for w in ("--skipped", f"{text(values)}={why}")]
+    words += [w for _, values in s.points for w in ("--point", fsweep.values_text(values))]
+    words += [w for values, why in s.skipped
+              for w in ("--skipped", f"{fsweep.values_text(values)}={why}")]
     if sweep_has_pores(wildcards.sweep):
         words += ["--pores", *input.pores]
     return shlex.join(words)
@@ -190,7 +190,7 @@ def sweep_figure_options(wildcards):
 
 
 def sweep_targets():
-    """What `rule all` needs for the sweeps: each one's table and figure."""
+    """What `rule all` needs for the sweeps (the table and the figure of each)."""
     return [f"{RESULTS}/{kind}/sweep-{name}.{ext}" for name in SCENE.sweeps
             for kind, exts in (("tables", ("csv", "md", "tex")), ("figures", ("png", "pdf")))
             for ext in exts]
