@@ -283,7 +283,8 @@ def _run_plot_curves(args) -> int:
 
 
 def _run_plot_packing(args) -> int:
-    stages.figure_packing(args.packing, args.out, window=args.window, pores_path=args.pores)
+    stages.figure_packing(args.packing, args.out, window=args.window, pores_path=args.pores,
+                          case=args.case)
     return 0
 
 
@@ -294,13 +295,19 @@ def _run_plot_pores(args) -> int:
 
 def _run_plot_erosion(args) -> int:
     stages.figure_erosion(args.packing, args.out, ErosionSettings.from_args(args),
-                          neighbourhood=args.pores_neighbourhood)
+                          neighbourhood=args.pores_neighbourhood, count=args.pores_count,
+                          case=args.case)
     return 0
 
 
 def _figure_outputs(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", action="append", required=True, help="output file (repeatable)")
     _common(p)
+
+
+def _case_name(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--case", metavar="NAME", help="case id in the title (default: the "
+                                                  "directory above trial-<k>)")
 
 
 def _add_plot(sub) -> None:
@@ -314,22 +321,27 @@ def _add_plot(sub) -> None:
     c.add_argument("--kind", choices=("S", "M"), required=True, help="S(q) or M(r)")
     _figure_outputs(c)
     k = _command(ps, "packing", _run_plot_packing, help="a packing with its disks drawn",
-                 description="Disks to scale in the unit square; pores are the background.")
+                 description="Disks to scale in the unit square on the pore space in colour; "
+                             "at N >= 5000 a second panel zooms into the square where the "
+                             "pores (of --pores, else the disks) are densest.")
     k.add_argument("packing", help="packing file (HDF5)")
     k.add_argument("--window", nargs=3, type=float, metavar=("X0", "Y0", "SIDE"),
                    help="show only this square (box units)")
     k.add_argument("--pores", metavar="PORES.h5", help="also draw the pore disks of this file")
+    _case_name(k)
     _figure_outputs(k)
     d = _command(ps, "pores", _run_plot_pores, help="pore distributions of cases",
                  description="N_p(r) and N(r) + N_p(r) against r/a of the cases' summaries.")
     d.add_argument("summaries", nargs="+", help="pore summary files")
     _figure_outputs(d)
     e = _command(ps, "erosion", _run_plot_erosion, help="the erosion picture of a packing",
-                 description="Steps of the erosion around the largest pore of a packing.")
+                 description="Steps of the erosion in the window with the most pore disks "
+                             "(found on the picture's raster), the pore disks drawn.")
     e.add_argument("packing", help="packing file (HDF5)")
     ErosionSettings.add_arguments(e, prefix="erosion-")
     PoreSettings.add_arguments(e, skip=[n for n in PoreSettings.__dataclass_fields__
-                                        if n != "neighbourhood"])
+                                        if n not in ("neighbourhood", "count")])
+    _case_name(e)
     _figure_outputs(e)
 
 

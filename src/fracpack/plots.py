@@ -3,7 +3,8 @@
 Curves are drawn against q*R and r/R (R the largest radius). Several cases
 share one panel, case k multiplied by 10**k so that they do not overlap (the
 factor is in the legend); the band is the trial mean +- its standard error
-and the dotted vertical lines of the case's colour mark its fit range.
+(:func:`log_band`); each curve's fit range is a thick segment on the curve
+itself with the fitted power law dashed over it (:func:`draw_fit`).
 Every figure is written as PNG and PDF. The style (:data:`STYLE`) and the
 saver (:func:`save`) here are those of every figure of fracpack.
 """
@@ -66,16 +67,161 @@ def shift_label(k: int, shift: float = 10.0) -> str:
     return rf" (×${shift:g}^{{{k}}}$)" if k else ""
 
 
-def _label(case_id, attrs):
-    parts = [case_id]
-    if "phi" in attrs:
-        parts.append(f"φ={float(attrs['phi']):.3f}")
+def log_band(y, err):
+    """Lower and upper edge of the error band of ``y`` +- ``err`` on log axes.
+
+    The upper edge is y + err; the lower is y / (1 + err/y), the mirror image
+    of the upper one in log y. Where err << y this is y - err to first order;
+    where err is comparable to y (a tail where some trials are empty) the band
+    stays a factor (1 + err/y) below instead of plunging towards zero. A
+    non-finite err (one trial) gives no band (both edges y).
+
+    Parameters
+    ----------
+    y, err : ndarray, shape (n,)
+        Values (> 0 where drawn) and their standard errors.
+
+    Returns
+    -------
+    lo, hi : ndarray, shape (n,)
+    """
+    y = np.asarray(y, dtype=np.float64)
+    e = np.where(np.isfinite(err), np.abs(err), 0.0)
+    hi = y + e
+    with np.errstate(divide="ignore", invalid="ignore"):
+        lo = y * y / hi
+    return lo, hi
+
+
+def fit_mask(x, y, lo, hi) -> np.ndarray:
+    """The points of a drawn curve inside the fit range [lo, hi]: its thick segment."""
+    x = np.asarray(x, dtype=np.float64)
+    return (x >= lo * (1 - 1e-9)) & (x <= hi * (1 + 1e-9)) & np.isfinite(y) & (y > 0)
+
+
+def draw_fit(ax, x, y, lo, hi, colour, *, slope=None, gid="", drawstyle="default"):
+    """Mark a fit range on a drawn log-log curve and draw its power law.
+
+    The curve's points in [lo, hi] are drawn again as a thick translucent
+    segment in the curve's colour (so cases with the same range stay apart);
+    over it, dashed black, the power law: the least-squares line of
+    :func:`fracpack.fit.power_law_fit` on these points, or, with ``slope``
+    given (an exponent fitted elsewhere, e.g. per trial), the line of that
+    slope through the points' mean in log-log. ``drawstyle`` is the curve's
+    (``"steps-post"`` for a staircase). Artists get the gids ``fit-range:<gid>``
+    and ``fit-line:<gid>``.
+
+    Returns
+    -------
+    float or None
+        The slope drawn (None when the range holds fewer than 3 usable points).
+    """
+    from .fit import PowerLawFit, power_law_fit
+
+    sel = fit_mask(x, y, lo, hi)
+    if sel.sum() < 3:
+        return None
+    xs, ys = np.asarray(x)[sel], np.asarray(y)[sel]
+    if slope is None:
+        res = power_law_fit(xs, ys, no_range="result")
+        if not isinstance(res, PowerLawFit):
+            return None
+        slope, icpt = res.slope, res.intercept
+    else:
+        icpt = float(np.mean(np.log(ys) - slope * np.log(xs)))
+    seg, = ax.plot(xs, ys, color=colour, lw=4.5, alpha=0.45, solid_capstyle="butt",
+                   drawstyle=drawstyle)
+    seg.set_gid(f"fit-range:{gid}")
+    xl = np.array([xs[0], xs[-1]])
+    line, = ax.plot(xl, np.exp(icpt) * xl**slope, color="k", ls=(0, (3, 2)), lw=0.9)
+    line.set_gid(f"fit-line:{gid}")
+    return float(slope)
+
+
+def fit_legend(ax) -> None:
+    """Legend keys of :func:`draw_fit`'s two marks (no artists of their own)."""
+    ax.plot([], [], color="0.5", lw=4.5, alpha=0.45, label="fit range")
+    ax.plot([], [], color="k", ls=(0, (3, 2)), lw=0.9, label="fitted power law")
+
+
+def plateau_end(M, rel: float = 0.01) -> int:
+    """Index of the last point of M(r)'s trivial small-r plateau (M = M[0]).
+
+    The first index where M exceeds M[0] by ``rel``, minus one (0 if M rises
+    at once); the axis of M(r) starts there.
+    """
+    M = np.asarray(M, dtype=np.float64)
+    up = np.flatnonzero(np.isfinite(M) & (M > M[0] * (1 + rel)))
+    return int(max(up[0] - 1, 0)) if up.size else 0
+
+
+def case_title(cid, attrs) -> str:
+    """The description of a case in mathtext: protocol, BC, D, R/a, phi, N."""
+    from .tables import protocol_label
+
+    parts = [f"{cid}: {protocol_label(attrs)} {attrs.get('bc', '')}".rstrip()]
+    for key, tex, fmt in (("D", "D", "{:.3g}"), ("ratio", "R/a", "{:.4g}"),
+                          ("phi", r"\varphi", "{:.3f}"), ("N", "N", "{:.0f}")):
+        if key in attrs and np.isfinite(float(attrs[key])):
+            parts.append(f"${tex}$ = {fmt.format(float(attrs[key]))}")
     return ", ".join(parts)
+
+
+def curves_figure(cases, kind: str, *, shift: float = 10.0):
+    """The figure of :func:`plot_curves`, not yet saved (its axes: ``fig.axes[0]``).
+
+    Each case's curve has the gid ``curve:<case id>``; its fit range and power
+    law those of :func:`draw_fit`.
+    """
+    if kind not in ("S", "M"):
+        raise ValueError(f"kind = {kind!r}; choose 'S' or 'M'")
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(6.8, 4.5))
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for k, (cid, data, attrs) in enumerate(cases):
+        c = colours[k % len(colours)]
+        f = shift**k
+        if kind == "S":
+            x, y, e, fit = data["qR"], data["S_smooth"], data["S_smooth_err"], attrs.get("fit_q")
+            start = 0
+        else:
+            x, y, e, fit = data["rR"], data["M"], data["M_err"], attrs.get("fit_r")
+            start = plateau_end(y)
+        x, y, e = x[start:], y[start:], e[start:]
+        ok = np.isfinite(y) & (y > 0)
+        line, = ax.loglog(x[ok], f * y[ok], color=c, lw=1.2)
+        line.set_gid(f"curve:{cid}")
+        lo, hi = log_band(y, e)
+        ax.fill_between(x[ok], f * lo[ok], f * hi[ok], color=c, alpha=0.3, lw=0)
+        lab = cid
+        if "phi" in attrs:
+            lab += rf", $\varphi$ = {float(attrs['phi']):.3f}"
+        if fit is not None:
+            s = draw_fit(ax, x[ok], f * y[ok], *np.ravel(fit)[:2], c, gid=cid)
+            if s is not None:
+                lab += rf", $\alpha$ = {-s:.3f}" if kind == "S" else rf", $D_f$ = {s:.3f}"
+        line.set_label(lab + shift_label(k, shift))
+    if kind == "S":
+        ax.set_xlabel("$qR$")
+        ax.set_ylabel(r"$S_{\rm s}(q)$ (shifted)")
+    else:
+        ax.set_xlabel("$r/R$")
+        ax.set_ylabel("$M(r)$ (shifted)")
+    fit_legend(ax)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    ax.grid(True, which="major", alpha=0.2)
+    return fig
 
 
 @styled
 def plot_curves(cases, paths, kind: str, *, shift: float = 10.0) -> list[Path]:
     """S_smooth(q) against qR (kind="S") or M(r) against r/R (kind="M").
+
+    Each case's fit range is a thick segment on its own curve, with the fitted
+    power law dashed over it and the exponent (the fit of the trial-mean curve,
+    Table I's) in the legend; M(r) is drawn from the end of its trivial
+    plateau M = 1 (:func:`plateau_end`); the band is the trial mean's standard
+    error (:func:`log_band`).
 
     Parameters
     ----------
@@ -88,42 +234,148 @@ def plot_curves(cases, paths, kind: str, *, shift: float = 10.0) -> list[Path]:
     shift : float
         Factor between consecutive cases.
     """
-    if kind not in ("S", "M"):
-        raise ValueError(f"kind = {kind!r}; choose 'S' or 'M'")
+    return save(curves_figure(cases, kind, shift=shift), paths)
+
+
+#: colour of the pore space (the background) and of the found pore disks in packing pictures
+PORE_COLOUR, PORE_EDGE = "#f5b700", "#5e1a8c"
+#: packings with at least this many disks get a zoomed panel beside the whole box
+ZOOM_N = 5000
+#: edge of the zoomed square (box units)
+ZOOM_SIDE = 0.05
+#: pore disks are drawn in a view only when it holds at most this many
+MAX_PORES_DRAWN = 8000
+#: raster edge on which the zoomed square is placed where the pores are densest
+ZOOM_RASTER = 1024
+
+
+def periodic_images(positions, radii):
+    """The disks and their periodic copies that reach into the unit square.
+
+    Returns
+    -------
+    positions : ndarray, shape (M, 2)
+    radii : ndarray, shape (M,)
+    """
+    pos = np.asarray(positions, dtype=np.float64)
+    rad = np.asarray(radii, dtype=np.float64)
+    reps = []
+    for sx in (-1, 0, 1):
+        for sy in (-1, 0, 1):
+            p = pos + (sx, sy)
+            keep = ((p[:, 0] + rad > 0) & (p[:, 0] - rad < 1)
+                    & (p[:, 1] + rad > 0) & (p[:, 1] - rad < 1))
+            reps.append((p[keep], rad[keep]))
+    return np.concatenate([p for p, _ in reps]), np.concatenate([r for _, r in reps])
+
+
+def zoom_window(points, side: float = ZOOM_SIDE, bc: str = "periodic") -> tuple:
+    """(x0, y0, side): the square of edge ``side`` holding the most ``points`` (K, 2).
+
+    Placed by :func:`fracpack.pores.densest_window` on a :data:`ZOOM_RASTER`
+    raster; periodic: it may cross the seam (x0 + side > 1), drawn with the
+    disks' periodic copies.
+    """
+    from .pores import densest_window
+
+    P = ZOOM_RASTER
+    ij = np.clip(np.floor(np.asarray(points, dtype=np.float64) * P).astype(np.int64), 0, P - 1)
+    size = max(3, int(round(side * P)))
+    (y0, x0), _, _ = densest_window(ij[:, 1], ij[:, 0], P, size, bc)
+    return x0 / P, y0 / P, size / P
+
+
+def _in_square(pos, rad, window):
+    x0, y0, side = window
+    return ((pos[:, 0] + rad > x0) & (pos[:, 0] - rad < x0 + side)
+            & (pos[:, 1] + rad > y0) & (pos[:, 1] - rad < y0 + side))
+
+
+def _draw_disks(ax, pos, rad, window, pores):
+    """Disks dark on the pore colour in ``window``; pore disks outlined where few enough."""
+    from matplotlib.collections import EllipseCollection
+
+    sel = _in_square(pos, rad, window)
+    d = 2 * rad[sel]
+    ax.set_facecolor(PORE_COLOUR)
+    ax.add_collection(EllipseCollection(d, d, np.zeros_like(d), units="xy", offsets=pos[sel],
+                                        offset_transform=ax.transData, facecolor="0.15",
+                                        edgecolor="none", rasterized=d.size > ZOOM_N))
+    drawn = 0
+    if pores is not None:
+        pc, pr = pores
+        ps = _in_square(pc, pr, window)
+        if ps.sum() <= MAX_PORES_DRAWN:
+            dp = 2 * pr[ps]
+            ax.add_collection(EllipseCollection(
+                dp, dp, np.zeros_like(dp), units="xy", offsets=pc[ps],
+                offset_transform=ax.transData, facecolor="none", edgecolor=PORE_EDGE,
+                linewidth=0.25, alpha=0.6, rasterized=dp.size > ZOOM_N))
+            drawn = int(ps.sum())
+    x0, y0, side = window
+    ax.set_xlim(x0, x0 + side)
+    ax.set_ylim(y0, y0 + side)
+    ax.set_aspect("equal")
+    ax.set_xticks([])
+    ax.set_yticks([])
+    return drawn
+
+
+def packing_figure(positions, radii, bc, *, window=None, pores=None, title=None, zoom=None):
+    """The figure of :func:`plot_packing`, not yet saved; the zoomed square or None.
+
+    ``zoom``: the zoomed square (x0, y0, side); default :func:`zoom_window` of
+    the pore centres (else the disk centres) when N >= :data:`ZOOM_N` and no
+    ``window`` is given; False: none.
+    """
+    pos = np.asarray(positions, dtype=np.float64)
+    rad = np.asarray(radii, dtype=np.float64)
+    n = len(rad)
+    if pores is not None:
+        pores = (np.asarray(pores[0], dtype=np.float64).reshape(-1, 2),
+                 np.asarray(pores[1], dtype=np.float64))
+    if zoom is None and window is None and n >= ZOOM_N:
+        zoom = zoom_window(pores[0] if pores is not None and len(pores[1]) else pos, bc=bc)
+    if bc == "periodic":
+        pos, rad = periodic_images(pos, rad)
+        if pores is not None:
+            pores = periodic_images(*pores)
     plt = pyplot()
-    fig, ax = plt.subplots(figsize=(5.5, 4.5))
-    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
-    for k, (cid, data, attrs) in enumerate(cases):
-        c = colours[k % len(colours)]
-        f = shift**k
-        if kind == "S":
-            x, y, e, fit = data["qR"], data["S_smooth"], data["S_smooth_err"], attrs.get("fit_q")
-        else:
-            x, y, e, fit = data["rR"], data["M"], data["M_err"], attrs.get("fit_r")
-        ok = np.isfinite(y) & (y > 0)
-        lab = _label(cid, attrs) + shift_label(k, shift)
-        ax.loglog(x[ok], f * y[ok], color=c, lw=1.2, label=lab)
-        e = np.where(np.isfinite(e), e, 0.0)
-        lo = np.clip(y - e, y * 1e-3, None)
-        ax.fill_between(x[ok], f * lo[ok], f * (y + e)[ok], color=c, alpha=0.3, lw=0)
-        if fit is not None:
-            for v in np.ravel(fit):
-                ax.axvline(float(v), color=c, ls=":", lw=1)
-    if kind == "S":
-        ax.set_xlabel("$qR$")
-        ax.set_ylabel(r"$S_{\rm s}(q)$ (shifted)")
+    if zoom:
+        fig, (ax, az) = plt.subplots(1, 2, figsize=(11, 5.6))
     else:
-        ax.set_xlabel("$r/R$")
-        ax.set_ylabel("$M(r)$ (shifted)")
-    ax.legend()
-    ax.grid(True, which="major", alpha=0.2)
-    return save(fig, paths)
+        fig, ax = plt.subplots(figsize=(6, 6))
+    drawn = _draw_disks(ax, pos, rad, window or (0.0, 0.0, 1.0), pores)
+    note = ""
+    if zoom:
+        from matplotlib.patches import Rectangle
+
+        zdrawn = _draw_disks(az, pos, rad, zoom, pores)
+        ax.add_patch(Rectangle(zoom[:2], zoom[2], zoom[2], fill=False, edgecolor="red", lw=1.2))
+        az.set_title(f"zoom: the {zoom[2]:.2g} x {zoom[2]:.2g} square where the pores are "
+                     "densest", fontsize=8)
+        for spine in az.spines.values():
+            spine.set_linewidth(1.2)
+        if pores is not None and zdrawn:
+            note = f"; pore disks (purple outlines) in the zoom: {zdrawn}"
+    if pores is not None and drawn:
+        note = f"; pore disks (purple outlines): {drawn}"
+    if title:
+        fig.suptitle(title, fontsize=9)
+    fig.text(0.5, 0.01, "dark: disks; yellow: pore space" + note, ha="center", fontsize=7)
+    fig.tight_layout(rect=(0, 0.03, 1, 0.96))
+    return fig, zoom
 
 
 @styled
 def plot_packing(positions, radii, bc, paths, *, window=None, pores=None,
-                 title=None) -> list[Path]:
-    """Disks drawn to scale in the unit square (pores are the white background).
+                 title=None, zoom=None) -> list[Path]:
+    """A packing as the study's Figure 1: disks to scale on the pore space in colour.
+
+    With N >= :data:`ZOOM_N` a second panel zooms into the square where the
+    pores are densest (:func:`zoom_window`), marked on the whole box. Pore
+    disks are outlined in purple in a view holding at most
+    :data:`MAX_PORES_DRAWN` of them.
 
     Parameters
     ----------
@@ -135,42 +387,11 @@ def plot_packing(positions, radii, bc, paths, *, window=None, pores=None,
     window : (x0, y0, side), optional
         Square region to show (box units); default the whole box.
     pores : (centres (K, 2), radii (K,)), optional
-        Pore disks to draw as outlines.
+        Pore disks (box units).
+    title : str, optional
+    zoom : (x0, y0, side) or False, optional
+        See :func:`packing_figure`.
     """
-    from matplotlib.collections import EllipseCollection
-
-    plt = pyplot()
-    pos = np.asarray(positions, dtype=np.float64)
-    rad = np.asarray(radii, dtype=np.float64)
-    if bc == "periodic":
-        shifts = [(i, j) for i in (-1, 0, 1) for j in (-1, 0, 1)]
-        reps = []
-        for sx, sy in shifts:
-            p = pos + (sx, sy)
-            keep = ((p[:, 0] + rad > 0) & (p[:, 0] - rad < 1)
-                    & (p[:, 1] + rad > 0) & (p[:, 1] - rad < 1))
-            reps.append((p[keep], rad[keep]))
-        pos = np.concatenate([p for p, _ in reps])
-        rad = np.concatenate([r for _, r in reps])
-    x0, y0, side = window if window is not None else (0.0, 0.0, 1.0)
-    sel = ((pos[:, 0] + rad > x0) & (pos[:, 0] - rad < x0 + side)
-           & (pos[:, 1] + rad > y0) & (pos[:, 1] - rad < y0 + side))
-    fig, ax = plt.subplots(figsize=(6, 6))
-    d = 2 * rad[sel]
-    ax.add_collection(EllipseCollection(d, d, np.zeros_like(d), units="xy", offsets=pos[sel],
-                                        offset_transform=ax.transData, facecolor="0.25",
-                                        edgecolor="none"))
-    if pores is not None:
-        pc, pr = np.asarray(pores[0]).reshape(-1, 2), np.asarray(pores[1])
-        dp = 2 * pr
-        ax.add_collection(EllipseCollection(dp, dp, np.zeros_like(dp), units="xy", offsets=pc,
-                                            offset_transform=ax.transData, facecolor="none",
-                                            edgecolor="tab:red", linewidth=0.3))
-    ax.set_xlim(x0, x0 + side)
-    ax.set_ylim(y0, y0 + side)
-    ax.set_aspect("equal")
-    ax.set_xticks([])
-    ax.set_yticks([])
-    if title:
-        ax.set_title(title)
+    fig, _ = packing_figure(positions, radii, bc, window=window, pores=pores, title=title,
+                            zoom=zoom)
     return save(fig, paths)

@@ -120,7 +120,9 @@ class Scene:
         return [cid for cid, case in self.cases.items() if case.keys.pores]
 
     def packing_figure_cases(self) -> list[str]:
-        return list(self.report.packing_figures or [next(iter(self.cases))])
+        """The cases that get a packing picture: the listed ones, every case by default."""
+        listed = self.report.packing_figures
+        return list(self.cases) if listed is None else list(listed)
 
 
 def numbers_from_yaml(node, key=None):

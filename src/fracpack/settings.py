@@ -539,7 +539,7 @@ class PoreSettings(Settings):
 @document
 @dataclass(frozen=True)
 class ErosionSettings(Settings):
-    """The erosion picture: a window of the distance map around the largest pore."""
+    """The erosion picture: the window of the distance map with the most pore disks."""
 
     section = "erosion"
 
@@ -560,5 +560,5 @@ class ReportSettings(Settings):
 
     section = "report"
 
-    packing_figures: list | None = setting(None, "case ids whose trial 0 is drawn (none: the "
-                                                 "first case)", kind=NAMES, optional=True)
+    packing_figures: list | None = setting(None, "case ids whose trial 0 is drawn (not given: "
+                                                 "every case; []: none)", kind=NAMES, optional=True)

@@ -274,8 +274,19 @@ def figure_curves(case_curves, kind: str, outs) -> None:
     log.info("wrote %s", ", ".join(map(str, outs)))
 
 
-def figure_packing(packing_path, outs, *, window=None, pores_path=None) -> None:
-    """A packing with its disks drawn (and the pore disks of ``pores_path``)."""
+def trial_case(packing_path) -> str:
+    """The case id of a trial's file: the directory above ``trial-<k>`` (else the file's own)."""
+    parent = Path(packing_path).resolve().parent
+    return parent.parent.name if parent.name.startswith("trial-") else parent.name
+
+
+def figure_packing(packing_path, outs, *, window=None, pores_path=None, case=None) -> None:
+    """A packing with its disks drawn, the pore space in colour (and the pores of ``pores_path``).
+
+    The title names the case (``case``, default :func:`trial_case`) and its
+    protocol, BC, D, R/a, phi and N; a trimmed packing's phi is that of the
+    kept square (``phi_square``).
+    """
     from . import plots
     from .disks import check_range
 
@@ -286,8 +297,8 @@ def figure_packing(packing_path, outs, *, window=None, pores_path=None) -> None:
     if pores_path:
         d, _ = io.read_h5(_existing(pores_path, "pores"))
         pore_disks = (d["centers"], d["radii"])
-    title = (f"{packing.attrs.get('protocol', '')} {packing.bc}, N = {packing.N}, "
-             f"phi = {packing.phi:.3f}")
+    attrs = dict(packing.attrs, N=packing.N, phi=packing.attrs.get("phi_square", packing.phi))
+    title = plots.case_title(case or trial_case(packing_path), attrs)
     plots.plot_packing(packing.positions, packing.radii, packing.bc, outs, window=window,
                        pores=pore_disks, title=title)
     log.info("wrote %s", ", ".join(map(str, outs)))
@@ -302,16 +313,28 @@ def figure_pore_distributions(summary_paths, outs) -> None:
 
 
 def figure_erosion(packing_path, outs, erosion: ErosionSettings, *,
-                   neighbourhood: int = PoreSettings.neighbourhood) -> None:
-    """The erosion picture: the distance map around the largest pore of a packing."""
+                   neighbourhood: int = PoreSettings.neighbourhood,
+                   count: str = PoreSettings.count, case=None) -> None:
+    """The erosion picture: the window of the distance map with the most pore disks.
+
+    The window and its pores are :func:`fracpack.pores.erosion_window`'s (the
+    pores found on the picture's own raster, with ``neighbourhood`` and
+    ``count``); the title names the case (default :func:`trial_case`) and P.
+    """
     from . import plots_pores
     from . import pores as pr
 
     e = erosion.validated()
-    PoreSettings.check_fields(neighbourhood=neighbourhood)
+    PoreSettings.check_fields(neighbourhood=neighbourhood, count=count)
     packing = read_packing(packing_path)
-    window, _ = pr.erosion_window(packing.positions, packing.radii, packing.bc,
-                                  neighbourhood=neighbourhood, pixels=e.pixels, size=e.size)
-    plots_pores.plot_erosion(window, outs, eps=1.0 / e.pixels)
-    log.info("wrote %s (erosion of %s, %d pixels)", ", ".join(map(str, outs)), packing_path,
-             e.pixels)
+    win = pr.erosion_window(packing.positions, packing.radii, packing.bc,
+                            neighbourhood=neighbourhood, pixels=e.pixels, size=e.size,
+                            count=count)
+    name = case or trial_case(packing_path)
+    title = (f"erosion of {name}, $P$ = {e.pixels}: the {e.size} x {e.size} pixel window "
+             f"with the most pore disks")
+    plots_pores.plot_erosion(win.map, outs, eps=1.0 / e.pixels,
+                             pores=(win.pore_yx, win.pore_steps), title=title)
+    log.info("wrote %s (erosion of %s, %d pixels, window at pixel (%d, %d) with %d pore disks)",
+             ", ".join(map(str, outs)), packing_path, e.pixels, *win.origin,
+             len(win.pore_steps))

@@ -42,7 +42,10 @@ def test_a_valid_scene_takes_the_documented_defaults():
     assert scene.cases["t"].trim.trim == 0.92
     assert scene.n_trials("t") == scene.n_trials("z") == 1
     assert scene.pores.pixels == 2048 and scene.erosion.pixels == 4096
-    assert scene.packing_figure_cases() == ["z"]
+    assert scene.packing_figure_cases() == ["z", "t", "g"]      # every case
+    listed = read_scene({"cases": [DT, TRIM, GAP], "report": {"packing_figures": ["g"]}})
+    assert listed.packing_figure_cases() == ["g"]
+    assert read_scene({"cases": [DT], "report": {"packing_figures": []}}).packing_figure_cases() == []
 
 
 def test_default_results_of_a_configfile_is_its_own():

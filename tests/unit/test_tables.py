@@ -170,3 +170,108 @@ def test_pore_figures_share_the_one_saver(tmp_path):
     for name in ("d.png", "e.png", "S.png"):                  # one resolution for all
         dpi = Image.open(tmp_path / name).info["dpi"]
         assert np.allclose(dpi, plots.DPI, atol=0.5)
+
+
+def _line(ax, gid):
+    found = [ln for ln in ax.lines if ln.get_gid() == gid]
+    assert len(found) == 1, gid
+    return found[0]
+
+
+@pytest.mark.parametrize("kind", ["S", "M"])
+def test_fit_range_is_marked_on_each_curve_with_its_power_law(kind):
+    # two cases with the same fit range: each range must sit on its own curve
+    cases = [("a", *synthetic_case(seed=1)), ("b", *synthetic_case(alpha=1.7, D_f=1.3, seed=2))]
+    fig = plots.curves_figure(cases, kind)
+    ax = fig.axes[0]
+    for k, (cid, data, attrs) in enumerate(cases):
+        curve, seg = _line(ax, f"curve:{cid}"), _line(ax, f"fit-range:{cid}")
+        cx, cy = curve.get_data()
+        sx, sy = seg.get_data()
+        lo, hi = attrs["fit_q"] if kind == "S" else attrs["fit_r"]
+        x = data["qR"] if kind == "S" else data["rR"]
+        inside = x[(x >= lo) & (x <= hi)]
+        assert np.array_equal(sx, inside)                   # every grid point of the range
+        idx = np.searchsorted(cx, sx)
+        assert np.array_equal(cx[idx], sx) and np.array_equal(cy[idx], sy)   # on the curve
+        assert seg.get_color() == curve.get_color() and seg.get_linewidth() > 2 * curve.get_linewidth()
+        # the fitted power law: a straight line in log-log over the range, of the
+        # slope Table I reports and close to the synthetic exponent
+        fx, fy = _line(ax, f"fit-line:{cid}").get_data()
+        slope = np.diff(np.log(fy)) / np.diff(np.log(fx))
+        row = tables.exponent_row(cid, data, attrs)
+        want = -row["alpha"] if kind == "S" else row["D_f"]
+        assert slope[0] == pytest.approx(want, abs=1e-9)
+        true = -(1.5, 1.7)[k] if kind == "S" else (1.45, 1.3)[k]
+        assert slope[0] == pytest.approx(true, abs=0.02)
+        assert f"{abs(want):.3f}" in curve.get_label()
+        assert fx[0] == pytest.approx(sx[0]) and fx[-1] == pytest.approx(sx[-1])
+    plots.pyplot().close(fig)
+
+
+def test_M_axis_starts_where_M_leaves_its_plateau():
+    data, attrs = synthetic_case(seed=3)
+    r0 = 3e-3
+    for key in ("M", "M_trials"):
+        data[key] = np.maximum(1.0, (data["rR"] / r0) ** 1.45)
+    fig = plots.curves_figure([("a", data, attrs)], "M")
+    x, y = _line(fig.axes[0], "curve:a").get_data()
+    first_up = data["rR"][data["rR"] > r0][0]
+    assert x[0] < first_up and x[1] == first_up and y[0] == 1.0    # one plateau point
+    plots.pyplot().close(fig)
+
+
+def test_log_band_never_reaches_zero_and_is_the_sem_where_small():
+    y = np.array([10.0, 1.0, 0.3, 2.0])
+    e = np.array([0.01, 1.0, 0.9, np.nan])
+    lo, hi = plots.log_band(y, e)
+    assert np.all(lo > 0) and np.all(lo <= y) and np.all(hi >= y)
+    assert lo[0] == pytest.approx(y[0] - e[0], rel=1e-5) and hi[0] == y[0] + e[0]
+    assert hi[2] / y[2] == pytest.approx(y[2] / lo[2])          # mirror image in log y
+    assert lo[3] == hi[3] == y[3]                               # one trial: no band
+
+
+def test_pore_fit_ranges_sit_on_their_own_curves():
+    x = np.geomspace(0.1, 50, 60)
+    summaries = [(cid, {"r_over_a": x, "Np": np.outer(np.ones(3), s * x**-D),
+                        "Nc": np.outer(np.ones(3), 2 * s * x**-D)},
+                  {"p_lo": 1.0, "p_hi": 5.0, "c_lo": 1.0, "c_hi": 30.0, "D_p": D,
+                   "D_c": np.nan if cid == "b" else D})
+                 for cid, s, D in (("a", 1.0, 1.5), ("b", 3.0, 1.2))]
+    fig = plots_pores.distributions_figure(summaries)
+    ax_p, ax_c = fig.axes[:2]
+    for k, (cid, data, at) in enumerate(summaries):
+        curve, seg = _line(ax_p, f"curve:{cid}:Np"), _line(ax_p, f"fit-range:{cid}:Np")
+        sx, sy = seg.get_data()
+        assert sx.min() >= 1.0 and sx.max() <= 5.0
+        np.testing.assert_allclose(sy, 10.0**k * data["Np"][0][np.isin(x, sx)])
+        assert seg.get_color() == curve.get_color()
+        fx, fy = _line(ax_p, f"fit-line:{cid}:Np").get_data()
+        assert np.log(fy[1] / fy[0]) / np.log(fx[1] / fx[0]) == pytest.approx(-at["D_p"])
+        np.testing.assert_allclose(fy, 10.0**k * data["Np"][0][np.isin(x, fx)], rtol=1e-9)
+    # a NaN exponent: no range drawn, said in the legend
+    assert not [ln for ln in ax_c.lines if ln.get_gid() == "fit-range:b:Nc"]
+    assert "no range" in _line(ax_c, "curve:b:Nc").get_label()
+    plots.pyplot().close(fig)
+
+
+def test_packing_picture_zooms_into_the_densest_pores_for_large_N():
+    rng = np.random.default_rng(5)
+    n = plots.ZOOM_N
+    pos, rad = rng.random((n, 2)), np.full(n, 0.001)
+    pc = np.vstack([rng.random((200, 2)), 0.7 + 0.02 * rng.random((300, 2))])   # a pore cluster
+    fig, zoom = plots.packing_figure(pos, rad, "zero", pores=(pc, np.full(500, 1e-4)),
+                                     title=plots.case_title("c", {"protocol": "dt", "bc": "zero",
+                                                                  "D": 1.5, "ratio": 100.0,
+                                                                  "phi": 0.9, "N": n}))
+    x0, y0, side = zoom
+    assert side == pytest.approx(plots.ZOOM_SIDE, rel=0.02)
+    assert x0 <= 0.7 and x0 + side >= 0.72 and y0 <= 0.7 and y0 + side >= 0.72
+    assert len(fig.axes) == 2
+    title = fig._suptitle.get_text()
+    for part in ("c: DT zero", "$D$ = 1.5", "$R/a$ = 100", r"$\varphi$ = 0.900", f"$N$ = {n}"):
+        assert part in title
+    plots.pyplot().close(fig)
+    fig, zoom = plots.packing_figure(pos[:100], rad[:100], "zero")
+    assert zoom is None and len(fig.axes) == 1
+    plots.pyplot().close(fig)

@@ -99,6 +99,18 @@ def trial_curves(wildcards):
     return trial_paths(wildcards.case, "curves.h5")
 
 
+def packing_figure_inputs(wildcards):
+    """Trial 0's packing and, for a case with a pore analysis, its pores."""
+    inputs = {"packing": f"{RESULTS}/{wildcards.case}/trial-0/packing.h5"}
+    if wildcards.case in SCENE.pore_case_ids():
+        inputs["pores"] = f"{RESULTS}/{wildcards.case}/trial-0/pores.h5"
+    return inputs
+
+
+def packing_figure_pores(wildcards, input):
+    return f"--pores {input.pores}" if "pores" in input.keys() else ""
+
+
 def case_curves():
     return [f"{RESULTS}/{cid}/curves.h5" for cid in CASES]
 
@@ -124,9 +136,16 @@ def pores_mem_mb(wildcards):
     return SCENE.pores.memory_mb()
 
 
+def erosion_mem_mb(wildcards):
+    """The erosion picture finds the pores on a map of its own pixel count."""
+    return SCENE.pores.replace(pixels=SCENE.erosion.pixels).memory_mb()
+
+
 def erosion_options(wildcards):
     erosion = SCENE.erosion.to_argv(prefix="erosion-")
-    return f"{erosion} --neighbourhood {SCENE.pores.neighbourhood}"
+    pores = SCENE.pores
+    return (f"{erosion} --neighbourhood {pores.neighbourhood} --count {pores.count} "
+            f"--case {erosion_case()}")
 
 
 def pores_summary_inputs(wildcards):
@@ -134,9 +153,13 @@ def pores_summary_inputs(wildcards):
             "packings": trial_paths(wildcards.case, "packing.h5")}
 
 
+def erosion_case():
+    """The case of the erosion picture: the first pore case (its trial 0)."""
+    return SCENE.pore_case_ids()[0]
+
+
 def erosion_packing(wildcards):
-    """The packing of the erosion picture: trial 0 of the first pore case."""
-    return f"{RESULTS}/{SCENE.pore_case_ids()[0]}/trial-0/packing.h5"
+    return f"{RESULTS}/{erosion_case()}/trial-0/packing.h5"
 
 
 def pores_summaries():

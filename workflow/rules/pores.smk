@@ -83,7 +83,7 @@ rule pores_figures:
         "../../envs/fracpack.yaml"
     threads: 1
     resources:
-        mem_mb=2000,
+        mem_mb=erosion_mem_mb,
         runtime=10,
     shell:
         "(fracpack plot pores {input.summaries} --out {output.distributions[0]} "

@@ -1,5 +1,6 @@
 # Table I (exponents) and the figures of the structure analysis: S(q) and M(r) of all
-# cases, and a picture of one packing per listed case. Config: the `report` block
+# cases, and a picture of trial 0 of every case (report.packing_figures picks fewer), its
+# pores drawn where the case has a pore analysis. Config: the `report` block
 # (fracpack.settings.ReportSettings). Needs structure.smk. No physics here.
 
 
@@ -47,20 +48,22 @@ rule structure_figure:
 
 rule packing_figure:
     input:
-        f"{RESULTS}/{{case}}/trial-0/packing.h5",
+        unpack(packing_figure_inputs),
     output:
         png=f"{RESULTS}/figures/packing-{{case}}.png",
         pdf=f"{RESULTS}/figures/packing-{{case}}.pdf",
     wildcard_constraints:
         case=id_pattern(CASES),
+    params:
+        pores=packing_figure_pores,
     log:
         f"{LOGS}/report/packing-{{case}}.log",
     conda:
         "../../envs/fracpack.yaml"
     threads: 1
     resources:
-        mem_mb=2000,
+        mem_mb=4000,
         runtime=10,
     shell:
-        "fracpack plot packing {input} --out {output.png} --out {output.pdf} --no-progress "
-        "> {log} 2>&1"
+        "fracpack plot packing {input.packing} {params.pores} --case {wildcards.case} "
+        "--out {output.png} --out {output.pdf} --no-progress > {log} 2>&1"

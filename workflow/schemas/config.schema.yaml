@@ -468,5 +468,5 @@ properties:
         type: array
         items:
           type: string
-        description: 'case ids whose trial 0 is drawn (none: the first case)'
+        description: 'case ids whose trial 0 is drawn (not given: every case; []: none)'
     description: figures

@@ -30,12 +30,15 @@ from .metrics import (CURVE_POINTS, FIT_MIN_RADII, FIT_MIN_SPAN, FIT_POINTS, FIT
 # the private names are for the CLI (_check_pixels) and benchmarks/bench_pores.py
 from .pixels import (COUNTS, EROSION_DEFAULTS, MAX_PIXELS, NEIGHBOURHOODS, _check_pixels,
                      _local_maxima, _raster_kernel, _transform_checked, distance_transform,
-                     erosion_pores, erosion_pores_literal, erosion_window, find_pores, rasterize)
+                     ErosionWindow, densest_window, erosion_pores, erosion_pores_literal,
+                     erosion_window, find_pores, rasterize, window_starts)
 
-__all__ = ["COPIED_ATTRS", "COUNTS", "CURVE_POINTS", "EROSION_DEFAULTS", "ExactPores",
+__all__ = ["COPIED_ATTRS", "COUNTS", "CURVE_POINTS", "EROSION_DEFAULTS", "ErosionWindow",
+           "ExactPores",
            "FIT_MIN_RADII", "FIT_MIN_SPAN", "FIT_POINTS", "FIT_TOP_COUNT", "MAX_PIXELS",
            "NEIGHBOURHOODS", "PARAMETERS", "PoreSet", "WALLS", "analyse_packing",
-           "combined_distribution", "cumulative_count", "distance_transform", "distributions",
+           "combined_distribution", "cumulative_count", "densest_window", "distance_transform",
+           "distributions",
            "erosion_pores", "erosion_pores_literal", "erosion_window", "exact_pores",
            "exponent_fit", "find_pores", "mean_gap", "pore_distribution", "pore_parameters",
-           "pore_set", "rasterize", "summarize"]
+           "pore_set", "rasterize", "summarize", "window_starts"]
