@@ -171,7 +171,8 @@ def curves_figure(cases, kind: str, *, shift: float = 10.0):
     """The figure of :func:`plot_curves`, not yet saved (its axes: ``fig.axes[0]``).
 
     Each case's curve has the gid ``curve:<case id>``; its fit range and power
-    law those of :func:`draw_fit`.
+    law those of :func:`draw_fit`. A trial's own curves file (no ``*_err``, no
+    fit range) is drawn as a plain curve.
     """
     if kind not in ("S", "M"):
         raise ValueError(f"kind = {kind!r}; choose 'S' or 'M'")
@@ -182,11 +183,13 @@ def curves_figure(cases, kind: str, *, shift: float = 10.0):
         c = colours[k % len(colours)]
         f = shift**k
         if kind == "S":
-            x, y, e, fit = data["qR"], data["S_smooth"], data["S_smooth_err"], attrs.get("fit_q")
-            start = 0
+            x, y, fit = data["qR"], data["S_smooth"], attrs.get("fit_q")
+            e, start = data.get("S_smooth_err"), 0
         else:
-            x, y, e, fit = data["rR"], data["M"], data["M_err"], attrs.get("fit_r")
-            start = plateau_end(y)
+            x, y, fit = data["rR"], data["M"], attrs.get("fit_r")
+            e, start = data.get("M_err"), plateau_end(y)
+        if e is None:               # a trial's own curves: no error band
+            e = np.full_like(y, np.nan)
         x, y, e = x[start:], y[start:], e[start:]
         ok = np.isfinite(y) & (y > 0)
         line, = ax.loglog(x[ok], f * y[ok], color=c, lw=1.2)
@@ -227,7 +230,8 @@ def plot_curves(cases, paths, kind: str, *, shift: float = 10.0) -> list[Path]:
     ----------
     cases : list of (case_id, data, attrs)
         Contents of case curve files (``qR``, ``rR``, ``S_smooth``,
-        ``S_smooth_err``, ``M``, ``M_err``; attributes ``fit_q``/``fit_r``).
+        ``S_smooth_err``, ``M``, ``M_err``; attributes ``fit_q``/``fit_r``);
+        a trial's curves file (no errors, no fit ranges) gives a bare curve.
     paths : list of str or Path
         Output files (e.g. ``.png`` and ``.pdf``).
     kind : {"S", "M"}

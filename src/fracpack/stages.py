@@ -265,12 +265,23 @@ def pores_table(summary_paths, alpha_csv, stem) -> None:
 
 
 def figure_curves(case_curves, kind: str, outs) -> None:
-    """S_smooth against qR (kind S) or M against r/R (kind M) of several cases."""
+    """S_smooth against qR (kind S) or M against r/R (kind M) of several cases.
+
+    A trial's own curves file is drawn too, as one bare curve (no error band,
+    no fit range: those are the averaged case file's).
+    """
     from . import plots
 
     if kind not in ("S", "M"):
         raise ConfigError(f"kind = {kind!r} is not allowed; choose S or M")
-    plots.plot_curves(_read_cases(case_curves), outs, kind)
+    cases = []
+    for path, (cid, data, attrs) in zip(case_curves, _read_cases(case_curves)):
+        if "trial" in attrs and "case" not in attrs:       # a trial's own curves file
+            cid = f"{trial_case(path)} {Path(path).resolve().parent.name}"
+            log.info("%s: one trial's curves, drawn without error band or fit range (the "
+                     "case's averaged curves.h5 has both)", path)
+        cases.append((cid, data, attrs))
+    plots.plot_curves(cases, outs, kind)
     log.info("wrote %s", ", ".join(map(str, outs)))
 
 

@@ -112,6 +112,27 @@ def test_figures(case, tmp_path):
     assert (tmp_path / "f.pdf").read_bytes()[:4] == b"%PDF"
 
 
+def test_plot_curves_of_one_trial_draws_it_without_a_band(case, tmp_path, capsys):
+    """A trial's curves file has no errors and no fit range: a bare curve, no traceback."""
+    from fracpack import cli
+
+    assert cli.main(["plot", "curves", str(case / "trial-0/curves.h5"), "--kind", "S",
+                     "--out", str(tmp_path / "t.png"), "--no-progress"]) == 0
+    assert (tmp_path / "t.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "one trial's curves" in capsys.readouterr().err
+    from fracpack import plots
+
+    data, attrs = read_h5(case / "trial-0/curves.h5")
+    fig = plots.curves_figure([("one", data, attrs)], "M")
+    ax = fig.axes[0]
+    assert [ln.get_gid() for ln in ax.lines if ln.get_gid()] == ["curve:one"]   # no fit marks
+    band = ax.collections[0].get_paths()[0].vertices[:, 1]
+    x, y = ax.lines[0].get_data()
+    gap = np.min(np.abs(band[:, None] - y[None, :]) / y[None, :], axis=1)
+    assert gap.max() < 1e-12                            # the band has zero width: on the curve
+    plots.pyplot().close(fig)
+
+
 def test_bad_input_is_refused_before_any_work(case, tmp_path):
     with pytest.raises(ConfigError, match="trim applies to bc = zero only"):
         stages.pack_dt(DT.replace(bc="periodic"), tmp_path / "x.h5", trim=TrimSettings())
