@@ -54,6 +54,7 @@ from scipy.spatial import ConvexHull, Delaunay
 from tqdm.auto import tqdm
 
 from .disks import ConfigError, check_bc
+from .geometry import disk_square_overlap
 from .io import Packing
 from .settings import PLACEMENTS, TRIANGULATIONS, DTSettings, TrimSettings  # noqa: F401 (re-exported)
 
@@ -682,7 +683,10 @@ def trim(packing: Packing, edge: float = TrimSettings.trim) -> Packing:
     """Boundary-trimmed construction: keep disks whose centres lie in the centred square of ``edge``.
 
     The kept disks are rescaled by 1/edge onto the unit square, so that the
-    box stays the unit square for every analysis; R/a is unchanged. Zero BC
+    box stays the unit square for every analysis; R/a is unchanged. Disks may
+    overhang the square: ``phi`` counts them whole, the attribute
+    ``phi_square`` only their area inside it
+    (:func:`fracpack.geometry.disk_square_overlap`). Zero BC
     only: a periodic packing cut out of its torus and called periodic again
     would put disks from the two sides of the cut next to each other.
     """
@@ -693,10 +697,13 @@ def trim(packing: Packing, edge: float = TrimSettings.trim) -> Packing:
     lo = 0.5 * (1.0 - edge)
     p = packing.positions
     keep = np.all((p >= lo) & (p < lo + edge), axis=1)
+    positions, radii = (p[keep] - lo) / edge, packing.radii[keep] / edge
     attrs = dict(packing.attrs)
-    attrs.update(trim=edge, N_untrimmed=packing.N)
-    return Packing(positions=(p[keep] - lo) / edge, radii=packing.radii[keep] / edge,
-                   attrs=attrs)
+    # phi (written by io.write_packing) counts the kept disks whole; phi_square is the
+    # part of them inside the unit square, the area fraction an analysis of the square sees
+    attrs.update(trim=edge, N_untrimmed=packing.N,
+                 phi_square=float(disk_square_overlap(positions, radii).sum()))
+    return Packing(positions=positions, radii=radii, attrs=attrs)
 
 
 def pack_power_law(disks, bc, make_rng, *, policy="target", phi_step=0.005, progress=False,

@@ -6,7 +6,11 @@ packing.h5
     datasets ``positions`` (N, 2) float64 in the unit square and ``radii``
     (N,) float64 in box units; attributes ``protocol``, ``bc``, ``phi``,
     ``D``, ``ratio``, ``N``, ``m``, ``seed``, ``trial``, ``fracpack_version``
-    plus the protocol's own parameters.
+    plus the protocol's own parameters. ``phi`` is pi sum r^2, every disk
+    counted whole. A trimmed packing adds ``trim``, ``N_untrimmed`` and
+    ``phi_square``: the area of the disks inside the unit square (the exact
+    circle-square intersection), which ``phi`` exceeds by what overhangs the
+    square's edges.
 curves.h5
     datasets ``q`` (1/box), ``S``, ``S_smooth``, ``r`` (box units), ``M``;
     attributes copied from the packing plus the analysis parameters.

@@ -45,7 +45,12 @@ def write_packing(packing: io.Packing, out, gsd: Path | None) -> None:
     io.write_packing(out, packing)
     if gsd is not None:
         io.write_gsd(gsd, packing)
-    log.info("wrote %s: N = %d, phi = %.6f", out, packing.N, packing.phi)
+    if "phi_square" in packing.attrs:      # trimmed: disks overhanging the square count whole
+        log.info("wrote %s: N = %d, phi = %.6f (disks counted whole), phi_square = %.6f "
+                 "(their area inside the kept square)", out, packing.N, packing.phi,
+                 packing.attrs["phi_square"])
+    else:
+        log.info("wrote %s: N = %d, phi = %.6f", out, packing.N, packing.phi)
 
 
 def use_threads(threads: int | None) -> None:

@@ -96,12 +96,16 @@ def test_unreachable_target_exits_with_a_report(tmp_path):
     assert not out.exists()
 
 
-def test_trim_command(tmp_path):
+def test_trim_command(tmp_path, capsys):
     src, out = tmp_path / "p.h5", tmp_path / "t.h5"
     main(BASE + ["--out", str(src), "--no-gsd"])
     assert main(["trim", str(src), "--trim", "0.92", "--out", str(out), "--no-gsd"]) == 0
     t = read_packing(out)
     assert t.attrs["trim"] == 0.92 and t.N < 1000
+    assert 0 < t.attrs["phi_square"] < t.attrs["phi"]
+    logged = capsys.readouterr().err
+    assert f"phi = {t.phi:.6f} (disks counted whole)" in logged
+    assert f"phi_square = {t.attrs['phi_square']:.6f}" in logged
     with pytest.raises(SystemExit):
         main(["trim", str(tmp_path / "missing.h5"), "--out", str(out)])
 

@@ -215,6 +215,20 @@ def test_trim_keeps_the_centred_square_and_rescales(valid_packing):
     np.testing.assert_allclose(t.radii, packing.radii[inside] / 0.92)
     assert np.all((t.positions >= 0) & (t.positions < 1))
     assert t.attrs["trim"] == 0.92 and t.attrs["N_untrimmed"] == 2000
+    # phi counts overhanging disks whole; phi_square only their part inside the square
+    over = (t.positions - t.radii[:, None] < 0) | (t.positions + t.radii[:, None] > 1)
+    assert over.any()
+    whole_inside = np.pi * np.sum(t.radii[~over.any(axis=1)] ** 2)
+    assert whole_inside < t.attrs["phi_square"] < t.phi
+    # an independent estimate: the fraction of a fine grid of the square inside a disk
+    h = 1.0 / 2000
+    g = (np.arange(2000) + 0.5) * h
+    covered = np.zeros((2000, 2000), dtype=bool)
+    for (x, y), r in zip(t.positions, t.radii):
+        ix = slice(max(int((x - r) / h), 0), min(int((x + r) / h) + 2, 2000))
+        iy = slice(max(int((y - r) / h), 0), min(int((y + r) / h) + 2, 2000))
+        covered[iy, ix] |= (g[iy, None] - y) ** 2 + (g[None, ix] - x) ** 2 <= r * r
+    assert t.attrs["phi_square"] == pytest.approx(covered.mean(), abs=1e-3)
     # trimming keeps the disks apart
     i, j, gap = contact_pairs(t.positions, t.radii, "zero")
     assert len(gap) == 0 or gap.min() >= -1e-9 * t.radii.min()
