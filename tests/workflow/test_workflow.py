@@ -73,6 +73,32 @@ def test_tiny_scene_builds_every_packing(tiny_run, valid_packing):
     assert not np.array_equal(a, b)
 
 
+def test_report_holds_every_figure_and_table_with_captions(tiny_run):
+    """`snakemake --report` after the run: each PNG and table CSV embedded, with its caption."""
+    import base64
+
+    res = tiny_run / "results-tiny"
+    figures = sorted((res / "figures").glob("*.png"))
+    names = {p.stem for p in figures}
+    # every case has a packing picture; the structure and pore figures
+    assert names == {"structure-S", "structure-M", "pores-distributions", "erosion",
+                     "packing-tiny-zero", "packing-tiny-periodic", "packing-tiny-zero-trim"}
+    proc = snakemake(tiny_run, TINY, "--report", "report.html")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    html = (tiny_run / "report.html").read_text()
+    for path in figures + [res / "tables/exponents.csv", res / "tables/pores.csv"]:
+        assert base64.b64encode(path.read_bytes()).decode() in html, path.name
+    text = html.replace("\\n", " ")            # captions are JSON strings in the page
+    for caption in ("fracpack: dense random packings", "Table I: alpha and D_f",
+                    "Table II: the pore parameters", "Smoothed structure factor",
+                    "Mass-radius relation M(r)", "the pore space (yellow)",
+                    "the window of the distance map that holds the most pore disks",
+                    "Left: the cumulative pore-size distribution"):
+        assert caption in text, caption
+    for case in ("tiny-zero", "tiny-periodic", "tiny-zero-trim"):
+        assert f'"labels": {{"case": "{case}"}}' in text, case
+
+
 def test_outputs_get_the_umask_permissions(tiny_run):
     mask = os.umask(0o022)
     os.umask(mask)

@@ -49,7 +49,8 @@ rule pores_table:
         summaries=pores_summaries(),
         alpha=f"{RESULTS}/tables/exponents.csv",
     output:
-        csv=f"{RESULTS}/tables/pores.csv",
+        csv=report(f"{RESULTS}/tables/pores.csv", caption="../report/pores-table.rst",
+                   category="Tables", labels={"table": "II: pores"}),
         md=f"{RESULTS}/tables/pores.md",
         tex=f"{RESULTS}/tables/pores.tex",
     log:
@@ -72,9 +73,13 @@ rule pores_figures:
         summaries=pores_summaries(),
         packing=erosion_packing,
     output:
-        distributions=[f"{RESULTS}/figures/pores-distributions.png",
+        distributions=[report(f"{RESULTS}/figures/pores-distributions.png",
+                              caption="../report/pores-distributions.rst", category="Pores",
+                              labels={"figure": "pores-distributions"}),
                        f"{RESULTS}/figures/pores-distributions.pdf"],
-        erosion=[f"{RESULTS}/figures/erosion.png", f"{RESULTS}/figures/erosion.pdf"],
+        erosion=[report(f"{RESULTS}/figures/erosion.png", caption="../report/erosion.rst",
+                        category="Pores", labels={"figure": "erosion"}),
+                 f"{RESULTS}/figures/erosion.pdf"],
     params:
         options=erosion_options,
     log:

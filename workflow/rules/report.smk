@@ -8,7 +8,8 @@ rule exponents_table:
     input:
         case_curves(),
     output:
-        csv=f"{RESULTS}/tables/exponents.csv",
+        csv=report(f"{RESULTS}/tables/exponents.csv", caption="../report/exponents.rst",
+                   category="Tables", labels={"table": "I: exponents"}),
         md=f"{RESULTS}/tables/exponents.md",
         tex=f"{RESULTS}/tables/exponents.tex",
     log:
@@ -29,7 +30,9 @@ rule structure_figure:
     input:
         case_curves(),
     output:
-        png=f"{RESULTS}/figures/structure-{{kind}}.png",
+        png=report(f"{RESULTS}/figures/structure-{{kind}}.png",
+                   caption="../report/structure.rst", category="Structure",
+                   labels={"figure": "structure-{kind}"}),
         pdf=f"{RESULTS}/figures/structure-{{kind}}.pdf",
     wildcard_constraints:
         kind="S|M",
@@ -50,7 +53,8 @@ rule packing_figure:
     input:
         unpack(packing_figure_inputs),
     output:
-        png=f"{RESULTS}/figures/packing-{{case}}.png",
+        png=report(f"{RESULTS}/figures/packing-{{case}}.png", caption="../report/packing.rst",
+                   category="Packings", labels={"case": "{case}"}),
         pdf=f"{RESULTS}/figures/packing-{{case}}.pdf",
     wildcard_constraints:
         case=id_pattern(CASES),
