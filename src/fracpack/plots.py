@@ -296,7 +296,10 @@ def _in_square(pos, rad, window):
 
 
 def _draw_disks(ax, pos, rad, window, pores):
-    """Disks dark on the pore colour in ``window``; pore disks outlined where few enough."""
+    """Disks dark on the pore colour in ``window``; pore disks outlined where few enough.
+
+    Returns what the view shows of the pores, for the figure's note ("" without pores).
+    """
     from matplotlib.collections import EllipseCollection
 
     sel = _in_square(pos, rad, window)
@@ -305,24 +308,28 @@ def _draw_disks(ax, pos, rad, window, pores):
     ax.add_collection(EllipseCollection(d, d, np.zeros_like(d), units="xy", offsets=pos[sel],
                                         offset_transform=ax.transData, facecolor="0.15",
                                         edgecolor="none", rasterized=d.size > ZOOM_N))
-    drawn = 0
-    if pores is not None:
-        pc, pr = pores
-        ps = _in_square(pc, pr, window)
-        if ps.sum() <= MAX_PORES_DRAWN:
-            dp = 2 * pr[ps]
-            ax.add_collection(EllipseCollection(
-                dp, dp, np.zeros_like(dp), units="xy", offsets=pc[ps],
-                offset_transform=ax.transData, facecolor="none", edgecolor=PORE_EDGE,
-                linewidth=0.25, alpha=0.6, rasterized=dp.size > ZOOM_N))
-            drawn = int(ps.sum())
+    _frame(ax, window)
+    if pores is None:
+        return ""
+    pc, pr = pores
+    ps = _in_square(pc, pr, window)
+    if ps.sum() <= MAX_PORES_DRAWN:
+        dp = 2 * pr[ps]
+        ax.add_collection(EllipseCollection(
+            dp, dp, np.zeros_like(dp), units="xy", offsets=pc[ps],
+            offset_transform=ax.transData, facecolor="none", edgecolor=PORE_EDGE,
+            linewidth=0.25, alpha=0.6, rasterized=dp.size > ZOOM_N))
+    return (f"{ps.sum()} pore disks, outlined purple" if ps.sum() <= MAX_PORES_DRAWN else
+            f"{ps.sum()} pore disks, not drawn (over {MAX_PORES_DRAWN})")
+
+
+def _frame(ax, window):
     x0, y0, side = window
     ax.set_xlim(x0, x0 + side)
     ax.set_ylim(y0, y0 + side)
     ax.set_aspect("equal")
     ax.set_xticks([])
     ax.set_yticks([])
-    return drawn
 
 
 def packing_figure(positions, radii, bc, *, window=None, pores=None, title=None, zoom=None):
@@ -349,24 +356,22 @@ def packing_figure(positions, radii, bc, *, window=None, pores=None, title=None,
         fig, (ax, az) = plt.subplots(1, 2, figsize=(11, 5.6))
     else:
         fig, ax = plt.subplots(figsize=(6, 6))
-    drawn = _draw_disks(ax, pos, rad, window or (0.0, 0.0, 1.0), pores)
-    note = ""
+    notes = [_draw_disks(ax, pos, rad, window or (0.0, 0.0, 1.0), pores)]
     if zoom:
         from matplotlib.patches import Rectangle
 
-        zdrawn = _draw_disks(az, pos, rad, zoom, pores)
+        notes.append(_draw_disks(az, pos, rad, zoom, pores))
         ax.add_patch(Rectangle(zoom[:2], zoom[2], zoom[2], fill=False, edgecolor="red", lw=1.2))
         az.set_title(f"zoom: the {zoom[2]:.2g} x {zoom[2]:.2g} square where the pores are "
                      "densest", fontsize=8)
         for spine in az.spines.values():
             spine.set_linewidth(1.2)
-        if pores is not None and zdrawn:
-            note = f"; pore disks (purple outlines) in the zoom: {zdrawn}"
-    if pores is not None and drawn:
-        note = f"; pore disks (purple outlines): {drawn}"
     if title:
         fig.suptitle(title, fontsize=9)
-    fig.text(0.5, 0.01, "dark: disks; yellow: pore space" + note, ha="center", fontsize=7)
+    where = ("whole box: ", "zoom: ")
+    note = "; ".join(w + n for w, n in zip(where, notes) if n) if zoom else notes[0]
+    fig.text(0.5, 0.01, "dark: disks; yellow: pore space" + (f". {note}" if note else ""),
+             ha="center", fontsize=7)
     fig.tight_layout(rect=(0, 0.03, 1, 0.96))
     return fig, zoom
 
