@@ -87,7 +87,7 @@ def plot_distributions(summaries, out_paths) -> list[Path]:
 
 @styled
 def plot_erosion(dt_window, out_paths, steps: int = 6, eps=None, *, pores=None,
-                 title=None) -> list[Path]:
+                 title=None, origin=(0, 0)) -> list[Path]:
     """The erosion picture: pixels removed at steps 1..``steps`` in colours.
 
     Parameters
@@ -106,6 +106,8 @@ def plot_erosion(dt_window, out_paths, steps: int = 6, eps=None, *, pores=None,
         drawn as circles.
     title : str, optional
         Default: what the picture shows.
+    origin : (int, int)
+        (iy, ix) of the window's first pixel in the whole map, for the axes.
     """
     from matplotlib.collections import EllipseCollection
     from matplotlib.colors import ListedColormap
@@ -118,8 +120,9 @@ def plot_erosion(dt_window, out_paths, steps: int = 6, eps=None, *, pores=None,
     fig, ax = pyplot().subplots(figsize=(6.5, 5.6))
     h, w = img.shape
     unit = 1.0 if eps is None else float(eps)
+    y0, x0 = origin[0] * unit, origin[1] * unit
     ax.imshow(img, cmap=cmap, vmin=-0.5, vmax=steps + 1.5, origin="lower",
-              interpolation="nearest", extent=(0, w * unit, 0, h * unit))
+              interpolation="nearest", extent=(x0, x0 + w * unit, y0, y0 + h * unit))
     handles = [Patch(color="#404040", label="mass")] + [
         Patch(color=c, label=f"step {i + 1}") for i, c in enumerate(colours)] + [
         Patch(facecolor="white", edgecolor="k", label=f"step > {steps}")]
@@ -127,13 +130,13 @@ def plot_erosion(dt_window, out_paths, steps: int = 6, eps=None, *, pores=None,
         yx, n = np.asarray(pores[0], dtype=np.float64).reshape(-1, 2), np.asarray(pores[1])
         d = 2.0 * n * unit
         ax.add_collection(EllipseCollection(
-            d, d, np.zeros_like(d), units="xy", offsets=(yx[:, ::-1] + 0.5) * unit,
+            d, d, np.zeros_like(d), units="xy", offsets=(yx[:, ::-1] + 0.5) * unit + (x0, y0),
             offset_transform=ax.transData, facecolor="none", edgecolor="k", linewidth=0.3,
             alpha=0.6))
         handles.append(Line2D([], [], ls="none", marker="o", mfc="none", mec="k",
                               label=f"pore disks ({len(n)})"))
-    ax.set_xlim(0, w * unit)
-    ax.set_ylim(0, h * unit)
+    ax.set_xlim(x0, x0 + w * unit)
+    ax.set_ylim(y0, y0 + h * unit)
     ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1))
     ax.set(title=title or "erosion: pixels removed at each step",
            xlabel="$x$ (box units)" if eps else "$x$ (pixels)",

@@ -350,7 +350,8 @@ def figure_erosion(packing_path, outs, erosion: ErosionSettings, *,
     title = (f"erosion of {name}, $P$ = {e.pixels}: the {e.size} x {e.size} pixel window "
              f"with the most pore disks")
     plots_pores.plot_erosion(win.map, outs, eps=1.0 / e.pixels,
-                             pores=(win.pore_yx, win.pore_steps), title=title)
+                             pores=(win.pore_yx, win.pore_steps), title=title,
+                             origin=win.origin)
     log.info("wrote %s (erosion of %s, %d pixels, window at pixel (%d, %d) with %d pore disks)",
              ", ".join(map(str, outs)), packing_path, e.pixels, *win.origin,
              len(win.pore_steps))
