@@ -197,8 +197,8 @@ def curves_figure(cases, kind: str, *, shift: float = 10.0):
         lo, hi = log_band(y, e)
         ax.fill_between(x[ok], f * lo[ok], f * hi[ok], color=c, alpha=0.3, lw=0)
         lab = cid
-        if "phi" in attrs:
-            lab += rf", $\varphi$ = {float(attrs['phi']):.3f}"
+        if "phi" in attrs:          # a trimmed case: the kept square's phi
+            lab += rf", $\varphi$ = {float(attrs.get('phi_square', attrs['phi'])):.3f}"
         if fit is not None:
             s = draw_fit(ax, x[ok], f * y[ok], *np.ravel(fit)[:2], c, gid=cid)
             if s is not None:

@@ -173,8 +173,9 @@ def case_id(path, attrs) -> str:
 def average(curve_paths, out, fit: FitSettings, *, case: str | None = None) -> dict:
     """Trial means and standard errors of a case's curves, with its fit ranges; the attrs.
 
-    The case's description (phi, N, R) is the mean over trials, each trial's value kept
-    as ``<key>_trials``; the per-trial labels (trial, seed, packing) are dropped.
+    The case's description (phi, N, R, and phi_square of trimmed packings) is the mean
+    over trials, each trial's value kept as ``<key>_trials``; the per-trial labels
+    (trial, seed, packing) are dropped.
     """
     from .structure import average_trials
 
@@ -184,7 +185,9 @@ def average(curve_paths, out, fit: FitSettings, *, case: str | None = None) -> d
     attrs = dict(trials[0][1])
     for key in ("trial", "seed", "packing"):
         attrs.pop(key, None)
-    for key in ("phi", "N", "R"):
+    for key in ("phi", "N", "R", "phi_square"):
+        if not all(key in a for _, a in trials):     # phi_square: trimmed packings only
+            continue
         vals = np.array([float(a[key]) for _, a in trials])
         attrs[key] = float(vals.mean())
         attrs[key + "_trials"] = vals

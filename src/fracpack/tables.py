@@ -243,7 +243,9 @@ def exponent_row(case_id: str, data: dict, attrs: dict) -> dict:
     return {"case": case_id, "D": float(attrs.get("D", np.nan)),
             "protocol": protocol_label(attrs), "bc": str(attrs.get("bc", "?")),
             "N": float(attrs.get("N", np.nan)), "ratio": float(attrs.get("ratio", np.nan)),
-            "phi": float(attrs.get("phi", np.nan)),
+            # a trimmed case: the kept square's area fraction (phi counts overhangs whole)
+            "phi": float(attrs.get("phi_square", attrs.get("phi", np.nan))),
+            "phi_whole": float(attrs.get("phi", np.nan)) if "phi_square" in attrs else None,
             "trials": int(attrs.get("trials", data["M_trials"].shape[0])),
             "alpha": res.alpha, "alpha_err": res.alpha_err, "alpha_spread": res.alpha_spread,
             "Rq_min": res.qR_range[0], "Rq_max": res.qR_range[1],
@@ -260,6 +262,11 @@ def _exponent_notes(rows):
     if one:
         notes.append(f"One trial ({', '.join(one)}): no spread; alpha_spread and D_f_spread "
                      "are empty in the CSV.")
+    trimmed = [r for r in rows if r.get("phi_whole") is not None]
+    if trimmed:
+        cases = ", ".join(f"{r['case']}: {r['phi_whole']:.3f}" for r in trimmed)
+        notes.append("phi of a trimmed case is the area fraction of the kept square "
+                     f"(phi_square); counting the disks that overhang it whole: {cases}.")
     return notes
 
 

@@ -275,3 +275,18 @@ def test_packing_picture_zooms_into_the_densest_pores_for_large_N():
     fig, zoom = plots.packing_figure(pos[:100], rad[:100], "zero")
     assert zoom is None and len(fig.axes) == 1
     plots.pyplot().close(fig)
+
+
+def test_trimmed_case_shows_the_kept_squares_phi_with_a_note(tmp_path):
+    data, attrs = synthetic_case(seed=4)
+    attrs.update(phi=1.013, phi_square=0.941, trim=0.92)
+    row = tables.exponent_row("t", data, attrs)
+    plain = tables.exponent_row("p", *synthetic_case(seed=5))
+    assert row["phi"] == 0.941 and plain["phi"] == 0.955
+    out = [tmp_path / f"e.{ext}" for ext in ("csv", "md", "tex")]
+    tables.write_exponents([plain, row], *out)
+    assert pd.read_csv(out[0])["phi"].tolist() == [0.955, 0.941]
+    md = out[1].read_text()
+    assert "| t | 1.5 | DT, trimmed | periodic |" in md and "| 0.941 |" in md
+    assert "counting the disks that overhang it whole: t: 1.013" in md
+    assert "overhang it whole" in out[2].read_text()

@@ -67,6 +67,12 @@ def test_tiny_scene_builds_every_packing(tiny_run, valid_packing):
     assert not (tiny_run / "logs").exists() and not (tiny_run / "results").exists()
     trimmed = read_packing(res / "tiny-zero-trim/trial-1/packing.h5")
     assert trimmed.attrs["trim"] == 0.92 and trimmed.N < 600
+    # the kept square's phi beside the whole-disk sum, averaged over the case's trials
+    squares = [read_packing(res / f"tiny-zero-trim/trial-{k}/packing.h5").attrs["phi_square"]
+               for k in range(2)]
+    assert trimmed.attrs["phi_square"] < trimmed.phi
+    case_attrs = read_h5(res / "tiny-zero-trim/curves.h5")[1]
+    assert case_attrs["phi_square"] == np.mean(squares)
     # trials of one case are independent streams
     a = read_packing(res / "tiny-zero/trial-0/packing.h5").positions
     b = read_packing(res / "tiny-zero/trial-1/packing.h5").positions
