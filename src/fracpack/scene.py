@@ -134,7 +134,9 @@ class Scene:
         return [cid for cid in ids if self.cases[cid].keys.pores]
 
     def packing_figure_cases(self) -> list[str]:
-        return list(self.report.packing_figures or self.listed[:1])
+        """The cases that get a packing picture: those named, every listed case by default."""
+        named = self.report.packing_figures
+        return list(self.listed) if named is None else list(named)
 
 
 def numbers_from_yaml(node, key=None):

@@ -45,7 +45,12 @@ def write_packing(packing: io.Packing, out, gsd: Path | None) -> None:
     io.write_packing(out, packing)
     if gsd is not None:
         io.write_gsd(gsd, packing)
-    log.info("wrote %s: N = %d, phi = %.6f", out, packing.N, packing.phi)
+    if "phi_square" in packing.attrs:      # trimmed: disks overhanging the square count whole
+        log.info("wrote %s: N = %d, phi = %.6f (disks counted whole), phi_square = %.6f "
+                 "(their area inside the kept square)", out, packing.N, packing.phi,
+                 packing.attrs["phi_square"])
+    else:
+        log.info("wrote %s: N = %d, phi = %.6f", out, packing.N, packing.phi)
 
 
 def use_threads(threads: int | None) -> None:
@@ -168,8 +173,9 @@ def case_id(path, attrs) -> str:
 def average(curve_paths, out, fit: FitSettings, *, case: str | None = None) -> dict:
     """Trial means and standard errors of a case's curves, with its fit ranges; the attrs.
 
-    The case's description (phi, N, R) is the mean over trials, each trial's value kept
-    as ``<key>_trials``; the per-trial labels (trial, seed, packing) are dropped.
+    The case's description (phi, N, R, and phi_square of trimmed packings) is the mean
+    over trials, each trial's value kept as ``<key>_trials``; the per-trial labels
+    (trial, seed, packing) are dropped.
     """
     from .structure import average_trials
 
@@ -179,7 +185,9 @@ def average(curve_paths, out, fit: FitSettings, *, case: str | None = None) -> d
     attrs = dict(trials[0][1])
     for key in ("trial", "seed", "packing"):
         attrs.pop(key, None)
-    for key in ("phi", "N", "R"):
+    for key in ("phi", "N", "R", "phi_square"):
+        if not all(key in a for _, a in trials):     # phi_square: trimmed packings only
+            continue
         vals = np.array([float(a[key]) for _, a in trials])
         attrs[key] = float(vals.mean())
         attrs[key + "_trials"] = vals
@@ -302,17 +310,39 @@ def pores_table(summary_paths, alpha_csv, stem) -> None:
 
 
 def figure_curves(case_curves, kind: str, outs) -> None:
-    """S_smooth against qR (kind S) or M against r/R (kind M) of several cases."""
+    """S_smooth against qR (kind S) or M against r/R (kind M) of several cases.
+
+    A trial's own curves file is drawn too, as one bare curve (no error band,
+    no fit range: those are the averaged case file's).
+    """
     from . import plots
 
     if kind not in ("S", "M"):
         raise ConfigError(f"kind = {kind!r} is not allowed; choose S or M")
-    plots.plot_curves(_read_cases(case_curves), outs, kind)
+    cases = []
+    for path, (cid, data, attrs) in zip(case_curves, _read_cases(case_curves)):
+        if "trial" in attrs and "case" not in attrs:       # a trial's own curves file
+            cid = f"{trial_case(path)} {Path(path).resolve().parent.name}"
+            log.info("%s: one trial's curves, drawn without error band or fit range (the "
+                     "case's averaged curves.h5 has both)", path)
+        cases.append((cid, data, attrs))
+    plots.plot_curves(cases, outs, kind)
     log.info("wrote %s", ", ".join(map(str, outs)))
 
 
-def figure_packing(packing_path, outs, *, window=None, pores_path=None) -> None:
-    """A packing with its disks drawn (and the pore disks of ``pores_path``)."""
+def trial_case(packing_path) -> str:
+    """The case id of a trial's file: the directory above ``trial-<k>`` (else the file's own)."""
+    parent = Path(packing_path).resolve().parent
+    return parent.parent.name if parent.name.startswith("trial-") else parent.name
+
+
+def figure_packing(packing_path, outs, *, window=None, pores_path=None, case=None) -> None:
+    """A packing with its disks drawn, the pore space in colour (and the pores of ``pores_path``).
+
+    The title names the case (``case``, default :func:`trial_case`) and its
+    protocol, BC, D, R/a, phi and N; a trimmed packing's phi is that of the
+    kept square (``phi_square``).
+    """
     from . import plots
     from .disks import check_range
 
@@ -323,8 +353,8 @@ def figure_packing(packing_path, outs, *, window=None, pores_path=None) -> None:
     if pores_path:
         d, _ = io.read_h5(_existing(pores_path, "pores"))
         pore_disks = (d["centers"], d["radii"])
-    title = (f"{packing.attrs.get('protocol', '')} {packing.bc}, N = {packing.N}, "
-             f"phi = {packing.phi:.3f}")
+    attrs = dict(packing.attrs, N=packing.N, phi=packing.attrs.get("phi_square", packing.phi))
+    title = plots.case_title(case or trial_case(packing_path), attrs)
     plots.plot_packing(packing.positions, packing.radii, packing.bc, outs, window=window,
                        pores=pore_disks, title=title)
     log.info("wrote %s", ", ".join(map(str, outs)))
@@ -339,19 +369,32 @@ def figure_pore_distributions(summary_paths, outs) -> None:
 
 
 def figure_erosion(packing_path, outs, erosion: ErosionSettings, *,
-                   neighbourhood: int = PoreSettings.neighbourhood) -> None:
-    """The erosion picture: the distance map around the largest pore of a packing."""
+                   neighbourhood: int = PoreSettings.neighbourhood,
+                   count: str = PoreSettings.count, case=None) -> None:
+    """The erosion picture: the window of the distance map with the most pore disks.
+
+    The window and its pores are :func:`fracpack.pores.erosion_window`'s (the
+    pores found on the picture's own raster, with ``neighbourhood`` and
+    ``count``); the title names the case (default :func:`trial_case`) and P.
+    """
     from . import plots_pores
     from . import pores as pr
 
     e = erosion.validated()
-    PoreSettings.check_fields(neighbourhood=neighbourhood)
+    PoreSettings.check_fields(neighbourhood=neighbourhood, count=count)
     packing = read_packing(packing_path)
-    window, _ = pr.erosion_window(packing.positions, packing.radii, packing.bc,
-                                  neighbourhood=neighbourhood, pixels=e.pixels, size=e.size)
-    plots_pores.plot_erosion(window, outs, eps=1.0 / e.pixels)
-    log.info("wrote %s (erosion of %s, %d pixels)", ", ".join(map(str, outs)), packing_path,
-             e.pixels)
+    win = pr.erosion_window(packing.positions, packing.radii, packing.bc,
+                            neighbourhood=neighbourhood, pixels=e.pixels, size=e.size,
+                            count=count)
+    name = case or trial_case(packing_path)
+    title = (f"erosion of {name}, $P$ = {e.pixels}: the {e.size} x {e.size} pixel window "
+             f"with the most pore disks")
+    plots_pores.plot_erosion(win.map, outs, eps=1.0 / e.pixels,
+                             pores=(win.pore_yx, win.pore_steps), title=title,
+                             origin=win.origin)
+    log.info("wrote %s (erosion of %s, %d pixels, window at pixel (%d, %d) with %d pore disks)",
+             ", ".join(map(str, outs)), packing_path, e.pixels, *win.origin,
+             len(win.pore_steps))
 
 
 def figure_sweep(table_csv, outs, *, x: str, series=(), panels=()) -> None:
