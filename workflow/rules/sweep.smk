@@ -8,7 +8,8 @@ rule sweep_table:
     input:
         unpack(sweep_inputs),
     output:
-        csv=f"{RESULTS}/tables/sweep-{{sweep}}.csv",
+        csv=report(f"{RESULTS}/tables/sweep-{{sweep}}.csv", caption="../report/sweep-table.rst",
+                   category="Sweeps", labels={"sweep": "{sweep}", "type": "table"}),
         md=f"{RESULTS}/tables/sweep-{{sweep}}.md",
         tex=f"{RESULTS}/tables/sweep-{{sweep}}.tex",
     wildcard_constraints:
@@ -33,7 +34,9 @@ rule sweep_figure:
     input:
         f"{RESULTS}/tables/sweep-{{sweep}}.csv",
     output:
-        png=f"{RESULTS}/figures/sweep-{{sweep}}.png",
+        png=report(f"{RESULTS}/figures/sweep-{{sweep}}.png",
+                   caption="../report/sweep-figure.rst", category="Sweeps",
+                   labels={"sweep": "{sweep}", "type": "figure"}),
         pdf=f"{RESULTS}/figures/sweep-{{sweep}}.pdf",
     wildcard_constraints:
         sweep=id_pattern(SCENE.sweeps),
