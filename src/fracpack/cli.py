@@ -315,8 +315,10 @@ def _add_plot(sub) -> None:
                        description="Figures as PNG and PDF (give --out once per format).")
     ps = p.add_subparsers(dest="figure", required=True, metavar="FIGURE")
     c = _command(ps, "curves", _run_plot_curves, help="S_smooth vs qR or M vs r/R of cases",
-                 description="Cases shifted by factors of 10, error bands of the trial mean, "
-                             "fit ranges dotted.")
+                 description="Cases shifted by factors of 10, error bands of the trial mean; "
+                             "each fit range a thick segment on its curve with the fitted "
+                             "power law and its exponent in the legend. A trial's own "
+                             "curves file is drawn bare (no band, no fit range).")
     c.add_argument("cases", nargs="+", help="case curves files")
     c.add_argument("--kind", choices=("S", "M"), required=True, help="S(q) or M(r)")
     _figure_outputs(c)
