@@ -520,7 +520,9 @@ class PoreSettings(Settings):
     neighbourhood: int = setting(8, "erosion neighbourhood: 8 (chessboard) or 4 (city block)",
                                  choices=NEIGHBOURHOODS)
     count: str = setting("pixels", "pixels: every vanishing pixel is a pore disk (the spec); "
-                                   "islands: one disk per island that vanishes whole",
+                                   "islands: one disk per island that vanishes whole; "
+                                   "sequential: a step's pixels leave one by one in row-major "
+                                   "order, a pore disk where no neighbour is left",
                          choices=COUNTS)
     p_range: tuple | None = setting(None, "D_p fit range in units of a; HI 'auto' (null): the "
                                           "10th largest pore (none: 1 auto)", kind=PAIR,

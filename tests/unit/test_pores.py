@@ -56,7 +56,7 @@ def same(a, b):
 @settings(max_examples=80, deadline=None)
 @given(P=st.integers(3, 18), density=st.floats(0.3, 0.995), seed=st.integers(0, 2**31),
        nb=st.sampled_from([8, 4]), bc=st.sampled_from(["zero", "periodic"]),
-       count=st.sampled_from(["pixels", "islands"]))
+       count=st.sampled_from(["pixels", "islands", "sequential"]))
 def test_one_pass_equals_literal_erosion(P, density, seed, nb, bc, count):
     img = (np.random.default_rng(seed).random((P, P)) < density).astype(np.uint8)
     if bc == "periodic" and img.all():
@@ -64,6 +64,70 @@ def test_one_pass_equals_literal_erosion(P, density, seed, nb, bc, count):
     *lit, steps = pores.erosion_pores_literal(img, nb, bc, count, return_steps=True)
     assert same(pores.erosion_pores(img, nb, bc, count), lit)
     np.testing.assert_array_equal(pores.distance_transform(img, nb, bc), steps)
+
+
+def sequential_erosion(img, nb, bc):
+    """The study's erosion, pixel by pixel, in plain Python (reference of "sequential").
+
+    Each step fixes the pore pixels that touch a zero pixel, then removes them
+    one at a time in row-major order; a pixel is recorded when all its
+    neighbours are zero at the moment it is removed.
+    """
+    P = len(img)
+    grid = [[int(v != 0) for v in row] for row in img]
+    offsets = [(dy, dx) for dy in (-1, 0, 1) for dx in (-1, 0, 1)
+               if (dy, dx) != (0, 0) and (nb == 8 or dy == 0 or dx == 0)]
+
+    def neighbour_values(y, x):
+        for dy, dx in offsets:
+            v, u = y + dy, x + dx
+            if bc == "periodic":
+                yield grid[v % P][u % P]
+            elif 0 <= v < P and 0 <= u < P:
+                yield grid[v][u]
+            else:
+                yield 0                                   # outside the square is mass
+
+    found, step = [], 0
+    while any(map(any, grid)):
+        step += 1
+        leaving = [(y, x) for y in range(P) for x in range(P)
+                   if grid[y][x] and 0 in neighbour_values(y, x)]
+        for y, x in leaving:
+            if not any(neighbour_values(y, x)):
+                found.append((y, x, step))
+            grid[y][x] = 0
+    return found
+
+
+@settings(max_examples=150, deadline=None)
+@given(P=st.integers(3, 14), density=st.floats(0.5, 1.0), seed=st.integers(0, 2**31),
+       nb=st.sampled_from([8, 4]), bc=st.sampled_from(["zero", "periodic"]))
+def test_sequential_reading_equals_pixel_by_pixel_erosion(P, density, seed, nb, bc):
+    img = (np.random.default_rng(seed).random((P, P)) < density).astype(np.uint8)
+    if bc == "periodic" and img.all():
+        img[seed % P, (seed // P) % P] = 0
+    y, x, n = pores.erosion_pores(img, nb, bc, "sequential")
+    assert sorted(zip(y.astype(int), x.astype(int), n)) == sorted(sequential_erosion(img, nb, bc))
+
+
+def test_sequential_plateaus_keep_their_last_pixel():
+    # a 4 x 4 pore: its 2 x 2 top leaves at step 2; in row-major order only
+    # the last of the four has no pore neighbour left; a 1-wide ridge: its last pixel
+    img = np.zeros((8, 8), np.uint8)
+    img[2:6, 2:6] = 1
+    for nb in (8, 4):
+        y, x, n = pores.erosion_pores(img, nb, "zero", "sequential")
+        top = n == n.max()
+        assert list(zip(y[top], x[top])) == [(4, 4)] and n.max() == 2
+    ridge = np.zeros((5, 9), np.uint8)
+    ridge[2, 1:8] = 1
+    img = np.zeros((9, 9), np.uint8)
+    img[:5] = ridge
+    y, x, n = pores.erosion_pores(img, 8, "zero", "sequential")
+    assert list(zip(y, x, n)) == [(2, 7, 1)]
+    y, x, n = pores.erosion_pores(img, 8, "zero", "pixels")
+    assert len(n) == 7
 
 
 @pytest.mark.parametrize("nb,metric", [(8, "chessboard"), (4, "taxicab")])

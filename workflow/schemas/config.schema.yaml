@@ -411,9 +411,11 @@ properties:
         enum:
         - pixels
         - islands
+        - sequential
         default: pixels
         description: 'pixels: every vanishing pixel is a pore disk (the spec); islands: one disk per island
-          that vanishes whole'
+          that vanishes whole; sequential: a step''s pixels leave one by one in row-major order, a pore
+          disk where no neighbour is left'
       p_range:
         type: array
         minItems: 2

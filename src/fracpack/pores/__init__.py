@@ -4,8 +4,9 @@ Submodules
 ----------
 :mod:`.pixels`
     Rasterisation, the chessboard / city-block distance transform and the
-    erosion's pore disks (its readings ``count = "pixels"`` and ``"islands"``),
-    the literal step-by-step erosion (test reference) and the erosion window.
+    erosion's pore disks (its readings ``count = "pixels"``, ``"islands"``
+    and ``"sequential"``), the literal step-by-step erosion (test reference)
+    and the erosion window.
 :mod:`.exact`
     The exact, pixel-free continuum pores: local maxima of the Euclidean
     clearance (circles tangent to three disks or walls).

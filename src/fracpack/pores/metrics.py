@@ -68,8 +68,8 @@ class PoreSet:
         8 or 4 (0 for the exact continuum pores).
     bc : str
     count : str
-        "pixels" or "islands" (see :func:`erosion_pores`), "exact" for
-        the continuum pores.
+        "pixels", "islands" or "sequential" (see :func:`erosion_pores`),
+        "exact" for the continuum pores.
     """
 
     centers: np.ndarray

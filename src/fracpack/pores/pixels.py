@@ -26,13 +26,21 @@ of dt. Plateaus therefore count pixel by pixel, exactly as in the erosion
 height one disk per ridge pixel). ``erosion_pores_literal`` performs the
 erosion step by step and is the test reference for ``erosion_pores``.
 
-Choice ``count`` (the spec's parenthesis "an island vanishing" admits two
-readings). "pixels" (default, the rule as written): every pixel above. On a
+Choice ``count`` (the spec's parenthesis "an island vanishing" and the
+study's wording admit several readings). "pixels" (default, the rule as written): every pixel above. On a
 packing, ridges of the distance map between nearly touching disks are
 plateaus, so the number of pore disks and S_pcov, F_p grow about linearly
 with P. "islands": one pore disk per connected island (same neighbourhood)
 that vanishes whole at step n, centred at the island's centroid -- the
 regional maxima of the map; its count stays near that of the continuum pores.
+"sequential" (the study's "all its neighbors are zero or have become zero at
+the current step" read as a scan): the pixels of step n, fixed at the start of
+the step, are removed one by one in row-major order, and a pixel is a pore
+disk when every neighbour is zero at that moment (mass before the step, or
+removed earlier in it). In the one-pass form: ``dt[p] >= dt[q]`` for the
+neighbours q before p in row-major order (by array index, wrapped when
+periodic) and ``dt[p] > dt[q]`` for those after it -- local maxima with ties
+broken by scan order, a subset of "pixels".
 
 Metric caveat, a property of the spec's algorithm, not of this code: the
 8-neighbour erosion front advances as a square, so a circular pore of radius
@@ -265,9 +273,12 @@ def _transform_checked(dt, eight, bc):
 # ----------------------------------------------------------------------------
 
 @njit(cache=True)
-def _is_local_max(dt, iy, ix, eight, periodic):
+def _is_local_max(dt, iy, ix, eight, periodic, sequential):
+    # sequential: an equal neighbour later in row-major order (by its array
+    # index, wrapped when periodic) is still pore when (iy, ix) is removed.
     P = dt.shape[0]
     v = dt[iy, ix]
+    me = iy * P + ix
     for dy in (-1, 0, 1):
         for dx in (-1, 0, 1):
             if dy == 0 and dx == 0:
@@ -281,24 +292,32 @@ def _is_local_max(dt, iy, ix, eight, periodic):
                 x %= P
             elif y < 0 or y >= P or x < 0 or x >= P:
                 continue          # outside is mass, dt = 0 <= v
-            if dt[y, x] > v:
+            w = dt[y, x]
+            if w > v or (sequential and w == v and y * P + x > me):
                 return False
     return True
 
 
 @njit(cache=True)
-def _is_local_max_interior(dt, iy, ix, eight):
+def _is_local_max_interior(dt, iy, ix, eight, sequential):
+    # Rows are y: the row above and the left neighbour come earlier in
+    # row-major order, the right neighbour and the row below later.
     v = dt[iy, ix]
-    if dt[iy - 1, ix] > v or dt[iy + 1, ix] > v or dt[iy, ix - 1] > v or dt[iy, ix + 1] > v:
+    if dt[iy - 1, ix] > v or dt[iy, ix - 1] > v:
         return False
-    if eight and (dt[iy - 1, ix - 1] > v or dt[iy - 1, ix + 1] > v
-                  or dt[iy + 1, ix - 1] > v or dt[iy + 1, ix + 1] > v):
+    if eight and (dt[iy - 1, ix - 1] > v or dt[iy - 1, ix + 1] > v):
+        return False
+    # later neighbours: larger, or (sequential) equal and so not yet removed
+    u = v - 1 if sequential else v
+    if dt[iy + 1, ix] > u or dt[iy, ix + 1] > u:
+        return False
+    if eight and (dt[iy + 1, ix - 1] > u or dt[iy + 1, ix + 1] > u):
         return False
     return True
 
 
 @njit(cache=True)
-def _row_maxima(dt, iy, eight, periodic, ys, xs, ns, j, fill):
+def _row_maxima(dt, iy, eight, periodic, sequential, ys, xs, ns, j, fill):
     # Count (fill=False) or store (fill=True) the maxima of row iy from slot j.
     P = dt.shape[0]
     edge_row = iy == 0 or iy == P - 1
@@ -306,9 +325,9 @@ def _row_maxima(dt, iy, eight, periodic, ys, xs, ns, j, fill):
         if dt[iy, ix] == 0:
             continue
         if edge_row or ix == 0 or ix == P - 1:
-            ok = _is_local_max(dt, iy, ix, eight, periodic)
+            ok = _is_local_max(dt, iy, ix, eight, periodic, sequential)
         else:
-            ok = _is_local_max_interior(dt, iy, ix, eight)
+            ok = _is_local_max_interior(dt, iy, ix, eight, sequential)
         if ok:
             if fill:
                 ys[j] = iy
@@ -319,19 +338,22 @@ def _row_maxima(dt, iy, eight, periodic, ys, xs, ns, j, fill):
 
 
 @njit(cache=True, parallel=True)
-def _local_maxima(dt, eight, periodic):
+def _local_maxima(dt, eight, periodic, sequential=False):
+    # The non-strict local maxima of dt (sequential: with ties broken by
+    # row-major order), in row-major order.
     P = dt.shape[0]
     counts = np.zeros(P + 1, dtype=np.int64)
     dummy = np.empty(0, dtype=np.int32)
     for iy in prange(P):
-        counts[iy + 1] = _row_maxima(dt, iy, eight, periodic, dummy, dummy, dummy, 0, False)
+        counts[iy + 1] = _row_maxima(dt, iy, eight, periodic, sequential, dummy, dummy, dummy, 0,
+                                     False)
     offsets = np.cumsum(counts)
     K = offsets[P]
     ys = np.empty(K, dtype=np.int32)
     xs = np.empty(K, dtype=np.int32)
     ns = np.empty(K, dtype=np.int32)
     for iy in prange(P):
-        _row_maxima(dt, iy, eight, periodic, ys, xs, ns, offsets[iy], True)
+        _row_maxima(dt, iy, eight, periodic, sequential, ys, xs, ns, offsets[iy], True)
     return ys, xs, ns
 
 
@@ -435,7 +457,7 @@ def _islands(dt, ys, xs, ns, eight, periodic):
     return oy, ox, on
 
 
-COUNTS = ("pixels", "islands")
+COUNTS = ("pixels", "islands", "sequential")
 
 
 def _check_count(count) -> str:
@@ -445,7 +467,7 @@ def _check_count(count) -> str:
 
 
 def _pores_of_map(dt, eight, periodic, count):
-    ys, xs, ns = _local_maxima(dt, eight, periodic)
+    ys, xs, ns = _local_maxima(dt, eight, periodic, count == "sequential")
     if count == "islands":
         return _islands(dt, ys, xs, ns, eight, periodic)
     return ys.astype(np.float64), xs.astype(np.float64), ns
@@ -460,11 +482,15 @@ def erosion_pores(image, neighbourhood: int = 8, bc: str = "periodic", count: st
         Nonzero = pore, 0 = mass.
     neighbourhood : {8, 4}
     bc : {"periodic", "zero"}
-    count : {"pixels", "islands"}
+    count : {"pixels", "islands", "sequential"}
         "pixels" (the spec's rule read pixel by pixel): every removed pixel
         with no pore neighbour left is a pore disk, so a plateau gives one
         disk per pixel. "islands": one disk per connected island that
-        vanishes whole at a step, at the island's centroid.
+        vanishes whole at a step, at the island's centroid. "sequential":
+        the step's pixels are removed one by one in row-major order, and a
+        pixel is a pore disk when no neighbour is pore at that moment, so a
+        plateau gives one disk per pixel with no equal neighbour after it
+        (a straight ridge one disk, at its last pixel).
 
     Returns
     -------
@@ -536,7 +562,8 @@ def erosion_pores_literal(image, neighbourhood: int = 8, bc: str = "periodic",
     Parameters
     ----------
     image, neighbourhood, bc, count
-        As in :func:`erosion_pores`; islands are labelled at every step.
+        As in :func:`erosion_pores`; islands are labelled at every step;
+        "sequential" removes the step's pixels one at a time.
     return_steps : bool
         Also return the map of the step at which each pixel was removed.
 
@@ -578,10 +605,18 @@ def erosion_pores_literal(image, neighbourhood: int = 8, bc: str = "periodic",
                 if periodic:
                     y, x = y % P, x % P
                 found.append((iy[0] * P + ix[0], y, x, n))
-        pore = pore & ~removed
-        island = removed & ~_neighbour_any(pore, eight, periodic, outside=False)
+        if count == "sequential":
+            # the step's pixels leave one by one, in row-major order
+            for iy, ix in zip(*np.nonzero(removed)):
+                pore[iy, ix] = False
+                one = np.zeros_like(pore)
+                one[iy, ix] = True
+                recorded[iy, ix] = not (_neighbour_any(one, eight, periodic, outside=False)
+                                        & pore).any()
+        else:
+            pore = pore & ~removed
+            recorded |= removed & ~_neighbour_any(pore, eight, periodic, outside=False)
         steps[removed] = n
-        recorded |= island
     if count == "islands":
         found.sort()
         arr = np.array(found, dtype=np.float64).reshape(-1, 4)
@@ -614,7 +649,7 @@ def find_pores(positions, radii, bc: str = "periodic", pixels: int = 2048,
     pixels : int
         Raster edge P, 8 <= P <= 32768 (eps = 1/P).
     neighbourhood : {8, 4}
-    count : {"pixels", "islands"}
+    count : {"pixels", "islands", "sequential"}
         See :func:`erosion_pores`.
 
     Returns
