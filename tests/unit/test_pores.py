@@ -480,13 +480,18 @@ def brute_force_tangent_circles(pos, r):
     return np.array([v[:3] for v in uniq.values()])
 
 
-def test_exact_zero_bc_matches_brute_force_enumeration():
+@pytest.fixture(scope="module")
+def small_zero_packing():
+    """A zero-BC DT packing and its brute-force tangent circles."""
     from fracpack import dt
     ds = disks.power_law_disks(1.5, 60, 0.6, m=3)
     pk, _ = dt.pack(ds.radii, "zero", np.random.default_rng(2))
-    pos, r = pk.positions, pk.radii
+    return pk.positions, pk.radii, brute_force_tangent_circles(pk.positions, pk.radii)
+
+
+def test_exact_zero_bc_matches_brute_force_enumeration(small_zero_packing):
+    pos, r, ref = small_zero_packing
     ex = pores.exact_pores(pos, r, "zero")
-    ref = brute_force_tangent_circles(pos, r)
     four = np.isclose(ref[:, 2], 0.5) & np.all(np.isclose(ref[:, :2], 0.5), axis=1)
     assert len(ref) + four.sum() == 2 * len(r) + 2           # the rule holds for the reference
     assert ex.complete and len(ex.radii) == len(ref)
@@ -494,6 +499,72 @@ def test_exact_zero_bc_matches_brute_force_enumeration():
     got = np.column_stack([ex.centers, ex.radii])
     b = got[np.lexsort(got.T[::-1])]
     np.testing.assert_allclose(b, a, rtol=0, atol=1e-10)
+
+
+def brute_force_periodic_tangent_circles(pos, r):
+    """Every empty circle tangent to three disks on the unit torus: all triples, O(N^3).
+
+    Small circles only (disks and circles well under half the box): each
+    triple is unwrapped about its first disk by the minimum image; circle j
+    minus circle i is linear in (x, y, rho), Cramer's rule, then a quadratic.
+    """
+    from itertools import combinations
+    out = []
+    for i, j, k in combinations(range(len(r)), 3):
+        c = np.array([pos[i], pos[j], pos[k]])
+        c[1:] = c[0] + (c[1:] - c[0]) - np.round(c[1:] - c[0])
+        rr = r[[i, j, k]]
+        M = 2 * (c[1:] - c[0])
+        e = 2 * (rr[1:] - rr[0])
+        b = (c[1:] ** 2).sum(1) - (c[0] ** 2).sum() - rr[1:] ** 2 + rr[0] ** 2
+        if abs(np.linalg.det(M)) < 1e-14:
+            continue
+        u, v = np.linalg.solve(M, b), np.linalg.solve(M, -e)
+        w0 = u - c[0]
+        for rho in np.roots([v @ v - 1, 2 * (w0 @ v - rr[0]), w0 @ w0 - rr[0] ** 2]):
+            if abs(rho.imag) < 1e-12 and 0 < rho.real < 0.2:
+                p = (u + v * rho.real) % 1.0
+                if clearance(p, pos, r).min() >= rho.real * (1 - 1e-9) - 1e-13:
+                    out.append((p[0], p[1], rho.real))
+    return np.array(out)
+
+
+@pytest.fixture(scope="module")
+def small_periodic_packing():
+    """A periodic DT packing and its brute-force tangent circles."""
+    from fracpack import dt
+    ds = disks.power_law_disks(1.5, 48, 0.7, m=4)
+    pk, _ = dt.pack(ds.radii, "periodic", np.random.default_rng(4))
+    return pk.positions, pk.radii, brute_force_periodic_tangent_circles(pk.positions, pk.radii)
+
+
+def sorted_rows(a):
+    a = np.asarray(a)
+    return a[np.lexsort(np.round(a, 9).T[::-1])]
+
+
+def test_exact_periodic_matches_brute_force_enumeration(small_periodic_packing):
+    pos, r, ref = small_periodic_packing
+    ex = pores.exact_pores(pos, r)
+    assert len(ref) == 2 * len(r) and ex.complete      # Euler's count holds for the reference
+    np.testing.assert_allclose(sorted_rows(np.column_stack([ex.centers, ex.radii])),
+                               sorted_rows(ref), rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("bc", ["periodic", "zero"])
+def test_exact_edge_following_alone_finds_every_vertex(bc, small_periodic_packing,
+                                                       small_zero_packing, monkeypatch):
+    # no seed triple at all: a first vertex of each disk comes from the edge
+    # to its nearest generator, every other one from following edges
+    from fracpack.pores import exact
+    pos, r, ref = small_periodic_packing if bc == "periodic" else small_zero_packing
+    seeds = exact._seed_triples
+    monkeypatch.setattr(exact, "_seed_triples",
+                        lambda *a: tuple(x[:0] for x in seeds(*a)))
+    ex = pores.exact_pores(pos, r, bc)
+    assert ex.complete
+    np.testing.assert_allclose(sorted_rows(np.column_stack([ex.centers, ex.radii])),
+                               sorted_rows(ref), rtol=0, atol=1e-10)
 
 
 @pytest.mark.parametrize("sym", range(8))
