@@ -1,4 +1,4 @@
-"""The three pixel readings of the erosion and the exact pores against P -> results/pores-readings.md.
+"""Three pixel readings of the erosion and the exact pores against P -> results/pores-readings.md.
 
     nice -n 5 python benchmarks/bench_pores_readings.py [--packing p.h5 ...]
                                                        [--pixels 4096 8192 16384 32768]

@@ -598,7 +598,7 @@ def _gap(d, l, positions, radii, periodic):
 def _first_vertices(ds, positions, radii, offsets, items, G, periodic):
     # A vertex of each disk in ``ds`` (disks no vertex found so far touches: a
     # small disk in the gap between two large ones, or a disk and a wall, has
-    # a region bounded by those two alone, so no lone pair leads to it). The
+    # a region bounded by those two alone, so no odd pair leads to it). The
     # midpoint of the gap to the nearest generator lies on their common edge
     # (a third generator nearer to it would be nearer to the disk); the edge's
     # end is found as in _edge_end. Rows as in _tangent_circles.

@@ -27,10 +27,10 @@ height one disk per ridge pixel). ``erosion_pores_literal`` performs the
 erosion step by step and is the test reference for ``erosion_pores``.
 
 Choice ``count`` (the spec's parenthesis "an island vanishing" and the
-study's wording admit several readings). "pixels" (default, the rule as written): every pixel above. On a
-packing, ridges of the distance map between nearly touching disks are
-plateaus, so the number of pore disks and S_pcov, F_p grow about linearly
-with P. "islands": one pore disk per connected island (same neighbourhood)
+study's wording admit several readings). "pixels" (default, the rule as
+written): every pixel above. On a packing, ridges of the distance map
+between nearly touching disks are plateaus, so the number of pore disks and
+S_pcov, F_p grow about linearly with P. "islands": one pore disk per connected island (same neighbourhood)
 that vanishes whole at step n, centred at the island's centroid -- the
 regional maxima of the map; its count stays near that of the continuum pores.
 "sequential" (the study's "all its neighbors are zero or have become zero at
