@@ -31,8 +31,9 @@ study's wording admit several readings). "pixels" (default, the rule as
 written): every pixel above. On a packing, ridges of the distance map
 between nearly touching disks are plateaus, so the number of pore disks and
 S_pcov, F_p grow about linearly with P. "islands": one pore disk per
-connected island (same neighbourhood) that vanishes whole at step n, centred at the island's centroid -- the
-regional maxima of the map; its count stays near that of the continuum pores.
+connected island (same neighbourhood) that vanishes whole at step n,
+centred at the island's centroid -- the regional maxima of the map; its
+count stays near that of the continuum pores.
 "sequential" (the study's "all its neighbors are zero or have become zero at
 the current step" read as a scan): the pixels of step n, fixed at the start of
 the step, are removed one by one in row-major order, and a pixel is a pore
