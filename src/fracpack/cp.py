@@ -111,7 +111,7 @@ from tqdm import tqdm
 
 from .disks import ConfigError, _check_int, check_range
 from .geometry import contact_pairs
-from .io import Packing, gsd_beside, read_packing, write_gsd, write_packing
+from .io import Packing, gsd_beside, read_packing, write_packing
 from .settings import Settings
 
 log = logging.getLogger(__name__)
@@ -879,11 +879,9 @@ def pack_file(start_path, out, params: CPParams, *, protocol: str = "cp", workdi
     workdir = workdir_for(out) if workdir is None else Path(workdir)
     result = run_cp(start, params, workdir, protocol=protocol, progress=progress)
     result.packing.attrs["start_file"] = str(start_path)
-    write_packing(out, result.packing)
     if gsd is True:
         gsd = gsd_beside(out)
-    if gsd:
-        write_gsd(gsd, result.packing)
+    write_packing(out, result.packing, gsd=gsd or None)
     if not keep_state:
         for name in (DATA_NAME, DUMP_NAME):
             (workdir / name).unlink(missing_ok=True)

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .io import atomic_path
+from .io import output_set
 
 
 #: the one look of fracpack's figures (matplotlib rcParams, applied by :func:`styled`)
@@ -45,17 +45,15 @@ def styled(func):
 
 
 def save(fig, paths) -> list[Path]:
-    """Write ``fig`` to every path (format from the suffix), atomically, then close it.
+    """Write ``fig`` to every path (format from the suffix) as one set, then close it.
 
     The one saver of fracpack's figures: :data:`DPI`, tight bounding box.
     """
-    out = []
+    out = [Path(p) for p in paths]
     try:
-        for p in paths:
-            p = Path(p)
-            with atomic_path(p, suffix=p.suffix) as tmp:
+        with output_set(out) as tmps:
+            for p, tmp in zip(out, tmps):
                 fig.savefig(tmp, format=p.suffix.lstrip("."), dpi=DPI, bbox_inches="tight")
-            out.append(p)
     finally:
         pyplot().close(fig)
     return out

@@ -29,22 +29,25 @@ def gsd_path(out, gsd=None, *, no_gsd: bool = False) -> Path | None:
     return Path(gsd) if gsd else io.gsd_beside(out)
 
 
+#: the label of a packing's GSD copy in output-path errors (it may be the default path)
+GSD_OPTION = "--gsd (the GSD copy; default: --out with suffix .gsd)"
+
+
 def _existing(path, what: str) -> Path:
     if not Path(path).is_file():
         raise ConfigError(f"{what} file {path} does not exist")
     return Path(path)
 
 
-def read_packing(path) -> io.Packing:
-    """The packing of an input file (an error naming the file if there is none)."""
-    return io.read_packing(_existing(path, "packing"))
+def packing_outputs(out, gsd: Path | None) -> dict:
+    """The outputs of a packing command, for :func:`fracpack.io.check_outputs`."""
+    return {"--out": out, GSD_OPTION: gsd}
 
 
 def write_packing(packing: io.Packing, out, gsd: Path | None) -> None:
-    """The one writer of packings: the HDF5 contract layout and, if ``gsd``, its GSD copy."""
-    io.write_packing(out, packing)
-    if gsd is not None:
-        io.write_gsd(gsd, packing)
+    """The one writer of packings: the HDF5 contract layout and, if ``gsd``, its GSD copy,
+    as one set (:func:`fracpack.io.write_packing`, which checks the packing first)."""
+    io.write_packing(out, packing, gsd=gsd)
     log.info("wrote %s: N = %d, phi = %.6f", out, packing.N, packing.phi)
 
 
@@ -78,6 +81,7 @@ def pack_dt(settings: DTSettings, out, *, gsd: Path | None = None,
     s = settings
     if trim is not None and s.bc != "zero":
         raise ConfigError("trim applies to bc = zero only")
+    io.check_outputs({}, packing_outputs(out, gsd))
     disks = power_law_disks(s.D, s.N, s.phi, m=s.m, ratio=s.ratio)
     attrs = dict(disks.attrs(), seed=s.seed, trial=s.trial, phi_target=s.phi)
     packing = dt.pack_power_law(
@@ -105,6 +109,10 @@ def pack_cp(start, out, params, *, protocol: str = "cp", workdir=None, gsd: Path
     from . import cp
 
     _existing(start, "start packing")
+    workdir_path = cp.workdir_for(out) if workdir is None else Path(workdir)
+    if workdir_path.exists() and not workdir_path.is_dir():
+        raise io.UnsafeOutput(f"--workdir {workdir_path} exists and is not a directory")
+    io.check_outputs({"--from": start}, packing_outputs(out, gsd))
     result = cp.pack_file(start, out, params.validated(), protocol=protocol, workdir=workdir,
                           gsd=gsd, progress=progress, keep_state=keep_state)
     a = result.packing.attrs
@@ -120,6 +128,7 @@ def pack_gap(settings: GapSettings, out, *, gsd: Path | None = None,
     from . import gap
 
     s = settings.validated()
+    io.check_outputs({}, packing_outputs(out, gsd))
     packing = gap.gap_packing(s.ratio, s.n1, s.n2, s.window(), progress=progress)
     write_packing(packing, out, gsd)
     return packing
@@ -130,7 +139,8 @@ def trim(packing_path, out, settings: TrimSettings, *, gsd: Path | None = None) 
     from . import dt
 
     settings.validated()
-    packing = dt.trim(read_packing(packing_path), settings.trim)
+    io.check_outputs({"packing": packing_path}, packing_outputs(out, gsd))
+    packing = dt.trim(io.read_packing(packing_path), settings.trim)
     write_packing(packing, out, gsd)
     return packing
 
@@ -146,7 +156,8 @@ def structure(packing_path, out, settings: StructureSettings, *, threads: int = 
     qR = st.log_grid(s.qR_min, s.qR_max, s.nq)
     rR = st.log_grid(s.rR_min, s.rR_max, s.nr)
     use_threads(threads)
-    packing = read_packing(packing_path)
+    io.check_outputs({"packing": packing_path}, {"--out": out})
+    packing = io.read_packing(packing_path)
     check_bc(packing.bc)
     R = float(packing.radii.max())
     s.check_packing(R, packing.bc)
@@ -174,7 +185,8 @@ def average(curve_paths, out, fit: FitSettings, *, case: str | None = None) -> d
     from .structure import average_trials
 
     fit.validated()
-    trials = [io.read_h5(_existing(c, "curves")) for c in curve_paths]
+    io.check_outputs({"curves": list(curve_paths)}, {"--out": out})
+    trials = [io.read_h5(c, io.CURVES) for c in curve_paths]
     data = average_trials([d for d, _ in trials])
     attrs = dict(trials[0][1])
     for key in ("trial", "seed", "packing"):
@@ -193,22 +205,31 @@ def average(curve_paths, out, fit: FitSettings, *, case: str | None = None) -> d
     return attrs
 
 
-def _read_cases(paths) -> list[tuple[str, dict, dict]]:
-    """(case id, datasets, attrs) of case files (curves or pore summaries)."""
+def _read_cases(paths, layout: io.Layout) -> list[tuple[str, dict, dict]]:
+    """(case id, datasets, attrs) of case files (case curves or pore summaries)."""
     cases = []
-    for c in [_existing(p, "case") for p in paths]:
-        data, attrs = io.read_h5(c)
+    for c in paths:
+        data, attrs = io.read_h5(c, layout)
         cases.append((case_id(c, attrs), data, attrs))
     return cases
+
+
+def table_paths(stem) -> list[Path]:
+    """The files of a table: STEM.csv, STEM.md, STEM.tex."""
+    return [Path(f"{stem}{suffix}") for suffix in (".csv", ".md", ".tex")]
 
 
 def exponents_table(case_curves, stem) -> list[dict]:
     """Table I: alpha and D_f of each case, as STEM.csv, STEM.md and STEM.tex; the rows."""
     from . import tables
 
-    rows = [tables.exponent_row(cid, data, attrs) for cid, data, attrs in _read_cases(case_curves)]
+    outs = table_paths(stem)
+    io.check_outputs({"cases": list(case_curves)}, {"--out": outs})
+    layout = io.CASE_CURVES.with_attrs(io.Attr("fit_q", "pair"), io.Attr("fit_r", "pair"))
+    rows = [tables.exponent_row(cid, data, attrs)
+            for cid, data, attrs in _read_cases(case_curves, layout)]
     stem = str(stem)
-    tables.write_exponents(rows, stem + ".csv", stem + ".md", stem + ".tex")
+    tables.write_exponents(rows, *outs)
     for r in rows:
         log.info("%s: alpha = %.3f ± %.3f, D_f = %.3f ± %.3f", r["case"], r["alpha"],
                  r["alpha_err"], r["D_f"], r["D_f_err"])
@@ -225,7 +246,8 @@ def pores(packing_path, out, settings: PoreSettings, *, threads: int | None = No
 
     s = settings.validated()
     use_threads(threads)
-    ps, attrs = pr.analyse_packing(read_packing(packing_path), pixels=s.pixels,
+    io.check_outputs({"packing": packing_path}, {"--out": out})
+    ps, attrs = pr.analyse_packing(io.read_packing(packing_path), pixels=s.pixels,
                                    neighbourhood=s.neighbourhood, count=s.count,
                                    p_range=s.p_range, c_range=s.c_range, exact=s.exact)
     io.write_pores(out, ps.centers, ps.radii, attrs)
@@ -238,10 +260,8 @@ def pores_summary(pores_paths, packing_paths, out, *, case: str) -> dict:
     """Trial means and standard errors of one case's pore parameters; the attrs."""
     from . import pores as pr
 
-    for p in pores_paths:
-        _existing(p, "pores")
-    for p in packing_paths:
-        _existing(p, "packing")
+    io.check_outputs({"pores": list(pores_paths), "--packings": list(packing_paths)},
+                     {"--out": out})
     data, attrs = pr.summarize(list(map(str, pores_paths)), list(map(str, packing_paths)))
     attrs = dict(attrs, case=case)
     io.write_h5(out, data, attrs)
@@ -254,9 +274,11 @@ def pores_table(summary_paths, alpha_csv, stem) -> None:
     """Table II from the cases' pore summaries (alpha from Table I's CSV), STEM.csv/.md/.tex."""
     from . import plots_pores
 
-    summaries = [(cid, attrs) for cid, _, attrs in _read_cases(summary_paths)]
+    outs = table_paths(stem)
+    io.check_outputs({"summaries": list(summary_paths), "--alpha": alpha_csv}, {"--out": outs})
+    summaries = [(cid, attrs) for cid, _, attrs in _read_cases(summary_paths, io.PORE_SUMMARY)]
     stem = str(stem)
-    plots_pores.write_pores_table(summaries, stem + ".csv", stem + ".md", stem + ".tex",
+    plots_pores.write_pores_table(summaries, *outs,
                                   alpha=plots_pores.read_alpha(_existing(alpha_csv, "Table I")))
     log.info("wrote %s (.md, .tex): %d cases", stem + ".csv", len(summaries))
 
@@ -270,7 +292,8 @@ def figure_curves(case_curves, kind: str, outs) -> None:
 
     if kind not in ("S", "M"):
         raise ConfigError(f"kind = {kind!r} is not allowed; choose S or M")
-    plots.plot_curves(_read_cases(case_curves), outs, kind)
+    io.check_outputs({"cases": list(case_curves)}, {"--out": list(outs)})
+    plots.plot_curves(_read_cases(case_curves, io.CASE_CURVES), outs, kind)
     log.info("wrote %s", ", ".join(map(str, outs)))
 
 
@@ -281,10 +304,11 @@ def figure_packing(packing_path, outs, *, window=None, pores_path=None) -> None:
 
     if window:
         check_range("window side", window[2], 0.0, 1.0, high_open=False)
-    packing = read_packing(packing_path)
+    io.check_outputs({"packing": packing_path, "--pores": pores_path}, {"--out": list(outs)})
+    packing = io.read_packing(packing_path)
     pore_disks = None
     if pores_path:
-        d, _ = io.read_h5(_existing(pores_path, "pores"))
+        d, _ = io.read_h5(pores_path, io.PORES)
         pore_disks = (d["centers"], d["radii"])
     title = (f"{packing.attrs.get('protocol', '')} {packing.bc}, N = {packing.N}, "
              f"phi = {packing.phi:.3f}")
@@ -297,7 +321,8 @@ def figure_pore_distributions(summary_paths, outs) -> None:
     """N_p(r) and N(r) + N_p(r) of the cases' pore summaries."""
     from . import plots_pores
 
-    plots_pores.plot_distributions(_read_cases(summary_paths), outs)
+    io.check_outputs({"summaries": list(summary_paths)}, {"--out": list(outs)})
+    plots_pores.plot_distributions(_read_cases(summary_paths, io.PORE_SUMMARY), outs)
     log.info("wrote %s", ", ".join(map(str, outs)))
 
 
@@ -309,7 +334,8 @@ def figure_erosion(packing_path, outs, erosion: ErosionSettings, *,
 
     e = erosion.validated()
     PoreSettings.check_fields(neighbourhood=neighbourhood)
-    packing = read_packing(packing_path)
+    io.check_outputs({"packing": packing_path}, {"--out": list(outs)})
+    packing = io.read_packing(packing_path)
     window, _ = pr.erosion_window(packing.positions, packing.radii, packing.bc,
                                   neighbourhood=neighbourhood, pixels=e.pixels, size=e.size)
     plots_pores.plot_erosion(window, outs, eps=1.0 / e.pixels)

@@ -37,7 +37,7 @@ import numpy as np
 
 from .disks import ConfigError
 from .fit import case_exponents
-from .io import atomic_path
+from .io import output_set
 
 #: significant digits of the numbers in a CSV table
 CSV_DIGITS = 6
@@ -179,10 +179,10 @@ def to_latex(rows, table: Table) -> str:
 
 
 def write_table(rows, table: Table, csv_path, md_path, tex_path) -> None:
-    """Write the rows as CSV, Markdown and LaTeX, each atomically."""
+    """Write the rows as CSV, Markdown and LaTeX, as one set (all three or none)."""
     rows = list(rows)
-    for path, render in ((csv_path, to_csv), (md_path, to_markdown), (tex_path, to_latex)):
-        with atomic_path(path, suffix=Path(path).suffix) as tmp:
+    with output_set([csv_path, md_path, tex_path]) as tmps:
+        for tmp, render in zip(tmps, (to_csv, to_markdown, to_latex)):
             Path(tmp).write_text(render(rows, table))
 
 

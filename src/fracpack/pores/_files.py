@@ -97,14 +97,16 @@ def summarize(pore_files, packing_files) -> tuple[dict, dict]:
         parameter; ``trials``; the labels of the first trial, and of its
         packing those that name the protocol's options (``LABEL_ATTRS``).
     """
-    from ..io import read_h5, read_packing
+    from ..io import PORES, Attr, read_h5, read_packing
+
+    layout = PORES.with_attrs(*(Attr(k, "number") for k in PARAMETERS))
 
     if len(pore_files) != len(packing_files) or not pore_files:
         raise ConfigError("summarize needs one packing per pores file, at least one")
     rows, Np, Nc = [], [], []
     first = None
     for pf, kf in zip(pore_files, packing_files):
-        data, attrs = read_h5(pf)
+        data, attrs = read_h5(pf, layout)
         packing = read_packing(kf)
         radii = packing.radii
         if first is None:
