@@ -17,6 +17,7 @@ and ``fit``.
 from __future__ import annotations
 
 import dataclasses
+import os
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -141,6 +142,19 @@ def default_results(configfiles) -> str:
     never writes into another's directory unless it names it)."""
     stems = [Path(p).stem for p in configfiles or ()]
     return "results-" + "-".join(stems) if stems else "results"
+
+
+def check_results(results) -> str:
+    """The results directory of a config, normalised: a non-empty path; one outside the
+    project directory (the working directory) only when given as an absolute path, so
+    that ``results: ../x`` cannot write elsewhere by a slip."""
+    if not isinstance(results, str) or not results.strip():
+        raise ConfigError(f"config: results = {results!r} must be a non-empty directory path")
+    path = os.path.normpath(results)
+    if not os.path.isabs(path) and (path == os.pardir or path.startswith(os.pardir + os.sep)):
+        raise ConfigError(f"config: results = {results!r} lies outside the project directory; "
+                          f"give it as an absolute path to write there")
+    return path
 
 
 def _unknown(keys, allowed, where: str) -> None:
@@ -269,9 +283,7 @@ def read_scene(config: dict, *, default_results: str = "results") -> Scene:
     if not isinstance(config, dict):
         raise ConfigError("config: must be a mapping")
     _unknown(config, TOP_KEYS, "top level")
-    results = config.get("results", default_results)
-    if not isinstance(results, str) or not results:
-        raise ConfigError(f"config: results = {results!r} must be a directory name")
+    results = check_results(config.get("results", default_results))
     raw = config.get("cases")
     if not isinstance(raw, list) or not raw:
         raise ConfigError("config: cases must be a non-empty list of cases")
