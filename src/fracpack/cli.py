@@ -13,7 +13,7 @@ import logging
 import sys
 from pathlib import Path
 
-from . import __version__, stages
+from . import __version__, io, stages
 from .disks import ConfigError
 from .settings import (DTSettings, ErosionSettings, FitSettings, GapSettings, PoreSettings,
                        StructureSettings, TrimSettings)
@@ -156,7 +156,10 @@ def _add_packings(sub) -> None:
 
     p = _command(sub, "trim", _run_trim, help="boundary-trimmed construction of a packing",
                  description="Keep the disks whose centres lie in the centred square of edge "
-                             "--trim and rescale them to the unit square (docs/methods.md section 2).")
+                             "--trim and rescale them to the unit square (docs/methods.md section "
+                             "2). It repairs nothing: the input must be a valid zero-BC packing, "
+                             "and a result that is not one (no disks left, phi > 1 from "
+                             "overhanging disks) is refused and nothing is written.")
     p.add_argument("packing", help="packing file (HDF5)")
     TrimSettings.add_arguments(p)
     _packing_output(p)
@@ -340,7 +343,12 @@ def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="fracpack",
         description="Dense random packings of power-law polydisperse disks and their fractal "
-                    "exponents. Box: the unit square; radii and positions in box units.")
+                    "exponents. Box: the unit square; radii and positions in box units.",
+        epilog="Every input file is checked against its layout (datasets, types, shapes, "
+               "values; a packing also for centres in [0, 1), phi <= 1 and overlaps) and "
+               "refused, never repaired, with exit status 2; so is an output path that is an "
+               "input, another output, a directory or a device. The outputs of one command are "
+               "written as a set: all of them or none.")
     parser.add_argument("--version", action="version", version=f"fracpack {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     _add_packings(sub)
@@ -350,11 +358,28 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: the arguments that name input files, over all commands
+INPUT_ARGS = ("packing", "curves", "cases", "pores", "packings", "summaries", "start", "alpha")
+
+
+def _check_log(args) -> None:
+    """--log is opened first: it must be none of the command's files (each stage checks
+    its own outputs against its inputs)."""
+    if not getattr(args, "log", None):
+        return
+    inputs = {name: getattr(args, name) for name in INPUT_ARGS if getattr(args, name, None)}
+    outputs = {"--out": args.out}
+    if hasattr(args, "no_gsd"):
+        outputs[stages.GSD_OPTION] = _gsd(args)
+    io.check_outputs(inputs, {"--log": args.log}, others=outputs)
+
+
 def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
-    setup_logging(getattr(args, "log", None), getattr(args, "verbose", False))
     try:
+        _check_log(args)
+        setup_logging(getattr(args, "log", None), getattr(args, "verbose", False))
         return args.func(args)
     except ConfigError as err:
         parser.exit(2, f"fracpack: error: {err}\n")

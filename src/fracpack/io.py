@@ -15,8 +15,15 @@ pores.h5
     units, before normalisation; attributes ``pixels``, ``F_p``, ``S_pcov``,
     ``d``, ``phi``.
 
-Every file is written to a temporary name in the target directory and renamed
-into place, so an interrupted run never leaves a half-written result.
+Every input is read through one validating reader (:func:`read_h5` with a
+:class:`Layout`, :func:`read_packing`): only the layout's datasets are read, each
+checked for type, shape, values and size before use, and a file that is not what
+the command reads is refused with an :class:`InvalidFile` naming the file, the
+dataset or attribute and what is wrong. Output paths are checked before any work
+(:func:`check_outputs`). The outputs of one command are written as a set
+(:func:`output_set`): temporary names in the target directories first, then the
+renames, so an interrupted or failed run never leaves a half-written result, and
+leftover temporary files of a killed run are removed by the next write.
 """
 
 from __future__ import annotations
@@ -140,7 +147,7 @@ def _named(paths: dict) -> list[tuple[str, Path]]:
     return out
 
 
-def check_outputs(inputs: dict, outputs: dict) -> None:
+def check_outputs(inputs: dict, outputs: dict, *, others: dict | None = None) -> None:
     """Refuse, before any work, output paths that would destroy data or cannot be written.
 
     Each output must be a non-empty path that is not an existing directory, device or
@@ -153,6 +160,8 @@ def check_outputs(inputs: dict, outputs: dict) -> None:
     inputs, outputs : dict
         Option or argument name ("packing", "--out", "--gsd") to a path, a list of
         paths, or None (not used).
+    others : dict, optional
+        Outputs of the command checked elsewhere, which ``outputs`` must not be.
 
     Raises
     ------
@@ -160,9 +169,10 @@ def check_outputs(inputs: dict, outputs: dict) -> None:
         Naming the option and the path.
     """
     seen = {}
-    for option, path in _named(inputs):
-        resolved, inode = _identity(Path(path))
-        seen[resolved] = seen[inode] = f"the input {option} {path}"
+    for role, paths in (("input", inputs), ("output", others or {})):
+        for option, path in _named(paths):
+            resolved, inode = _identity(Path(path))
+            seen[resolved] = seen[inode] = f"the {role} {option} {path}"
     for option, path in _named(outputs):
         if not str(path).strip():
             raise UnsafeOutput(f"{option}: an empty path; give a file name")
@@ -317,7 +327,7 @@ def _describe(f) -> str:
     names = set(f.keys())
     for layout in LAYOUTS:
         if all(d.name in names for d in layout.data):
-            return f"; it looks like a {layout.name} file ({layout.writer} writes those)"
+            return f"; it looks like a {layout.name} file (written by {layout.writer})"
     return ""
 
 

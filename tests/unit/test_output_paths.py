@@ -245,3 +245,12 @@ def test_results_must_be_a_path_inside_the_project(results):
 def test_results_inside_the_project_or_absolute_is_kept(results, path):
     assert read_scene({"results": results, "cases": [CASE]}).results == path
 
+
+
+def test_the_log_file_is_none_of_the_commands_files(zero, tmp_path, capsys):
+    before = sha(zero)
+    err = refused(["structure", zero, "--out", tmp_path / "c.h5", "--log", zero], capsys)
+    assert f"--log {zero} is the same file as the input packing" in err
+    err = refused(DT + ["--out", tmp_path / "p.h5", "--log", tmp_path / "p.gsd"], capsys)
+    assert "--log" in err and "the output --gsd" in err
+    assert sha(zero) == before and sorted(p.name for p in tmp_path.iterdir()) == ["z.h5"]
