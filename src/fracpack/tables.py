@@ -37,7 +37,7 @@ import numpy as np
 
 from .disks import ConfigError
 from .fit import case_exponents
-from .io import output_set
+from .io import InvalidFile, output_set
 
 #: significant digits of the numbers in a CSV table
 CSV_DIGITS = 6
@@ -294,12 +294,16 @@ def read_alpha(path) -> dict:
     path = Path(path)
     if not path.is_file():
         return {}
-    df = pd.read_csv(path)
-    key = "case" if "case" in df.columns else "id" if "id" in df.columns else None
-    if key is None or "alpha" not in df.columns:
-        return {}
-    err = df["alpha_err"] if "alpha_err" in df.columns else [float("nan")] * len(df)
-    return {str(c): (float(a), float(e)) for c, a, e in zip(df[key], df["alpha"], err)}
+    try:
+        df = pd.read_csv(path)
+        key = "case" if "case" in df.columns else "id" if "id" in df.columns else None
+        if key is None or "alpha" not in df.columns:
+            return {}
+        err = df["alpha_err"] if "alpha_err" in df.columns else [float("nan")] * len(df)
+        return {str(c): (float(a), float(e)) for c, a, e in zip(df[key], df["alpha"], err)}
+    except (ValueError, UnicodeDecodeError, pd.errors.ParserError) as err:
+        raise InvalidFile(path, None, "", f"is not a readable Table I CSV (a case and an alpha "
+                                          f"column of numbers): {err}") from None
 
 
 # ----------------------------------------------------------------------------

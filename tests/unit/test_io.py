@@ -327,3 +327,15 @@ def test_trim_refuses_to_write_an_impossible_packing(tmp_path, capsys):
     err = capsys.readouterr().err
     assert exc.value.code == 2 and "not valid, nothing written" in err and "phi = " in err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["big.h5"]
+
+
+@pytest.mark.parametrize("text", [b"\x89HDF\r\n\x1a\n\x00\xff\xfe", b"case,alpha\nc1,abc\n",
+                                  b'case,alpha\n"c1,1.2\n'])
+def test_a_bad_table_i_csv_is_refused_naming_it(tmp_path, text):
+    from fracpack.tables import read_alpha
+
+    path = tmp_path / "exponents.csv"
+    path.write_bytes(text)
+    with pytest.raises(io.InvalidFile, match="is not a readable Table I CSV") as exc:
+        read_alpha(path)
+    assert str(path) in str(exc.value)
