@@ -258,7 +258,6 @@ class Attr:
     name: str
     kind: str = "finite"
     choices: tuple = ()
-    required: bool = True
 
 
 @dataclass(frozen=True)
@@ -401,9 +400,7 @@ def _read_attrs(path, f, layout: Layout | None) -> dict:
             return InvalidFile(path, layout, f"attribute {spec.name}", problem)
 
         if spec.name not in attrs:
-            if spec.required:
-                raise fail(f"is missing; a {layout.name} file ({layout.writer}) has it")
-            continue
+            raise fail(f"is missing; a {layout.name} file ({layout.writer}) has it")
         v = attrs[spec.name]
         if spec.kind == "str":
             if not isinstance(v, str):
@@ -426,6 +423,43 @@ def _read_attrs(path, f, layout: Layout | None) -> dict:
                     "number": "a finite number or NaN", "pair": "two finite numbers, increasing"}
             raise fail(f"is {v!r}; {rule[spec.kind]} expected")
     return attrs
+
+
+#: a global heap collection of HDF5 (where variable-length strings live): signature,
+#: version 1, three reserved zero bytes
+_GCOL = b"GCOL\x01\x00\x00\x00"
+
+
+def _global_heaps_damage(path) -> str | None:
+    """Where a global heap collection of the file is inconsistent, or None.
+
+    The HDF5 library loops forever on some damaged collections (an object of size 0
+    where the free space begins) while it reads a string attribute, out of reach of
+    any signal; so the collections are walked here first, object by object (16-byte
+    header with the size, data padded to 8 bytes; index 0, the free space, must end
+    the collection exactly).
+    """
+    import mmap
+
+    with open(path, "rb") as fh, mmap.mmap(fh.fileno(), 0, access=mmap.ACCESS_READ) as m:
+        start = m.find(_GCOL)
+        while start >= 0:
+            end = start + int.from_bytes(m[start + 8:start + 16], "little")
+            p = start + 16
+            if end > len(m) or end - start < 4096:
+                return f"byte {start}: collection size {end - start}"
+            while p + 16 <= end:
+                index = int.from_bytes(m[p:p + 2], "little")
+                size = int.from_bytes(m[p + 8:p + 16], "little")
+                if index == 0:
+                    if p + size != end:
+                        return f"byte {p}: free space of {size} bytes, {end - p} left"
+                    break
+                p += 16 + -(-size // 8) * 8
+            if p > end:
+                return f"byte {start}: objects run past the collection's end"
+            start = m.find(_GCOL, start + 1)
+    return None
 
 
 def read_h5(path, layout: Layout | None = None) -> tuple[dict, dict]:
@@ -452,13 +486,25 @@ def read_h5(path, layout: Layout | None = None) -> tuple[dict, dict]:
     except OSError as err:
         raise InvalidFile(path, layout, "", f"is not a readable HDF5 file (truncated, damaged "
                                             f"or another format: {err})") from None
-    with f:
-        if layout is None:
-            data = {k: v[()] for k, v in f.items() if isinstance(v, h5py.Dataset)}
-        else:
-            sizes, budget = {}, [0]
-            data = {d.name: _read_data(path, f, d, layout, sizes, budget) for d in layout.data}
-        attrs = _read_attrs(path, f, layout)
+    damage = _global_heaps_damage(path)
+    if damage:
+        f.close()
+        raise InvalidFile(path, layout, "", f"is damaged: its string storage (an HDF5 global "
+                                            f"heap) is inconsistent at {damage}")
+    try:
+        with f:
+            if layout is None:
+                data = {k: v[()] for k, v in f.items() if isinstance(v, h5py.Dataset)}
+            else:
+                sizes, budget = {}, [0]
+                data = {d.name: _read_data(path, f, d, layout, sizes, budget)
+                        for d in layout.data}
+            attrs = _read_attrs(path, f, layout)
+    except InvalidFile:
+        raise
+    except (OSError, RuntimeError, KeyError, ValueError, TypeError) as err:
+        # damage inside an HDF5 structure (h5py raises ValueError for a damaged type)
+        raise InvalidFile(path, layout, "", f"cannot be read (damaged: {err})") from None
     return data, attrs
 
 

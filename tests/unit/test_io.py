@@ -339,3 +339,31 @@ def test_a_bad_table_i_csv_is_refused_naming_it(tmp_path, text):
     with pytest.raises(io.InvalidFile, match="is not a readable Table I CSV") as exc:
         read_alpha(path)
     assert str(path) in str(exc.value)
+
+
+
+HANG = """
+import sys
+from fracpack import io
+try:
+    io.read_packing(sys.argv[1])
+except io.InvalidFile as err:
+    print(err)
+"""
+
+
+def test_a_damaged_string_heap_is_refused_not_read_forever(files, tmp_path):
+    # HDF5 loops forever reading a string attribute whose global heap has an object of the
+    # wrong size (found by flipping bytes); the reader walks the heap first
+    import subprocess
+    import sys
+
+    _, path = files[io.PACKING.name]
+    blob = bytearray(path.read_bytes())
+    first_size = blob.find(b"GCOL") + 24          # the size field of the first heap object
+    blob[first_size] ^= 0xBE
+    bad = tmp_path / "heap.h5"
+    bad.write_bytes(bytes(blob))
+    proc = subprocess.run([sys.executable, "-c", HANG, str(bad)], capture_output=True,
+                          text=True, timeout=60)
+    assert proc.returncode == 0 and "global heap" in proc.stdout and str(bad) in proc.stdout
