@@ -39,6 +39,11 @@ def _existing(path, what: str) -> Path:
     return Path(path)
 
 
+def read_packing(path) -> io.Packing:
+    """The packing of an input file, checked (:func:`fracpack.io.read_packing`)."""
+    return io.read_packing(path)
+
+
 def packing_outputs(out, gsd: Path | None) -> dict:
     """The outputs of a packing command, for :func:`fracpack.io.check_outputs`."""
     return {"--out": out, GSD_OPTION: gsd}
@@ -140,7 +145,7 @@ def trim(packing_path, out, settings: TrimSettings, *, gsd: Path | None = None) 
 
     settings.validated()
     io.check_outputs({"packing": packing_path}, packing_outputs(out, gsd))
-    packing = dt.trim(io.read_packing(packing_path), settings.trim)
+    packing = dt.trim(read_packing(packing_path), settings.trim)
     write_packing(packing, out, gsd)
     return packing
 
@@ -157,7 +162,7 @@ def structure(packing_path, out, settings: StructureSettings, *, threads: int = 
     rR = st.log_grid(s.rR_min, s.rR_max, s.nr)
     use_threads(threads)
     io.check_outputs({"packing": packing_path}, {"--out": out})
-    packing = io.read_packing(packing_path)
+    packing = read_packing(packing_path)
     check_bc(packing.bc)
     R = float(packing.radii.max())
     s.check_packing(R, packing.bc)
@@ -247,7 +252,7 @@ def pores(packing_path, out, settings: PoreSettings, *, threads: int | None = No
     s = settings.validated()
     use_threads(threads)
     io.check_outputs({"packing": packing_path}, {"--out": out})
-    ps, attrs = pr.analyse_packing(io.read_packing(packing_path), pixels=s.pixels,
+    ps, attrs = pr.analyse_packing(read_packing(packing_path), pixels=s.pixels,
                                    neighbourhood=s.neighbourhood, count=s.count,
                                    p_range=s.p_range, c_range=s.c_range, exact=s.exact)
     io.write_pores(out, ps.centers, ps.radii, attrs)
@@ -305,7 +310,7 @@ def figure_packing(packing_path, outs, *, window=None, pores_path=None) -> None:
     if window:
         check_range("window side", window[2], 0.0, 1.0, high_open=False)
     io.check_outputs({"packing": packing_path, "--pores": pores_path}, {"--out": list(outs)})
-    packing = io.read_packing(packing_path)
+    packing = read_packing(packing_path)
     pore_disks = None
     if pores_path:
         d, _ = io.read_h5(pores_path, io.PORES)
@@ -335,7 +340,7 @@ def figure_erosion(packing_path, outs, erosion: ErosionSettings, *,
     e = erosion.validated()
     PoreSettings.check_fields(neighbourhood=neighbourhood)
     io.check_outputs({"packing": packing_path}, {"--out": list(outs)})
-    packing = io.read_packing(packing_path)
+    packing = read_packing(packing_path)
     window, _ = pr.erosion_window(packing.positions, packing.radii, packing.bc,
                                   neighbourhood=neighbourhood, pixels=e.pixels, size=e.size)
     plots_pores.plot_erosion(window, outs, eps=1.0 / e.pixels)
