@@ -6,7 +6,11 @@ packing.h5
     datasets ``positions`` (N, 2) float64 in the unit square and ``radii``
     (N,) float64 in box units; attributes ``protocol``, ``bc``, ``phi``,
     ``D``, ``ratio``, ``N``, ``m``, ``seed``, ``trial``, ``fracpack_version``
-    plus the protocol's own parameters.
+    plus the protocol's own parameters. ``phi`` is pi sum r^2, every disk
+    counted whole. A trimmed packing adds ``trim``, ``N_untrimmed`` and
+    ``phi_square``: the area of the disks inside the unit square (the exact
+    circle-square intersection), which ``phi`` exceeds by what overhangs the
+    square's edges.
 curves.h5
     datasets ``q`` (1/box), ``S``, ``S_smooth``, ``r`` (box units), ``M``;
     attributes copied from the packing plus the analysis parameters.
@@ -231,6 +235,7 @@ class InvalidFile(ConfigError):
 
     def __init__(self, path, layout: "Layout | None", what: str, problem: str):
         self.path = Path(path)
+        self.missing = None     # the name of a missing dataset
         kind = f"{layout.name} file" if layout else "file"
         super().__init__(f"{kind} {path}: {what} {problem}" if what else
                          f"{kind} {path} {problem}")
@@ -341,8 +346,10 @@ def _read_data(path, f, spec: Data, layout: Layout, sizes: dict, budget: list) -
     except (KeyError, OSError, RuntimeError, ValueError) as err:
         raise fail(f"cannot be opened ({err})") from None
     if obj is None:
-        raise fail(f"is missing; a {layout.name} file ({layout.writer}) has the datasets "
+        err = fail(f"is missing; a {layout.name} file ({layout.writer}) has the datasets "
                    f"{', '.join(d.name for d in layout.data)}{_describe(f)}")
+        err.missing = spec.name
+        raise err
     if not isinstance(obj, h5py.Dataset):
         raise fail(f"is a {type(obj).__name__.lower()}, not a dataset")
     if obj.dtype.kind != "f":
@@ -506,6 +513,17 @@ def read_h5(path, layout: Layout | None = None) -> tuple[dict, dict]:
         # damage inside an HDF5 structure (h5py raises ValueError for a damaged type)
         raise InvalidFile(path, layout, "", f"cannot be read (damaged: {err})") from None
     return data, attrs
+
+
+def read_curves(path) -> tuple[dict, dict]:
+    """A case's curves file (:data:`CASE_CURVES`) or, lacking its error datasets, one
+    trial's (:data:`CURVES`)."""
+    try:
+        return read_h5(path, CASE_CURVES)
+    except InvalidFile as err:
+        if err.missing is None or any(d.name == err.missing for d in CURVES.data):
+            raise
+    return read_h5(path, CURVES)
 
 
 @dataclass

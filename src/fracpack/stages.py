@@ -53,7 +53,12 @@ def write_packing(packing: io.Packing, out, gsd: Path | None) -> None:
     """The one writer of packings: the HDF5 contract layout and, if ``gsd``, its GSD copy,
     as one set (:func:`fracpack.io.write_packing`, which checks the packing first)."""
     io.write_packing(out, packing, gsd=gsd)
-    log.info("wrote %s: N = %d, phi = %.6f", out, packing.N, packing.phi)
+    if "phi_square" in packing.attrs:      # trimmed: disks overhanging the square count whole
+        log.info("wrote %s: N = %d, phi = %.6f (disks counted whole), phi_square = %.6f "
+                 "(their area inside the kept square)", out, packing.N, packing.phi,
+                 packing.attrs["phi_square"])
+    else:
+        log.info("wrote %s: N = %d, phi = %.6f", out, packing.N, packing.phi)
 
 
 def use_threads(threads: int | None) -> None:
@@ -184,8 +189,9 @@ def case_id(path, attrs) -> str:
 def average(curve_paths, out, fit: FitSettings, *, case: str | None = None) -> dict:
     """Trial means and standard errors of a case's curves, with its fit ranges; the attrs.
 
-    The case's description (phi, N, R) is the mean over trials, each trial's value kept
-    as ``<key>_trials``; the per-trial labels (trial, seed, packing) are dropped.
+    The case's description (phi, N, R, and phi_square of trimmed packings) is the mean
+    over trials, each trial's value kept as ``<key>_trials``; the per-trial labels
+    (trial, seed, packing) are dropped.
     """
     from .structure import average_trials
 
@@ -196,7 +202,9 @@ def average(curve_paths, out, fit: FitSettings, *, case: str | None = None) -> d
     attrs = dict(trials[0][1])
     for key in ("trial", "seed", "packing"):
         attrs.pop(key, None)
-    for key in ("phi", "N", "R"):
+    for key in ("phi", "N", "R", "phi_square"):
+        if not all(key in a for _, a in trials):     # phi_square: trimmed packings only
+            continue
         vals = np.array([float(a[key]) for _, a in trials])
         attrs[key] = float(vals.mean())
         attrs[key + "_trials"] = vals
@@ -219,6 +227,10 @@ def _read_cases(paths, layout: io.Layout) -> list[tuple[str, dict, dict]]:
     return cases
 
 
+#: case curves with the fit ranges that Table I and the sweep tables fit over
+FITTED_CURVES = io.CASE_CURVES.with_attrs(io.Attr("fit_q", "pair"), io.Attr("fit_r", "pair"))
+
+
 def table_paths(stem) -> list[Path]:
     """The files of a table: STEM.csv, STEM.md, STEM.tex."""
     return [Path(f"{stem}{suffix}") for suffix in (".csv", ".md", ".tex")]
@@ -230,15 +242,54 @@ def exponents_table(case_curves, stem) -> list[dict]:
 
     outs = table_paths(stem)
     io.check_outputs({"cases": list(case_curves)}, {"--out": outs})
-    layout = io.CASE_CURVES.with_attrs(io.Attr("fit_q", "pair"), io.Attr("fit_r", "pair"))
     rows = [tables.exponent_row(cid, data, attrs)
-            for cid, data, attrs in _read_cases(case_curves, layout)]
+            for cid, data, attrs in _read_cases(case_curves, FITTED_CURVES)]
     stem = str(stem)
     tables.write_exponents(rows, *outs)
     for r in rows:
         log.info("%s: alpha = %.3f ± %.3f, D_f = %.3f ± %.3f", r["case"], r["alpha"],
                  r["alpha_err"], r["D_f"], r["D_f_err"])
     log.info("wrote %s (.md, .tex): %d cases", stem + ".csv", len(rows))
+    return rows
+
+
+def sweep_table(case_curves, stem, *, sweep: str, axes, values, pore_summaries=None,
+                skipped=()) -> list[dict]:
+    """A sweep's table, STEM.csv/.md/.tex: one row per point, from its case files; the rows.
+
+    Parameters
+    ----------
+    case_curves : list of path
+        The points' case curves, in the order of ``values``.
+    sweep : str
+    axes : sequence of str
+    values : sequence of sequence of str
+        Each point's axis values as configured.
+    pore_summaries : list of path, optional
+        The points' pore summaries (same order): the table gets Table II's columns.
+    skipped : sequence of (values, why)
+    """
+    from . import tables
+
+    if len(values) != len(case_curves) or any(len(v) != len(axes) for v in values):
+        raise ConfigError(f"sweep {sweep}: give one point of {len(axes)} axis values per "
+                          f"curves file ({len(case_curves)} files, {len(values)} points)")
+    io.check_outputs({"curves": list(case_curves), "pores": list(pore_summaries or [])},
+                     {"--out": table_paths(stem)})
+    cases = _read_cases(case_curves, FITTED_CURVES)
+    pores = [None] * len(cases)
+    if pore_summaries:
+        if len(pore_summaries) != len(cases):
+            raise ConfigError(f"sweep {sweep}: give one pore summary per curves file")
+        pores = [tables.pores_row(cid, attrs)
+                 for cid, _, attrs in _read_cases(pore_summaries, io.PORE_SUMMARY)]
+    rows = [tables.sweep_row(sweep, axes, v, tables.exponent_row(cid, data, attrs), p)
+            for v, (cid, data, attrs), p in zip(values, cases, pores)]
+    stem = str(stem)
+    tables.write_sweep(rows, axes, stem + ".csv", stem + ".md", stem + ".tex",
+                       with_pores=bool(pore_summaries), skipped=skipped)
+    log.info("wrote %s (.md, .tex): sweep %s, %d points, %d left out", stem + ".csv", sweep,
+             len(rows), len(skipped))
     return rows
 
 
@@ -292,18 +343,42 @@ def pores_table(summary_paths, alpha_csv, stem) -> None:
 
 
 def figure_curves(case_curves, kind: str, outs) -> None:
-    """S_smooth against qR (kind S) or M against r/R (kind M) of several cases."""
+    """S_smooth against qR (kind S) or M against r/R (kind M) of several cases.
+
+    A trial's own curves file is drawn too, as one bare curve (no error band,
+    no fit range: those are the averaged case file's).
+    """
     from . import plots
 
     if kind not in ("S", "M"):
         raise ConfigError(f"kind = {kind!r} is not allowed; choose S or M")
     io.check_outputs({"cases": list(case_curves)}, {"--out": list(outs)})
-    plots.plot_curves(_read_cases(case_curves, io.CASE_CURVES), outs, kind)
+    cases = []
+    for path in case_curves:
+        data, attrs = io.read_curves(path)
+        cid = case_id(path, attrs)
+        if "trial" in attrs and "case" not in attrs:       # a trial's own curves file
+            cid = f"{trial_case(path)} {Path(path).resolve().parent.name}"
+            log.info("%s: one trial's curves, drawn without error band or fit range (the "
+                     "case's averaged curves.h5 has both)", path)
+        cases.append((cid, data, attrs))
+    plots.plot_curves(cases, outs, kind)
     log.info("wrote %s", ", ".join(map(str, outs)))
 
 
-def figure_packing(packing_path, outs, *, window=None, pores_path=None) -> None:
-    """A packing with its disks drawn (and the pore disks of ``pores_path``)."""
+def trial_case(packing_path) -> str:
+    """The case id of a trial's file: the directory above ``trial-<k>`` (else the file's own)."""
+    parent = Path(packing_path).resolve().parent
+    return parent.parent.name if parent.name.startswith("trial-") else parent.name
+
+
+def figure_packing(packing_path, outs, *, window=None, pores_path=None, case=None) -> None:
+    """A packing with its disks drawn, the pore space in colour (and the pores of ``pores_path``).
+
+    The title names the case (``case``, default :func:`trial_case`) and its
+    protocol, BC, D, R/a, phi and N; a trimmed packing's phi is that of the
+    kept square (``phi_square``).
+    """
     from . import plots
     from .disks import check_range
 
@@ -315,8 +390,8 @@ def figure_packing(packing_path, outs, *, window=None, pores_path=None) -> None:
     if pores_path:
         d, _ = io.read_h5(pores_path, io.PORES)
         pore_disks = (d["centers"], d["radii"])
-    title = (f"{packing.attrs.get('protocol', '')} {packing.bc}, N = {packing.N}, "
-             f"phi = {packing.phi:.3f}")
+    attrs = dict(packing.attrs, N=packing.N, phi=packing.attrs.get("phi_square", packing.phi))
+    title = plots.case_title(case or trial_case(packing_path), attrs)
     plots.plot_packing(packing.positions, packing.radii, packing.bc, outs, window=window,
                        pores=pore_disks, title=title)
     log.info("wrote %s", ", ".join(map(str, outs)))
@@ -332,17 +407,39 @@ def figure_pore_distributions(summary_paths, outs) -> None:
 
 
 def figure_erosion(packing_path, outs, erosion: ErosionSettings, *,
-                   neighbourhood: int = PoreSettings.neighbourhood) -> None:
-    """The erosion picture: the distance map around the largest pore of a packing."""
+                   neighbourhood: int = PoreSettings.neighbourhood,
+                   count: str = PoreSettings.count, case=None) -> None:
+    """The erosion picture: the window of the distance map with the most pore disks.
+
+    The window and its pores are :func:`fracpack.pores.erosion_window`'s (the
+    pores found on the picture's own raster, with ``neighbourhood`` and
+    ``count``); the title names the case (default :func:`trial_case`) and P.
+    """
     from . import plots_pores
     from . import pores as pr
 
     e = erosion.validated()
-    PoreSettings.check_fields(neighbourhood=neighbourhood)
+    PoreSettings.check_fields(neighbourhood=neighbourhood, count=count)
     io.check_outputs({"packing": packing_path}, {"--out": list(outs)})
     packing = read_packing(packing_path)
-    window, _ = pr.erosion_window(packing.positions, packing.radii, packing.bc,
-                                  neighbourhood=neighbourhood, pixels=e.pixels, size=e.size)
-    plots_pores.plot_erosion(window, outs, eps=1.0 / e.pixels)
-    log.info("wrote %s (erosion of %s, %d pixels)", ", ".join(map(str, outs)), packing_path,
-             e.pixels)
+    win = pr.erosion_window(packing.positions, packing.radii, packing.bc,
+                            neighbourhood=neighbourhood, pixels=e.pixels, size=e.size,
+                            count=count)
+    name = case or trial_case(packing_path)
+    title = (f"erosion of {name}, $P$ = {e.pixels}: the {e.size} x {e.size} pixel window "
+             f"with the most pore disks")
+    plots_pores.plot_erosion(win.map, outs, eps=1.0 / e.pixels,
+                             pores=(win.pore_yx, win.pore_steps), title=title,
+                             origin=win.origin)
+    log.info("wrote %s (erosion of %s, %d pixels, window at pixel (%d, %d) with %d pore disks)",
+             ", ".join(map(str, outs)), packing_path, e.pixels, *win.origin,
+             len(win.pore_steps))
+
+
+def figure_sweep(table_csv, outs, *, x: str, series=(), panels=()) -> None:
+    """The sweep figure from its table (:func:`fracpack.plots_sweep.plot_sweep`)."""
+    from .plots_sweep import plot_sweep
+
+    io.check_outputs({"table": table_csv}, {"--out": list(outs)})
+    plot_sweep(_existing(table_csv, "sweep table"), outs, x=x, series=series, panels=panels)
+    log.info("wrote %s", ", ".join(map(str, outs)))
