@@ -47,12 +47,13 @@ def check_bc(bc: str) -> str:
     return bc
 
 
-def _check_int(name: str, value, low: int) -> int:
+def _check_int(name: str, value, low: int, high=np.inf) -> int:
     if isinstance(value, bool) or not float(value).is_integer():
         raise ConfigError(f"{name} = {value!r} must be an integer >= {low}")
     v = int(value)
-    if v < low:
-        raise ConfigError(f"{name} = {value!r} is outside the allowed range [{low}, inf)")
+    if not low <= v <= high:
+        top = f"{high}]" if np.isfinite(high) else "inf)"
+        raise ConfigError(f"{name} = {value!r} is outside the allowed range [{low}, {top}")
     return v
 
 
@@ -161,16 +162,23 @@ def power_law_disks(D: float, N: int, phi: float, m: int | None = None,
                    radii=radii)
 
 
-def trial_seeds(seed: int, trials: int) -> list[np.random.SeedSequence]:
-    """Independent random streams for trials 0..trials-1 of one case."""
-    return np.random.SeedSequence(int(seed)).spawn(int(trials))
+#: largest seed and trial number: both are stored as HDF5 attributes (unsigned 64-bit)
+SEED_MAX = 2**64 - 1
+
+
+def trial_seed(seed: int, trial: int) -> np.random.SeedSequence:
+    """The seed sequence of trial ``trial`` of a case seeded with ``seed``.
+
+    Equal to ``SeedSequence(seed).spawn(trial + 1)[trial]`` (a spawned child is the
+    parent's entropy with the spawn key ``(trial,)``), made without spawning the
+    ``trial`` children before it, so any trial number is instant; a trial's stream
+    does not depend on how many trials the case has.
+    """
+    return np.random.SeedSequence(int(seed), spawn_key=(int(trial),))
 
 
 def trial_rng(seed: int, trial: int) -> np.random.Generator:
-    """The generator of trial ``trial`` of a case seeded with ``seed``.
-
-    Equal to ``default_rng(SeedSequence(seed).spawn(trial + 1)[trial])``, so a
-    trial's stream does not depend on how many trials the case has.
-    """
-    trial = _check_int("trial", trial, 0)
-    return np.random.default_rng(trial_seeds(seed, trial + 1)[trial])
+    """The generator of trial ``trial`` of a case seeded with ``seed`` (:func:`trial_seed`)."""
+    seed = _check_int("seed", seed, 0, SEED_MAX)
+    trial = _check_int("trial", trial, 0, SEED_MAX)
+    return np.random.default_rng(trial_seed(seed, trial))

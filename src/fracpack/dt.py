@@ -55,6 +55,8 @@ from tqdm.auto import tqdm
 
 from .disks import ConfigError, check_bc
 from .io import Packing
+from .resources import check_memory as _check_memory
+from .resources import memory_limit, size_text
 from .settings import PLACEMENTS, TRIANGULATIONS, DTSettings, TrimSettings  # noqa: F401 (re-exported)
 
 log = logging.getLogger(__name__)
@@ -63,6 +65,17 @@ log = logging.getLogger(__name__)
 CONTACT_SLACK = 1e-10
 
 _BATCH_DONE, _STUCK, _NO_GAP = 0, 1, 2
+
+#: levels of the cell grid beyond the first, at most (radii below R / 2^MAX_LEVEL share one)
+MAX_LEVEL = 60
+#: cells per side of one level of the cell grid, at most
+MAX_CELLS = 1 << 14
+#: fewest disks a trimmed packing may keep without a warning
+MIN_TRIMMED = 100
+#: peak bytes per disk of :func:`pack` besides its cell grid: positions, radii, grid links
+#: and the triangulation of the placed disks with their images (measured: 1.2 kB at
+#: N = 1e5, zero BC, R/a = 100; with a margin)
+BYTES_PER_DISK = 1600
 
 
 class PackingFailed(RuntimeError):
@@ -549,18 +562,45 @@ def _triangulate(pos, rad, bc, method):
     return np.ascontiguousarray(txy), np.ascontiguousarray(tr)
 
 
+def _grid_cells(R, nlev):
+    """Cells per side of each of the ``nlev`` levels of the cell grid below radius R."""
+    rmax = R / 2.0 ** np.arange(nlev)
+    ncell = np.maximum(1, np.floor(1.0 / (2.0 * rmax))).astype(np.int64)
+    return np.minimum(ncell, MAX_CELLS)
+
+
 def _grid(rad):
     """Multi-level cell grid: level L holds radii in (R/2^(L+1), R/2^L]."""
     R = rad[0]
-    level_of = np.minimum(np.floor(np.log2(R / rad)).astype(np.int64), 60)
-    nlev = int(level_of.max()) + 1
-    rmax = R / 2.0 ** np.arange(nlev)
-    ncell = np.maximum(1, np.floor(1.0 / (2.0 * rmax))).astype(np.int64)
-    ncell = np.minimum(ncell, 1 << 14)
+    level_of = np.minimum(np.floor(np.log2(R / rad)).astype(np.int64), MAX_LEVEL)
+    ncell = _grid_cells(R, int(level_of.max()) + 1)
     offset = np.concatenate([[0], np.cumsum(ncell**2)[:-1]]).astype(np.int64)
     head = np.full(int(np.sum(ncell**2)), -1, dtype=np.int64)
     nxt = np.full(len(rad), -1, dtype=np.int64)
     return level_of, ncell, offset, head, nxt
+
+
+def memory_estimate(N, R=None, a=None) -> int:
+    """Peak bytes of :func:`pack` for N disks of radii R (largest) to a (smallest), box units.
+
+    ``BYTES_PER_DISK`` per disk and 8 bytes per cell of the cell grid; without R and a, the
+    disks alone (the grid is known once the disk set is).
+    """
+    if R is None:
+        return int(N) * BYTES_PER_DISK
+    nlev = min(int(np.floor(np.log2(R / a))), MAX_LEVEL) + 1
+    cells = int(np.sum(_grid_cells(R, nlev).astype(float) ** 2))
+    return int(N) * BYTES_PER_DISK + 8 * cells
+
+
+def check_memory(N, R=None, a=None) -> None:
+    """Refuse a packing of N disks (radii R to a) that cannot fit this machine's memory."""
+    estimate = memory_estimate(N, R, a)
+    grid = estimate - int(N) * BYTES_PER_DISK
+    largest = max(0, (memory_limit() - grid) // BYTES_PER_DISK)
+    detail = f"{BYTES_PER_DISK} B a disk" + (f" and a {size_text(grid)} cell grid" if grid else "")
+    _check_memory(f"N = {int(N)}", estimate, detail,
+                  f"N must be at most about {largest:.3g} here")
 
 
 def validate_options(bc, rebuild_fraction, max_failures, triangulation, placement="uniform"):
@@ -626,6 +666,7 @@ def pack(radii, bc, rng, *, rebuild_fraction=0.5, max_failures=200_000,
     if rad[0] >= 0.5:
         raise ConfigError(f"largest radius {rad[0]:.4g} must be < 0.5 of the box")
     n_total = len(rad)
+    check_memory(n_total, rad[0], rad[-1])
     periodic = bc == "periodic"
     pos = np.zeros((n_total, 2))
     level_of, ncell, offset, head, nxt = _grid(rad)
@@ -695,8 +736,22 @@ def trim(packing: Packing, edge: float = TrimSettings.trim) -> Packing:
     keep = np.all((p >= lo) & (p < lo + edge), axis=1)
     attrs = dict(packing.attrs)
     attrs.update(trim=edge, N_untrimmed=packing.N)
-    return Packing(positions=(p[keep] - lo) / edge, radii=packing.radii[keep] / edge,
-                   attrs=attrs)
+    out = Packing(positions=(p[keep] - lo) / edge, radii=packing.radii[keep] / edge,
+                  attrs=attrs)
+    # what the rescaling makes of a square too small for the packing's disks
+    if out.N == 0:
+        raise ConfigError(f"trim = {edge:g} keeps no disk: no centre of the {packing.N} lies in "
+                          f"the centred square of edge {edge:g}")
+    R = float(out.radii.max())
+    if R >= 0.5 or out.phi > 1.0:
+        need = 2.0 * float(packing.radii[keep].max())
+        raise ConfigError(f"trim = {edge:g} keeps {out.N} disks whose largest becomes "
+                          f"{R:.3g} box after rescaling (phi = {out.phi:.3g}): no packing of the "
+                          f"unit square; trim must be above 2 R = {need:.3g} (and phi <= 1)")
+    if out.N < MIN_TRIMMED:
+        log.warning("trim = %g keeps only %d of %d disks: S(q), M(r) and pores of so few "
+                    "disks are noise", edge, out.N, packing.N)
+    return out
 
 
 def pack_power_law(disks, bc, make_rng, *, policy="target", phi_step=0.005, progress=False,

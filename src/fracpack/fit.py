@@ -17,6 +17,7 @@ for one trial) is reported beside the error of the slope of the mean curve.
 
 from __future__ import annotations
 
+import logging
 import math
 from dataclasses import dataclass
 
@@ -25,6 +26,7 @@ import numpy as np
 from .disks import ConfigError
 from .structure import trial_spread
 
+log = logging.getLogger(__name__)
 
 #: fewest distinct points a fit is ever made over (two always lie on a line)
 MIN_POINTS = 3
@@ -205,7 +207,49 @@ class CaseExponents:
     n_r: int
 
 
-def case_exponents(q, S_mean, S_trials, r, M_mean, M_trials, R, fit_q, fit_r) -> CaseExponents:
+def check_defined(qR, defined, fit_q, reason: str) -> int:
+    """Refuse a fit range of S(q) that reaches beyond the q values where S is defined.
+
+    A range must start and end within the defined span (from the first q where S has a
+    value to the last); undefined q inside it (periodic shells between the first few
+    lattice shells) are left out of the fit, and their count is returned for the
+    caller to report.
+
+    Parameters
+    ----------
+    qR : ndarray, shape (nq,)
+        The grid, q*R.
+    defined : ndarray of bool, shape (nq,)
+        Where S has a value (``S_defined`` of a curves file).
+    fit_q : (lo, hi)
+        The fit range in q*R.
+    reason : str
+        Why S is undefined (the curves' ``S_undefined`` attribute).
+
+    Returns
+    -------
+    int
+        Undefined q values inside the range (left out of the fit).
+
+    Raises
+    ------
+    ConfigError
+        Naming the range, the defined span and why S is undefined beyond it.
+    """
+    qR = np.asarray(qR, dtype=np.float64)
+    defined = np.asarray(defined, dtype=bool)
+    lo, hi = _range("fit.q", *fit_q)
+    if not defined.any():
+        raise ConfigError(f"fit.q = [{lo:g}, {hi:g}]: S is undefined at every q ({reason})")
+    first, last = qR[defined].min(), qR[defined].max()
+    if lo < first * (1 - 1e-9) or hi > last * (1 + 1e-9):
+        raise ConfigError(f"fit.q = [{lo:g}, {hi:g}] reaches q where S is undefined ({reason}): "
+                          f"S is defined from q*R = {first:.4g} to {last:.4g}")
+    return int(np.sum(~defined & (qR >= lo) & (qR <= hi)))
+
+
+def case_exponents(q, S_mean, S_trials, r, M_mean, M_trials, R, fit_q, fit_r, *,
+                   S_defined=None, undefined_reason="S undefined") -> CaseExponents:
     """Exponents of one case from its averaged and per-trial curves.
 
     Parameters
@@ -225,6 +269,10 @@ def case_exponents(q, S_mean, S_trials, r, M_mean, M_trials, R, fit_q, fit_r) ->
         q range in units of 1/R.
     fit_r : (r_min/R, r_max/R)
         r range in units of R.
+    S_defined : ndarray of bool, shape (nq,), optional
+        Where S has a value; a q range reaching beyond the defined span is refused
+        and undefined q inside it are left out with a warning (:func:`check_defined`,
+        with ``undefined_reason``).
 
     Returns
     -------
@@ -237,6 +285,11 @@ def case_exponents(q, S_mean, S_trials, r, M_mean, M_trials, R, fit_q, fit_r) ->
     rlo, rhi = _range("fit.r", *fit_r)
     qR = np.asarray(q, dtype=np.float64) * R
     rR = np.asarray(r, dtype=np.float64) / R
+    if S_defined is not None:
+        skipped = check_defined(qR, S_defined, (qlo, qhi), undefined_reason)
+        if skipped:
+            log.warning("fit.q = [%g, %g]: %d q values where S is undefined are left out of "
+                        "the fit (%s)", qlo, qhi, skipped, undefined_reason)
     fs = power_law_fit(qR, S_mean, qlo, qhi, name="fit.q")
     fm = power_law_fit(rR, M_mean, rlo, rhi, name="fit.r")
     sa = trial_slopes(qR, S_trials, qlo, qhi, name="fit.q")

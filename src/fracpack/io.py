@@ -8,8 +8,13 @@ packing.h5
     ``D``, ``ratio``, ``N``, ``m``, ``seed``, ``trial``, ``fracpack_version``
     plus the protocol's own parameters.
 curves.h5
-    datasets ``q`` (1/box), ``S``, ``S_smooth``, ``r`` (box units), ``M``;
-    attributes copied from the packing plus the analysis parameters.
+    datasets ``q`` (1/box), ``S``, ``S_smooth``, ``r`` (box units), ``M``, and
+    ``S_defined`` (bool, per q: S has a value; False where a periodic q shell holds
+    no lattice vector, and S, S_smooth are NaN there; a case file: defined in every
+    trial); attributes copied from the packing plus the analysis parameters, and
+    ``S_undefined`` (why, only when some q is undefined). Fits refuse a q range
+    beyond the defined span and leave undefined q inside it out; figures leave
+    them out.
 pores.h5
     datasets ``centers`` (K, 2) in the unit square and ``radii`` (K,) in box
     units, before normalisation; attributes ``pixels``, ``F_p``, ``S_pcov``,

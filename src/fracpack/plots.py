@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from .io import atomic_path
+from .structure import defined_q
 
 
 #: the one look of fracpack's figures (matplotlib rcParams, applied by :func:`styled`)
@@ -100,7 +101,8 @@ def plot_curves(cases, paths, kind: str, *, shift: float = 10.0) -> list[Path]:
             x, y, e, fit = data["qR"], data["S_smooth"], data["S_smooth_err"], attrs.get("fit_q")
         else:
             x, y, e, fit = data["rR"], data["M"], data["M_err"], attrs.get("fit_r")
-        ok = np.isfinite(y) & (y > 0)
+        # undefined S (periodic shells without a lattice vector) is left out by its flag
+        ok = np.isfinite(y) & (y > 0) & (defined_q(data) if kind == "S" else True)
         lab = _label(cid, attrs) + shift_label(k, shift)
         ax.loglog(x[ok], f * y[ok], color=c, lw=1.2, label=lab)
         e = np.where(np.isfinite(e), e, 0.0)

@@ -34,6 +34,9 @@ DT_PROTOCOLS = ("dt", "cp", "dtcp")
 CP_SCHEDULER = {"runtime": 60, "mem_mb": 2000}
 TOP_KEYS = ("results", "cases", "structure", "pores", "cp", "report")
 ID_PATTERN = r"[A-Za-z0-9][A-Za-z0-9._-]*"
+#: most trials of one case: Snakemake's DAG holds a few jobs per trial (a dry run of one
+#: case took 18 s at 3000 trials and did not finish in 190 s, 1.2 GB, at 30000)
+MAX_TRIALS = 1000
 
 
 @document
@@ -47,7 +50,7 @@ class CaseSettings(Settings):
                                       "Apollonian bearing", kind=str, choices=PROTOCOLS,
                             case_level=True)
     trials: int = setting(1, "independent packings of the case (dt, cp, dtcp)", low=1,
-                          case_level=True)
+                          high=MAX_TRIALS, case_level=True)
     pores: bool = setting(False, "run the pore analysis on the case", case_level=True)
     source: str | None = setting(None, "trim: the case whose packings are trimmed", kind=str,
                                  optional=True, case_level=True)
@@ -247,6 +250,7 @@ def _check_protocol_rules(scene: Scene, raw_cases: dict) -> None:
             R = power_law_disks(d.D, d.N, d.phi, m=d.m, ratio=d.ratio).R
             try:
                 case.structure.check_packing(R, "periodic")
+                case.fit.check_defined(case.structure, R, "periodic")
             except ConfigError as err:
                 raise ConfigError(f"{where}: {err}") from None
 

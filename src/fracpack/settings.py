@@ -28,7 +28,7 @@ import math
 import shlex
 from dataclasses import dataclass
 
-from .disks import BOUNDARY_CONDITIONS, ConfigError, check_range, resolve_counts
+from .disks import BOUNDARY_CONDITIONS, SEED_MAX, ConfigError, check_range, resolve_counts
 from .pores import COUNTS, EROSION_DEFAULTS, MAX_PIXELS, NEIGHBOURHOODS
 
 #: kinds of a field besides the Python types float, int, str, bool
@@ -38,6 +38,9 @@ NAMES = "names"    # list of strings (case ids)
 TRIANGULATIONS = ("power", "delaunay")
 PLACEMENTS = ("uniform", "contact")
 PHI_POLICIES = ("target", "highest")
+#: most points of an S(q) or M(r) grid (the default is 300; the pair counter keeps
+#: 8 * threads * 4 histogram bins per r value)
+MAX_GRID = 100_000
 
 
 def setting(default=dataclasses.MISSING, help_text="", *, kind=None, low=-math.inf,
@@ -109,7 +112,10 @@ def _check_field(name: str, value, m) -> None:
     elif kind is int:
         if not _is_number(value) or not float(value).is_integer():
             raise ConfigError(f"{name} = {value!r} must be an integer in [{m['low']}, {m['high']}]")
-        check_range(name, value, m["low"], m["high"], low_open=False, high_open=False)
+        # exactly, as integers: a seed of 2**64 is 2**64 - 1 as a float
+        if not m["low"] <= int(value) <= m["high"]:
+            raise ConfigError(f"{name} = {value!r} is outside the allowed range "
+                              f"[{m['low']}, {m['high']}]")
     elif kind is float:
         if not _is_number(value):
             raise ConfigError(f"{name} = {value!r} must be a number")
@@ -369,9 +375,9 @@ class DTSettings(Settings):
                                   kind=float, low=1.0, optional=True, case_level=True)
     m: int | None = setting(None, "repeats of each distinct radius, N/m = N0 (give ratio or m)",
                             kind=int, low=1, optional=True, case_level=True)
-    seed: int = setting(0, "seed of the case", low=0, case_level=True)
+    seed: int = setting(0, "seed of the case", low=0, high=SEED_MAX, case_level=True)
     trial: int = setting(0, "trial number: stream `trial` of SeedSequence(seed).spawn",
-                         low=0, config=False)
+                         low=0, high=SEED_MAX, config=False)
     phi_policy: str = setting("target", "target: fail if phi is not reached; highest: lower "
                                         "phi in steps of phi_step until every disk is placed",
                               choices=PHI_POLICIES, case_level=True)
@@ -448,10 +454,10 @@ class StructureSettings(Settings):
 
     section = "structure"
 
-    nq: int = setting(300, "number of q values", low=2)
+    nq: int = setting(300, "number of q values", low=2, high=MAX_GRID)
     qR_min: float = setting(0.1, "smallest q*R", low=0.0)
     qR_max: float = setting(3000.0, "largest q*R", low=0.0)
-    nr: int = setting(300, "number of r values", low=2)
+    nr: int = setting(300, "number of r values", low=2, high=MAX_GRID)
     rR_min: float = setting(1e-4, "smallest r/R", low=0.0)
     rR_max: float = setting(1.0, "largest r/R; pairs are counted only up to it (periodic BC "
                                  "needs rR_max * R < 0.5)", low=0.0)
@@ -509,6 +515,17 @@ class FitSettings(Settings):
                                   f"{{{hi_key}: ...}} in the case)")
 
 
+    def check_defined(self, grid: StructureSettings, R: float, bc: str) -> None:
+        """Periodic BC: the q range must lie where the shells hold lattice vectors."""
+        from .fit import check_defined
+        from .structure import UNDEFINED_PERIODIC, log_grid, shell_defined
+
+        if bc != "periodic" or self.q is None:
+            return
+        qR = log_grid(grid.qR_min, grid.qR_max, grid.nq)
+        check_defined(qR, shell_defined(qR / R), self.q, UNDEFINED_PERIODIC)
+
+
 @document
 @dataclass(frozen=True)
 class PoreSettings(Settings):
@@ -530,6 +547,20 @@ class PoreSettings(Settings):
                                     auto=True)
     exact: bool = setting(False, "pixel-free pores: circles tangent to three disks or walls",
                           config=False)
+
+    def check_packing(self, a: float) -> None:
+        """The raster must resolve the smallest disk (radius ``a``, box units): a >= 1 pixel.
+
+        Below it the smallest disks fall between pixel centres, the pores are those of the
+        raster, and d/a and D_p describe the pixels, not the packing.
+        """
+        if self.exact or a * self.pixels >= 1.0:
+            return
+        need = math.ceil(1.0 / a)
+        fix = (f"pores.pixels must be at least {need}" if need <= MAX_PIXELS else
+               f"no raster up to {MAX_PIXELS} pixels does; use the exact pores (--exact)")
+        raise ConfigError(f"pores.pixels = {self.pixels} puts the smallest disk radius a = "
+                          f"{a:.3g} box at {a * self.pixels:.3g} pixel, below one pixel: {fix}")
 
     def memory_mb(self) -> int:
         """Scheduler memory of one job: the uint16 distance map (2 bytes a pixel) and margin."""

@@ -78,7 +78,9 @@ def pack_dt(settings: DTSettings, out, *, gsd: Path | None = None,
     s = settings
     if trim is not None and s.bc != "zero":
         raise ConfigError("trim applies to bc = zero only")
+    dt.check_memory(s.N)  # before the disk set itself is allocated
     disks = power_law_disks(s.D, s.N, s.phi, m=s.m, ratio=s.ratio)
+    dt.check_memory(s.N, disks.R, disks.a)
     attrs = dict(disks.attrs(), seed=s.seed, trial=s.trial, phi_target=s.phi)
     packing = dt.pack_power_law(
         disks, s.bc, lambda: trial_rng(s.seed, s.trial), policy=s.phi_policy,
@@ -155,6 +157,11 @@ def structure(packing_path, out, settings: StructureSettings, *, threads: int = 
                      sigma_r=sigma_r, eps=s.eps, max_vectors=s.max_vectors, nthreads=threads)
     attrs = dict(packing.attrs, R=R, sigma_r=sigma_r, eps=s.eps, max_vectors=s.max_vectors,
                  packing=str(packing_path))
+    undefined = ~res["S_defined"]
+    if undefined.any():
+        attrs["S_undefined"] = st.UNDEFINED_PERIODIC
+        log.info("S(q) is undefined at %d of %d q values, q*R up to %.4g: %s", undefined.sum(),
+                 undefined.size, qR[undefined].max(), st.UNDEFINED_PERIODIC)
     io.write_curves(out, {k: v for k, v in res.items() if k != "R"}, attrs)
     log.info("wrote %s", out)
     return attrs
@@ -184,6 +191,9 @@ def average(curve_paths, out, fit: FitSettings, *, case: str | None = None) -> d
         attrs[key] = float(vals.mean())
         attrs[key + "_trials"] = vals
     attrs.update(trials=len(trials), case=case or Path(out).resolve().parent.name)
+    if not data["S_defined"].all():
+        attrs["S_undefined"] = str(next((a["S_undefined"] for _, a in trials
+                                         if "S_undefined" in a), "S is NaN in a trial"))
     if fit.q is not None:
         attrs["fit_q"] = np.array(fit.q)
     if fit.r is not None:
@@ -225,7 +235,9 @@ def pores(packing_path, out, settings: PoreSettings, *, threads: int | None = No
 
     s = settings.validated()
     use_threads(threads)
-    ps, attrs = pr.analyse_packing(read_packing(packing_path), pixels=s.pixels,
+    packing = read_packing(packing_path)
+    s.check_packing(float(packing.radii.min()))
+    ps, attrs = pr.analyse_packing(packing, pixels=s.pixels,
                                    neighbourhood=s.neighbourhood, count=s.count,
                                    p_range=s.p_range, c_range=s.c_range, exact=s.exact)
     io.write_pores(out, ps.centers, ps.radii, attrs)

@@ -54,6 +54,7 @@ import numpy as np
 from numba import njit, prange
 
 from .disks import ConfigError, check_bc, check_range
+from .resources import check_memory
 
 log = logging.getLogger(__name__)
 
@@ -68,6 +69,19 @@ HIST_COPIES = 4
 
 #: default budget of fine-grid points per NUFFT call (sets how wavevectors are chunked)
 GRID_BUDGET = 2**24
+
+#: why a periodic S(q) has no value at a grid q (the curves' ``S_undefined`` attribute)
+UNDEFINED_PERIODIC = ("periodic BC: the q shell holds no reciprocal-lattice vector 2 pi n "
+                      "(q below or between the first lattice shells, |q| >= 2 pi / box)")
+
+#: pair counts expected above this many pairs are done in PROGRESS_CHUNKS logged chunks
+PROGRESS_PAIRS = 1e9
+PROGRESS_CHUNKS = 20
+
+#: peak bytes of :func:`analyse` per point and per zero-BC wavevector (measured, with a
+#: margin: see :func:`memory_estimate`)
+BYTES_PER_POINT = 200
+BYTES_PER_VECTOR = 100
 
 #: finufft upsampling factor for eps >= FINE_EPS: 1.25 keeps the fine grids 2.6 times
 #: smaller than the default 2, measured 4-10 times faster on large grids at equal error;
@@ -467,6 +481,28 @@ def shell_edges(q) -> np.ndarray:
     return np.concatenate([[q[0] ** 2 / mid[0]], mid, [q[-1] ** 2 / mid[-1]]])
 
 
+def shell_defined(q) -> np.ndarray:
+    """Which shells of the periodic S(q) on the grid ``q`` (1/box) hold a lattice vector.
+
+    Counted row by row (ny = 0, 1, ...: the nx with 2 pi |n| in the shell form one or two
+    intervals), so a thin shell at large q costs O(|n|), not O(|n|^2); the sub-lattice of
+    a stride > 1 is used only for shells of many vectors (:func:`shell_strides`), which a
+    stride leaves non-empty. Returns a bool array of shape (nq,).
+    """
+    edges = np.asarray(shell_edges(_check_grid("q", q, 0.0)), dtype=np.float64) / (2 * np.pi)
+    out = np.zeros(edges.size - 1, dtype=bool)
+    for k in range(out.size):
+        lo, hi = edges[k], edges[k + 1]
+        ny = np.arange(int(math.floor(hi)) + 1, dtype=np.float64)
+        # |nx| in [sqrt(lo^2 - ny^2), sqrt(hi^2 - ny^2)): the first integer not below the
+        # inner bound lies below the outer one (nx = 0 counts for ny > 0 only)
+        inner = np.sqrt(np.maximum(lo * lo - ny * ny, 0.0))
+        first = np.ceil(inner)
+        first = np.where((ny == 0) & (first == 0), 1.0, first)
+        out[k] = bool(np.any(first * first + ny * ny < hi * hi))
+    return out
+
+
 def shell_strides(edges, max_vectors) -> np.ndarray:
     """Sub-lattice stride per shell: the smallest power of two m such that the
     shell holds about ``max_vectors`` or fewer vectors of 2 pi m Z^2.
@@ -620,7 +656,7 @@ def _lookup(r2, size=1 << 16):
 
 @njit(cache=True, parallel=True)
 def _cell_count(xs, ys, start, ncx, ncy, offx, offy, periodic, r2, lut_bin, lut_lo, lut_hi,
-                inv_step, nblocks):
+                inv_step, c_lo, c_hi, nblocks):
     nr = r2.shape[0]
     r2max = r2[nr - 1]
     # HIST_COPIES interleaved copies of each bin: neighbouring pairs often fall in the
@@ -634,7 +670,7 @@ def _cell_count(xs, ys, start, ncx, ncy, offx, offy, periodic, r2, lut_bin, lut_
     for b in prange(nblocks):
         h = hist[b]
         d2 = np.empty(widest)
-        for c in range(b, ncell, nblocks):
+        for c in range(c_lo + b, c_hi, nblocks):
             cx = c % ncx
             cy = c // ncx
             for o in range(offx.shape[0]):
@@ -753,9 +789,37 @@ def pair_counts(positions, r, bc) -> np.ndarray:
     r2 = r * r
     lut_bin, lut_lo, lut_hi, inv = _lookup(r2)
     nb = 8 * numba.get_num_threads()
-    hist = _cell_count(xs, ys, start, ncx, ncy, offx, offy, periodic, r2, lut_bin, lut_lo, lut_hi,
-                       inv, nb)
+    pairs = expected_pairs(pos.shape[0], rmax, bc)
+    ncell = ncx * ncy
+    # a long count goes in chunks of cells, each logged; the counts are integers, so the
+    # sum over chunks is the same as one pass
+    chunks = PROGRESS_CHUNKS if pairs > PROGRESS_PAIRS else 1
+    log.info("M(r): about %.3g pairs within r = %.4g box to count (%d cells, %d threads)",
+             pairs, rmax, ncell, numba.get_num_threads())
+    hist = np.zeros(r.size + 1, dtype=np.int64)
+    t0 = time.perf_counter()
+    bounds = np.linspace(0, ncell, chunks + 1).astype(np.int64)
+    for k in range(chunks):
+        hist += _cell_count(xs, ys, start, ncx, ncy, offx, offy, periodic, r2, lut_bin, lut_lo,
+                            lut_hi, inv, bounds[k], bounds[k + 1], nb)
+        if chunks > 1:
+            done = (k + 1) / chunks
+            spent = time.perf_counter() - t0
+            log.info("M(r): %3.0f%% of the cells, %d pairs so far, %.0f s (about %.0f s left)",
+                     100 * done, int(hist[:-1].sum()), spent, spent * (1 - done) / done)
     return np.cumsum(hist[:-1])
+
+
+def expected_pairs(n: int, rmax: float, bc: str) -> float:
+    """Pairs closer than ``rmax`` (box units) among n uniform points in the unit box.
+
+    The fraction of pairs of uniform points within r is pi r^2 on the torus and
+    pi r^2 - 8/3 r^3 + r^4/2 in the unit square (r <= 1); a packing's is close to it
+    beyond a few radii. Used to announce (and chunk) long pair counts.
+    """
+    r = min(float(rmax), 1.0)
+    frac = math.pi * r * r if bc == "periodic" else math.pi * r * r - 8 / 3 * r**3 + r**4 / 2
+    return 0.5 * n * (n - 1) * frac
 
 
 def mass_radius(positions, r, bc) -> np.ndarray:
@@ -926,6 +990,29 @@ def _trials(values) -> np.ndarray:
 # ---------------------------------------------------------------------------
 # one packing -> its curves
 # ---------------------------------------------------------------------------
+def memory_estimate(n: int, q, r, bc: str, *, d_max: float, max_vectors: int = 20000) -> int:
+    """Peak bytes of :func:`analyse` for n points on the grids q (padded) and r, box units.
+
+    Per point ``BYTES_PER_POINT`` (copies of the positions, the cell list, the NUFFT's
+    sources); zero BC: ``BYTES_PER_VECTOR`` per wavevector of the polar grid and the
+    largest fine grid; periodic BC: the largest mode grid of one stride; the pair
+    counter's histograms (``8 * threads`` blocks of ``HIST_COPIES`` bins per r).
+    """
+    q = np.asarray(q, dtype=np.float64)
+    if bc == "zero":
+        wave = BYTES_PER_VECTOR * float(np.sum(polar_angles(q, d_max))) + 16.0 * GRID_BUDGET
+    else:
+        edges = shell_edges(q)
+        stride = shell_strides(edges, int(max_vectors))
+        wave = 0.0
+        for m in np.unique(stride):
+            nmax = math.floor(edges[np.flatnonzero(stride == m)[-1] + 1] / (2 * np.pi * m)) + 1
+            # the complex mode grid, and the integer mode arrays of the half plane
+            wave = max(wave, 16.0 * (2 * nmax + 2) ** 2 + 64.0 * (nmax + 1) * (2 * nmax + 1))
+    hist = 8.0 * numba.get_num_threads() * (np.size(r) + 1) * HIST_COPIES * 8
+    return int(n * BYTES_PER_POINT + wave + hist + 64.0 * (q.size + np.size(r)))
+
+
 def analyse(positions, radii, bc, *, qR, rR, sigma_r, eps=1e-6, max_vectors=20000,
             order=None, nthreads=1) -> dict:
     """S(q), smoothed S(q) and M(r) of one packing on grids given in units of R.
@@ -954,7 +1041,9 @@ def analyse(positions, radii, bc, *, qR, rR, sigma_r, eps=1e-6, max_vectors=2000
     -------
     dict
         ``qR``, ``rR`` (the grids as given), ``q`` (1/box), ``S``, ``S_smooth``,
-        ``S_count`` (wavevectors per q), ``r`` (box units), ``M``, and ``R``.
+        ``S_count`` (wavevectors per q), ``S_defined`` (bool: S has a value at q; False
+        where a periodic shell holds no lattice vector, :data:`UNDEFINED_PERIODIC`, and S
+        and S_smooth are NaN there), ``r`` (box units), ``M``, and ``R``.
     """
     check_bc(bc)
     R = float(np.max(radii))
@@ -972,6 +1061,12 @@ def analyse(positions, radii, bc, *, qR, rR, sigma_r, eps=1e-6, max_vectors=2000
         npad = int(math.ceil(4 * s / dl))
     k = np.arange(1, npad + 1)
     qf = np.concatenate([q[0] * np.exp(-dl * k[::-1]) if npad else [], q])
+    pos = _check_positions(positions, bc)
+    d_max = float(np.hypot(*(pos.max(axis=0) - pos.min(axis=0))))
+    estimate = memory_estimate(pos.shape[0], qf, r, bc, d_max=d_max, max_vectors=max_vectors)
+    check_memory(f"N = {pos.shape[0]} points with nq = {q.size}, nr = {r.size}", estimate,
+                 "S(q) wavevectors, M(r) histograms and the points' copies",
+                 "lower structure.nq, structure.qR_max or structure.nr, or use fewer threads")
     kw = {"eps": eps}
     if bc == "periodic":
         kw["max_vectors"] = max_vectors
@@ -987,7 +1082,15 @@ def analyse(positions, radii, bc, *, qR, rR, sigma_r, eps=1e-6, max_vectors=2000
     log.info("M(r): %d r values up to %.4g box, %.1f s", r.size, r[-1], time.perf_counter() - t1)
     sel = slice(npad, npad + q.size)
     return {"qR": qR, "rR": rR, "q": q, "S": Sf[sel], "S_smooth": Ssf[sel],
-            "S_count": nf[sel], "r": r, "M": M, "R": R}
+            "S_count": nf[sel], "S_defined": nf[sel] > 0, "r": r, "M": M, "R": R}
+
+
+def defined_q(curves: dict) -> np.ndarray:
+    """Where a curves file's S has a value: its ``S_defined``, else (files written before
+    the flag) where S is finite."""
+    if "S_defined" in curves:
+        return np.asarray(curves["S_defined"], dtype=bool)
+    return np.isfinite(np.asarray(curves["S"], dtype=np.float64))
 
 
 def average_trials(trials) -> dict:
@@ -1002,8 +1105,8 @@ def average_trials(trials) -> dict:
     Returns
     -------
     dict
-        ``qR``, ``rR``; ``q`` and ``r`` averaged over trials (equal for trials
-        of equal R); ``S``, ``S_smooth``, ``M`` (means) with ``S_err``,
+        ``qR``, ``rR``; ``S_defined`` (where S has a value in every trial); ``q`` and
+        ``r`` averaged over trials (equal for trials of equal R); ``S``, ``S_smooth``, ``M`` (means) with ``S_err``,
         ``S_smooth_err``, ``M_err`` (standard errors, see :func:`trial_mean`) and
         ``S_trials``, ``S_smooth_trials``, ``M_trials`` of shape (ntrials, n).
 
@@ -1020,7 +1123,9 @@ def average_trials(trials) -> dict:
         for k, t in enumerate(trials[1:], start=1):
             if np.asarray(t[key]).shape != ref.shape or not np.allclose(t[key], ref, rtol=1e-12):
                 raise ConfigError(f"trial {k} has a different {key} grid than trial 0")
+    defined = np.logical_and.reduce([defined_q(t) for t in trials])
     out = {"qR": np.asarray(trials[0]["qR"]), "rR": np.asarray(trials[0]["rR"]),
+           "S_defined": defined,
            "q": np.mean([t["q"] for t in trials], axis=0),
            "r": np.mean([t["r"] for t in trials], axis=0)}
     for key in ("S", "S_smooth", "M"):

@@ -38,6 +38,7 @@ import numpy as np
 from .disks import ConfigError
 from .fit import case_exponents
 from .io import atomic_path
+from .structure import defined_q
 
 #: significant digits of the numbers in a CSV table
 CSV_DIGITS = 6
@@ -237,9 +238,14 @@ def exponent_row(case_id: str, data: dict, attrs: dict) -> dict:
             raise ConfigError(f"case {case_id}: curves file has no {key} attribute "
                               f"(set fit: {{q: [..], r: [..]}} for the case)")
     R = float(attrs["R"])
-    res = case_exponents(data["q"], data["S_smooth"], data["S_smooth_trials"], data["r"],
-                         data["M"], data["M_trials"], R,
-                         tuple(np.ravel(attrs["fit_q"])), tuple(np.ravel(attrs["fit_r"])))
+    try:
+        res = case_exponents(data["q"], data["S_smooth"], data["S_smooth_trials"], data["r"],
+                             data["M"], data["M_trials"], R,
+                             tuple(np.ravel(attrs["fit_q"])), tuple(np.ravel(attrs["fit_r"])),
+                             S_defined=defined_q(data),
+                             undefined_reason=str(attrs.get("S_undefined", "S is NaN")))
+    except ConfigError as err:
+        raise ConfigError(f"case {case_id}: {err}") from None
     return {"case": case_id, "D": float(attrs.get("D", np.nan)),
             "protocol": protocol_label(attrs), "bc": str(attrs.get("bc", "?")),
             "N": float(attrs.get("N", np.nan)), "ratio": float(attrs.get("ratio", np.nan)),

@@ -14,6 +14,7 @@ $defs:
       nq:
         type: integer
         minimum: 2
+        maximum: 100000
         default: 300
         description: number of q values
       qR_min:
@@ -29,6 +30,7 @@ $defs:
       nr:
         type: integer
         minimum: 2
+        maximum: 100000
         default: 300
         description: number of r values
       rR_min:
@@ -169,6 +171,7 @@ properties:
         trials:
           type: integer
           minimum: 1
+          maximum: 1000
           default: 1
           description: independent packings of the case (dt, cp, dtcp)
         pores:
@@ -208,6 +211,7 @@ properties:
         seed:
           type: integer
           minimum: 0
+          maximum: 18446744073709551615
           default: 0
           description: seed of the case
         phi_policy:

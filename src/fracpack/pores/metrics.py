@@ -246,7 +246,8 @@ def pore_parameters(pores: PoreSet, disk_radii, *, p_range=None, c_range=None) -
         values = np.concatenate([rp, disk_radii]) if key == "D_c" else rp
         res = exponent_fit(values, fn, a * lo, a * hi, f"{key} fit range (box units)")
         if isinstance(res, NoRange):
-            log.info("%s: no range: %s", key, res.reason)
+            log.warning("%s is NaN (not reported): its fit range allows no fit: %s", key,
+                        res.reason)
             slope, err = float("nan"), float("nan")
         else:
             slope, err = res.slope, res.stderr
