@@ -70,6 +70,10 @@ _BATCH_DONE, _STUCK, _NO_GAP = 0, 1, 2
 MAX_LEVEL = 60
 #: cells per side of one level of the cell grid, at most
 MAX_CELLS = 1 << 14
+#: max_failures of the continued packings that guess phi_policy highest's phi, as a
+#: fraction of the packing's: a failure burns max_failures candidates (twice, on a stale
+#: and a fresh triangulation), which dominated the guess's cost
+CONTINUED_FAILURES = 0.1
 #: fewest disks a trimmed packing may keep without a warning
 MIN_TRIMMED = 100
 #: peak bytes per disk of :func:`pack` besides its cell grid: positions, radii, grid links
@@ -81,10 +85,12 @@ BYTES_PER_DISK = 1600
 class PackingFailed(RuntimeError):
     """The target packing fraction is not reachable: not every disk found a place."""
 
-    def __init__(self, message, placed, radius):
+    def __init__(self, message, placed, radius, positions=None):
         super().__init__(message)
         self.placed = placed
         self.radius = radius
+        #: centres of the disks placed before the failure, shape (placed, 2)
+        self.positions = positions
 
 
 @dataclass
@@ -317,6 +323,12 @@ def _grid_insert(k, x, y, level, ncell, offset, head, nxt):
     cell = offset[level] + _cell_of(y, n) * n + _cell_of(x, n)
     nxt[k] = head[cell]
     head[cell] = k
+
+
+@njit(cache=True)
+def _grid_insert_all(pos, level_of, count, ncell, offset, head, nxt):
+    for k in range(count):
+        _grid_insert(k, pos[k, 0], pos[k, 1], level_of[k], ncell, offset, head, nxt)
 
 
 @njit(cache=True)
@@ -614,7 +626,8 @@ def validate_options(bc, rebuild_fraction, max_failures, triangulation, placemen
 
 
 def pack(radii, bc, rng, *, rebuild_fraction=0.5, max_failures=200_000,
-         triangulation="power", placement="uniform", progress=False, attrs=None):
+         triangulation="power", placement="uniform", progress=False, attrs=None,
+         placed_positions=None):
     """Pack disks one at a time, largest first: RSA, or contact addition.
 
     Parameters
@@ -644,6 +657,10 @@ def pack(radii, bc, rng, *, rebuild_fraction=0.5, max_failures=200_000,
         Show a tqdm progress bar.
     attrs : dict, optional
         Extra attributes stored with the packing.
+    placed_positions : ndarray, shape (j, 2), optional
+        Centres of disks 0..j-1, already placed (they must not overlap with these
+        radii: e.g. a failed packing's :attr:`PackingFailed.positions` with the radii
+        shrunk); the packing goes on from disk j.
 
     Returns
     -------
@@ -673,6 +690,10 @@ def pack(radii, bc, rng, *, rebuild_fraction=0.5, max_failures=200_000,
     stats = DTStats()
     t_start = time.perf_counter()
     placed = 0
+    if placed_positions is not None:
+        placed = len(placed_positions)
+        pos[:placed] = placed_positions
+        _grid_insert_all(pos, level_of, placed, ncell, offset, head, nxt)
     bar = tqdm(total=n_total, disable=not progress, unit="disk", desc=f"DT {bc}")
     while placed < n_total:
         t0 = time.perf_counter()
@@ -709,7 +730,8 @@ def pack(radii, bc, rng, *, rebuild_fraction=0.5, max_failures=200_000,
             raise PackingFailed(
                 f"target not reachable: placed {placed} of {n_total} disks; disk {placed} "
                 f"(radius {rad[placed]:.6g}, {rad[placed] / rad[-1]:.4g} a) failed: {why}; "
-                f"{n_total - placed} disks left", placed=placed, radius=float(rad[placed]))
+                f"{n_total - placed} disks left", placed=placed, radius=float(rad[placed]),
+                positions=pos[:placed].copy())
     bar.close()
     stats.wall_seconds = time.perf_counter() - t_start
     meta = {"protocol": "dt", "bc": bc, "triangulation": triangulation, "placement": placement,
@@ -754,6 +776,19 @@ def trim(packing: Packing, edge: float = TrimSettings.trim) -> Packing:
     return out
 
 
+def phi_steps(phi: float, phi_step: float) -> list[float]:
+    """The packing fractions phi_policy highest may try: phi, phi - phi_step, ... > 0.
+
+    Each is the previous one less ``phi_step``, rounded to 12 decimals (so a phi reads as
+    written: 0.915, not 0.9149999999999999); the last is the first whose next would not
+    be positive.
+    """
+    steps = [float(phi)]
+    while steps[-1] - phi_step > 0.0:
+        steps.append(round(steps[-1] - phi_step, 12))
+    return steps
+
+
 def pack_power_law(disks, bc, make_rng, *, policy="target", phi_step=0.005, progress=False,
                    attrs=None, **options):
     """Pack a :class:`~fracpack.disks.DiskSet` at its phi, or at the highest phi reachable.
@@ -768,7 +803,16 @@ def pack_power_law(disks, bc, make_rng, *, policy="target", phi_step=0.005, prog
         that every attempt (and a rerun) draws the same stream.
     policy : {"target", "highest"}
         ``target``: raise :class:`PackingFailed` if phi is not reached;
-        ``highest``: lower phi by ``phi_step`` until every disk is placed.
+        ``highest``: the highest phi of :func:`phi_steps` at which every disk is
+        placed by a packing from scratch (each with the same stream, so the packing
+        at a phi is the same whichever were tried before). The failed packing at
+        phi is continued at lower phi (:func:`_continued_step`) to guess that step
+        cheaply; packings from scratch at the guess and the step above it confirm
+        it (:func:`_highest_step` searches on if the guess was wrong). Stepping down
+        one phi_step at a time took k + 1 packings for k steps. Where success is
+        monotone in phi (more room never hurts, as in every case measured,
+        benchmarks/results/phi-highest.md) the phi, and so the bits, are those of
+        stepping down.
     options
         Passed to :func:`pack`.
 
@@ -778,8 +822,15 @@ def pack_power_law(disks, bc, make_rng, *, policy="target", phi_step=0.005, prog
         With attributes ``phi_target`` (the requested phi) and ``phi_policy``.
     """
     DTSettings.check_fields(phi_policy=policy)
-    phi = disks.phi
-    while True:
+    steps = phi_steps(disks.phi, phi_step) if policy == "highest" else [disks.phi]
+    t0 = time.perf_counter()
+    failures = {}  # step index -> its PackingFailed
+    tried = []     # step indices in the order tried
+
+    def attempt(k):
+        """The packing at steps[k], or None (its failure kept in ``failures``)."""
+        phi = steps[k]
+        tried.append(k)
         radii = disks.radii * np.sqrt(phi / disks.phi)
         log.info("DT %s: N = %d, D = %g, R/a = %.4g, phi = %.4f", bc, disks.N, disks.D,
                  disks.ratio, phi)
@@ -787,13 +838,78 @@ def pack_power_law(disks, bc, make_rng, *, policy="target", phi_step=0.005, prog
             packing, stats = pack(radii, bc, make_rng(), progress=progress, **options)
         except PackingFailed as err:
             log.warning("%s", err)
-            if policy == "target" or phi - phi_step <= 0.0:
-                raise
-            phi = round(phi - phi_step, 12)
-            continue
+            failures[k] = err
+            return None
         log.info("placed %d disks in %.2f s: %d triangulations (%.2f s), %d candidates "
                  "(%.1f per disk)", disks.N, stats.wall_seconds, stats.triangulations,
                  stats.triangulation_seconds, stats.attempts, stats.attempts / disks.N)
-        packing.attrs.update(attrs or {})
-        packing.attrs.update(phi_policy=policy)
         return packing
+
+    found = attempt(0)
+    if found is None:
+        if len(steps) == 1:
+            raise failures[0]
+        guess = _continued_step(disks, bc, steps, failures[0], make_rng(), options)
+        best, found = _highest_step(attempt, len(steps), guess, failures)
+        log.info("phi_policy highest: phi = %.4f reached (target %.4f) with %d packings "
+                 "from scratch (continuing the failed one pointed at phi = %.4f), %.1f s",
+                 steps[best], steps[0], len(tried), steps[guess], time.perf_counter() - t0)
+    found.attrs.update(attrs or {})
+    found.attrs.update(phi_policy=policy)
+    return found
+
+
+def _continued_step(disks, bc, steps, failure, rng, options) -> int:
+    """The first of ``steps`` at which the failed packing, continued, places every disk.
+
+    The disks placed before the failure shrink (about their centres, so they still do
+    not overlap) to the next phi and the packing goes on from where it stopped, until
+    every disk is placed: a guess of the highest phi reachable from scratch at a
+    fraction of the cost of a packing. Only its step is used: the packing returned is
+    always one made from scratch.
+    """
+    positions = failure.positions
+    # a guess: a failure here need not be as certain as one from scratch
+    options = dict(options, max_failures=max(1, int(options.get(
+        "max_failures", DTSettings.max_failures) * CONTINUED_FAILURES)))
+    for k in range(1, len(steps)):
+        radii = disks.radii * np.sqrt(steps[k] / disks.phi)
+        try:
+            pack(radii, bc, rng, placed_positions=positions, **options)
+            return k
+        except PackingFailed as err:
+            positions = err.positions
+    return len(steps) - 1
+
+
+def _highest_step(attempt, n, guess, failures):
+    """(k, packing): the first step of 0..n-1 at which ``attempt`` succeeds; step 0 failed.
+
+    From the guess: if it fails, gallop down (guess + 1, + 2, + 4, ...) to a success; then
+    gallop up from the success (- 1, - 2, - 4, ...) to a failure; then bisect between
+    the two. A good guess costs two packings (itself and the step above it). Raises the
+    last step's PackingFailed if no step succeeds.
+    """
+    failed, best, found = 0, max(1, min(guess, n - 1)), None
+    d = 1
+    while (found := attempt(best)) is None:
+        if best == n - 1:
+            raise failures[best]
+        failed, best = best, min(best + d, n - 1)
+        d *= 2
+    d = 1
+    while best - failed > 1:
+        k = max(failed + 1, best - d)
+        packing = attempt(k)
+        if packing is None:
+            failed = k
+            break
+        best, found, d = k, packing, 2 * d
+    while best - failed > 1:
+        mid = (failed + best) // 2
+        packing = attempt(mid)
+        if packing is None:
+            failed = mid
+        else:
+            best, found = mid, packing
+    return best, found

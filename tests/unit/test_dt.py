@@ -225,3 +225,34 @@ def test_trim_refuses_a_periodic_packing():
     packing, _ = dt.pack(ds.radii, "periodic", _rng(3))
     with pytest.raises(ConfigError, match="bc = zero only"):
         dt.trim(packing, 0.92)
+
+
+def test_highest_policy_finds_the_phi_of_stepping_down_in_fewer_packings(monkeypatch):
+    # R/a = 11.7 at max_failures 2000: phi 0.97 is far out of reach, the highest reached is
+    # some steps of 0.01 lower
+    ds = power_law_disks(1.5, 1000, 0.97, m=25)
+    step, opts = 0.01, {"max_failures": 2000}
+    # the reference: step down one phi_step at a time, from scratch, as fracpack did before
+    for k, phi in enumerate(dt.phi_steps(ds.phi, step)):
+        try:
+            ref, _ = dt.pack(ds.radii * np.sqrt(phi / ds.phi), "zero", _rng(3), **opts)
+            break
+        except dt.PackingFailed:
+            continue
+    assert k >= 4, "the case must need several steps down"
+    fresh = []  # packings from scratch (not continuations of a failed one)
+    pack = dt.pack
+    monkeypatch.setattr(dt, "pack", lambda *a, **kw: fresh.append(
+        kw.get("placed_positions") is None) or pack(*a, **kw))
+    got = dt.pack_power_law(ds, "zero", lambda: _rng(3), policy="highest", phi_step=step,
+                            **opts)
+    assert got.phi == ref.phi
+    assert got.positions.tobytes() == ref.positions.tobytes()
+    assert sum(fresh) <= k // 2
+
+
+def test_phi_steps_are_the_rounded_decrements():
+    assert dt.phi_steps(0.955, 0.005)[:9] == [0.955, 0.95, 0.945, 0.94, 0.935, 0.93, 0.925,
+                                              0.92, 0.915]
+    steps = dt.phi_steps(0.05, 0.02)
+    assert steps == [0.05, 0.03, 0.01]
