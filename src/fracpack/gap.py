@@ -474,7 +474,7 @@ def gap_packing(ratio: float, n1: int = 0, n2: int = 0, window: Window | None = 
     pos, radii = cut_window(strip, window, r_cut)
     if radii.size == 0:
         raise ConfigError(f"the window ({window.describe()}) holds no circle with r >= "
-                          f"{r_cut:.4g} strip units (keep {window.keep}): widen gap.window_side "
+                          f"{r_cut:.4g} strip units: widen gap.window_side "
                           f"or lower the cut-off (raise ratio)")
     if radii.max() >= 0.5:
         raise ConfigError(f"the window ({window.describe()}) is smaller than its largest "

@@ -1,0 +1,140 @@
+"""phi_policy highest: the search of fracpack.dt against stepping down one phi_step at a time.
+
+For each case, in the same process: the old search (pack at phi, phi - step, ... from
+scratch until every disk fits, as fracpack did before) and the new one
+(:func:`fracpack.dt.pack_power_law`: a guess by continuing the failed packing,
+confirmed from scratch). Reported: the reached
+phi of both, whether the packings are bit-identical, the packings each made, the
+times and their ratio (new / old).
+
+    python benchmarks/bench_phi_highest.py            # -> benchmarks/results/phi-highest.md
+    python benchmarks/bench_phi_highest.py --quick    # the small cases only
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import os
+import platform
+import time
+from pathlib import Path
+
+import numpy as np
+
+from fracpack import dt
+from fracpack.disks import power_law_disks, trial_rng
+
+HERE = Path(__file__).resolve().parent
+
+#: (label, D, N, m, bc, phi, phi_step, seed, trials, quick)
+CASES = [
+    ("default scene dtcp-34", 1.5, 2000, 10, "periodic", 0.955, 0.005, 4, 3, True),
+    ("dtcp-34, phi_step 0.0005", 1.5, 2000, 10, "periodic", 0.955, 0.0005, 4, 1, True),
+    ("D = 1.7, R/a = 99", 1.7, 20000, 8, "periodic", 0.95, 0.005, 1, 1, False),
+    ("D = 1.99, R/a = 102", 1.99, 20000, 2, "zero", 0.95, 0.005, 1, 1, False),
+]
+
+
+def old_highest(disks, bc, make_rng, phi_step):
+    """The search as it was: step phi down one phi_step at a time, from scratch each time."""
+    packings = 0
+    for phi in dt.phi_steps(disks.phi, phi_step):
+        packings += 1
+        try:
+            packing, _ = dt.pack(disks.radii * np.sqrt(phi / disks.phi), bc, make_rng())
+            return packing, phi, packings
+        except dt.PackingFailed:
+            continue
+    raise RuntimeError("no phi reached")
+
+
+class Counter:
+    """Candidates drawn by every placement batch (dt._place), failed packings included."""
+
+    def __init__(self):
+        self.candidates = 0
+        self._place = dt._place
+
+    def __enter__(self):
+        def counting(*args):
+            status, placed, attempts = self._place(*args)
+            self.candidates += int(attempts)
+            return status, placed, attempts
+
+        dt._place = counting
+        return self
+
+    def __exit__(self, *exc):
+        dt._place = self._place
+
+
+def run(case):
+    label, D, N, m, bc, phi, step, seed, trials, _ = case
+    disks = power_law_disks(D, N, phi, m=m)
+    rows = []
+    for trial in range(trials):
+        make = (lambda t=trial: trial_rng(seed, t))
+        t0 = time.perf_counter()
+        with Counter() as c_old:
+            old, old_phi, old_n = old_highest(disks, bc, make, step)
+        t1 = time.perf_counter()
+        fresh = []  # per dt.pack call: from scratch (True) or a continuation
+        pack = dt.pack
+
+        def counting(*a, **k):
+            fresh.append(k.get("placed_positions") is None)
+            return pack(*a, **k)
+
+        dt.pack = counting
+        try:
+            with Counter() as c_new:
+                new = dt.pack_power_law(disks, bc, make, policy="highest", phi_step=step)
+        finally:
+            dt.pack = pack
+        t2 = time.perf_counter()
+        same = (old.positions.tobytes() == new.positions.tobytes()
+                and old.radii.tobytes() == new.radii.tobytes())
+        rows.append((label, f"{D:g}", N, f"{disks.ratio:.0f}", bc, f"{phi:g}", f"{step:g}",
+                     trial, f"{old_phi:.4f}", f"{new.phi:.4f}", "yes" if same else "NO",
+                     old_n, f"{sum(fresh)} + {len(fresh) - sum(fresh)}",
+                     f"{c_old.candidates / 1e6:.1f}", f"{c_new.candidates / 1e6:.1f}",
+                     f"{c_new.candidates / c_old.candidates:.2f}", f"{t1 - t0:.1f}",
+                     f"{t2 - t1:.1f}", f"{(t2 - t1) / (t1 - t0):.2f}"))
+        print(" | ".join(map(str, rows[-1])), flush=True)
+    return rows
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="small cases only")
+    ap.add_argument("--out", default=str(HERE / "results" / "phi-highest.md"))
+    args = ap.parse_args()
+    logging.basicConfig(level=logging.ERROR)
+    head = ("case", "D", "N", "R/a", "bc", "phi target", "phi_step", "trial", "phi old",
+            "phi new", "same bits", "packings old", "packings new (+ continued)",
+            "candidates old (1e6)", "candidates new (1e6)", "candidates new / old", "old s",
+            "new s",
+            "new / old")
+    rows = []
+    for case in CASES:
+        if case[-1] or not args.quick:
+            rows += run(case)
+    load = os.getloadavg()[0]
+    text = [f"# phi_policy highest: guess by continuing the failed packing, confirm from "
+            f"scratch; vs stepping down\n",
+            f"`python benchmarks/bench_phi_highest.py{' --quick' if args.quick else ''}`, "
+            f"{time.strftime('%Y-%m-%d')}, {platform.processor() or platform.machine()}, "
+            f"{os.cpu_count()} cores, load average {load:.1f} at the end (the times are "
+            f"wall times on a shared machine; the ratio is of the same process). Packings "
+            f"new: from scratch + continuations of a failed one (each places only the "
+            f"disks left). Candidates: the random candidate positions drawn, failed "
+            f"packings included (the placement's work, independent of the load).\n",
+            "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    text += ["| " + " | ".join(map(str, r)) + " |" for r in rows]
+    Path(args.out).write_text("\n".join(text) + "\n")
+    print("wrote", args.out)
+
+
+if __name__ == "__main__":
+    main()
