@@ -760,16 +760,17 @@ def trim(packing: Packing, edge: float = TrimSettings.trim) -> Packing:
     attrs.update(trim=edge, N_untrimmed=packing.N)
     out = Packing(positions=(p[keep] - lo) / edge, radii=packing.radii[keep] / edge,
                   attrs=attrs)
-    # what the rescaling makes of a square too small for the packing's disks
+    # what the rescaling makes of a square too small for the packing's disks (phi alone
+    # can exceed 1 in a valid trim: disks overhanging the square are counted whole)
     if out.N == 0:
         raise ConfigError(f"trim = {edge:g} keeps no disk: no centre of the {packing.N} lies in "
                           f"the centred square of edge {edge:g}")
     R = float(out.radii.max())
-    if R >= 0.5 or out.phi > 1.0:
+    if R >= 0.5:
         need = 2.0 * float(packing.radii[keep].max())
         raise ConfigError(f"trim = {edge:g} keeps {out.N} disks whose largest becomes "
                           f"{R:.3g} box after rescaling (phi = {out.phi:.3g}): no packing of the "
-                          f"unit square; trim must be above 2 R = {need:.3g} (and phi <= 1)")
+                          f"unit square; trim must be above 2 R = {need:.3g}")
     if out.N < MIN_TRIMMED:
         log.warning("trim = %g keeps only %d of %d disks: S(q), M(r) and pores of so few "
                     "disks are noise", edge, out.N, packing.N)

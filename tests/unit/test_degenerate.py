@@ -166,3 +166,17 @@ def test_config_refuses_a_periodic_fit_range_with_undefined_q():
     # from the first defined q on, the case reads
     first = float(qR[shell_defined(qR / R)].min())
     read_scene({"cases": [dict(case, fit={"q": [first, 30.0], "r": [0.05, 0.3]})]})
+
+
+def test_trim_may_exceed_phi_1_by_overhang(tmp_path):
+    """The trimmed construction counts overhanging disks whole (dt-1575 at 0.92: phi 1.013)."""
+    from fracpack.io import Packing, write_packing
+
+    src = tmp_path / "p.h5"
+    pos = np.array([[0.25, 0.25], [0.75, 0.25], [0.25, 0.75], [0.75, 0.75]])
+    write_packing(src, Packing(pos, np.full(4, 0.24), {"protocol": "dt", "bc": "zero", "D": 1.5,
+                                                        "ratio": 1.0, "m": 4, "seed": 0,
+                                                        "trial": 0}))
+    out = stages.trim(src, tmp_path / "t.h5", TrimSettings(trim=0.6))
+    assert out.N == 4 and out.radii.max() == pytest.approx(0.4)
+    assert out.phi == pytest.approx(4 * np.pi * 0.16) and out.phi > 1
