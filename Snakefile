@@ -15,6 +15,9 @@ if not workflow.overwrite_configfiles:
     configfile: "config.yaml"
 
 
+report: "workflow/report/workflow.rst"
+
+
 include: "workflow/rules/common.smk"
 include: "workflow/rules/dt.smk"
 include: "workflow/rules/cp.smk"
@@ -22,6 +25,7 @@ include: "workflow/rules/gap.smk"
 include: "workflow/rules/structure.smk"
 include: "workflow/rules/report.smk"
 include: "workflow/rules/pores.smk"
+include: "workflow/rules/sweep.smk"
 
 
 rule all:
@@ -29,4 +33,5 @@ rule all:
         all_packings(),
         structure_targets(),
         pores_targets(),
+        sweep_targets(),
     default_target: True

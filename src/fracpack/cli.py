@@ -274,6 +274,45 @@ def _add_pores(sub) -> None:
     _common(p)
 
 
+def _points(texts, n_axes: int, option: str) -> list[tuple]:
+    points = [tuple(t.split(",")) for t in texts]
+    bad = [t for t, p in zip(texts, points) if len(p) != n_axes]
+    if bad:
+        raise ConfigError(f"{option} {bad[0]!r}: give {n_axes} comma-separated axis values")
+    return points
+
+
+def _run_sweep_table(args) -> int:
+    skipped = []
+    for text in args.skipped:
+        values, sep, why = text.partition("=")
+        if not sep:
+            raise ConfigError(f"--skipped {text!r}: give VALUES=WHY")
+        skipped.append((_points([values], len(args.axes), "--skipped")[0], why))
+    stages.sweep_table(args.cases, args.out, sweep=args.sweep, axes=args.axes,
+                       values=_points(args.point, len(args.axes), "--point"),
+                       pore_summaries=args.pores, skipped=skipped)
+    return 0
+
+
+def _add_sweep(sub) -> None:
+    p = _command(sub, "sweep-table", _run_sweep_table, help="the table of a sweep",
+                 description="Write a sweep's table (STEM.csv, STEM.md, STEM.tex): one row per "
+                             "point with its axis values, Table I's columns and, with --pores, "
+                             "Table II's (docs/methods.md section 8).")
+    p.add_argument("cases", nargs="+", help="the points' case curves files")
+    p.add_argument("--sweep", required=True, help="sweep name")
+    p.add_argument("--axes", nargs="+", required=True, help="the sweep's axes")
+    p.add_argument("--point", action="append", required=True, metavar="V1,V2,...",
+                   help="axis values of one point, once per curves file, in their order")
+    p.add_argument("--pores", nargs="+", metavar="SUMMARY.h5",
+                   help="the points' pore summaries (same order)")
+    p.add_argument("--skipped", action="append", default=[], metavar="V1,V2,...=WHY",
+                   help="a point left out and why (repeatable)")
+    p.add_argument("--out", required=True, metavar="STEM", help="output path without suffix")
+    _common(p)
+
+
 # ------------------------------------------------------------------ figures
 
 
@@ -283,7 +322,8 @@ def _run_plot_curves(args) -> int:
 
 
 def _run_plot_packing(args) -> int:
-    stages.figure_packing(args.packing, args.out, window=args.window, pores_path=args.pores)
+    stages.figure_packing(args.packing, args.out, window=args.window, pores_path=args.pores,
+                          case=args.case)
     return 0
 
 
@@ -294,7 +334,13 @@ def _run_plot_pores(args) -> int:
 
 def _run_plot_erosion(args) -> int:
     stages.figure_erosion(args.packing, args.out, ErosionSettings.from_args(args),
-                          neighbourhood=args.pores_neighbourhood)
+                          neighbourhood=args.pores_neighbourhood, count=args.pores_count,
+                          case=args.case)
+    return 0
+
+
+def _run_plot_sweep(args) -> int:
+    stages.figure_sweep(args.table, args.out, x=args.x, series=args.series, panels=args.panels)
     return 0
 
 
@@ -303,34 +349,55 @@ def _figure_outputs(p: argparse.ArgumentParser) -> None:
     _common(p)
 
 
+def _case_name(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--case", metavar="NAME", help="case id in the title (default: the "
+                                                  "directory above trial-<k>)")
+
+
 def _add_plot(sub) -> None:
     p = sub.add_parser("plot", help="figures: curves of cases, a packing, pores",
                        description="Figures as PNG and PDF (give --out once per format).")
     ps = p.add_subparsers(dest="figure", required=True, metavar="FIGURE")
     c = _command(ps, "curves", _run_plot_curves, help="S_smooth vs qR or M vs r/R of cases",
-                 description="Cases shifted by factors of 10, error bands of the trial mean, "
-                             "fit ranges dotted.")
+                 description="Cases shifted by factors of 10, error bands of the trial mean; "
+                             "each fit range a thick segment on its curve with the fitted "
+                             "power law and its exponent in the legend. A trial's own "
+                             "curves file is drawn bare (no band, no fit range).")
     c.add_argument("cases", nargs="+", help="case curves files")
     c.add_argument("--kind", choices=("S", "M"), required=True, help="S(q) or M(r)")
     _figure_outputs(c)
     k = _command(ps, "packing", _run_plot_packing, help="a packing with its disks drawn",
-                 description="Disks to scale in the unit square; pores are the background.")
+                 description="Disks to scale in the unit square on the pore space in colour; "
+                             "at N >= 5000 a second panel zooms into the square where the "
+                             "pores (of --pores, else the disks) are densest.")
     k.add_argument("packing", help="packing file (HDF5)")
     k.add_argument("--window", nargs=3, type=float, metavar=("X0", "Y0", "SIDE"),
                    help="show only this square (box units)")
     k.add_argument("--pores", metavar="PORES.h5", help="also draw the pore disks of this file")
+    _case_name(k)
     _figure_outputs(k)
     d = _command(ps, "pores", _run_plot_pores, help="pore distributions of cases",
                  description="N_p(r) and N(r) + N_p(r) against r/a of the cases' summaries.")
     d.add_argument("summaries", nargs="+", help="pore summary files")
     _figure_outputs(d)
     e = _command(ps, "erosion", _run_plot_erosion, help="the erosion picture of a packing",
-                 description="Steps of the erosion around the largest pore of a packing.")
+                 description="Steps of the erosion in the window with the most pore disks "
+                             "(found on the picture's raster), the pore disks drawn.")
     e.add_argument("packing", help="packing file (HDF5)")
     ErosionSettings.add_arguments(e, prefix="erosion-")
     PoreSettings.add_arguments(e, skip=[n for n in PoreSettings.__dataclass_fields__
-                                        if n != "neighbourhood"])
+                                        if n not in ("neighbourhood", "count")])
+    _case_name(e)
     _figure_outputs(e)
+    w = _command(ps, "sweep", _run_plot_sweep, help="alpha and D_f of a sweep against an axis",
+                 description="From a sweep table: alpha (top) and D_f (bottom) against X, a "
+                             "series per value of the series axes, a panel per value of the "
+                             "panel axes, dashed lines at D.")
+    w.add_argument("table", help="sweep table (CSV)")
+    w.add_argument("--x", required=True, help="axis on the x axis")
+    w.add_argument("--series", nargs="*", default=[], help="axes of the series")
+    w.add_argument("--panels", nargs="*", default=[], help="axes of the panels")
+    _figure_outputs(w)
 
 
 # ------------------------------------------------------------------ main
@@ -346,6 +413,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_packings(sub)
     _add_pores(sub)
     _add_structure(sub)
+    _add_sweep(sub)
     _add_plot(sub)
     return parser
 
