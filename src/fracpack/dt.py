@@ -56,6 +56,8 @@ from tqdm.auto import tqdm
 from .disks import ConfigError, check_bc
 from .geometry import disk_square_overlap
 from .io import Packing
+from .resources import check_memory as _check_memory
+from .resources import memory_limit, size_text
 from .settings import PLACEMENTS, TRIANGULATIONS, DTSettings, TrimSettings  # noqa: F401 (re-exported)
 
 log = logging.getLogger(__name__)
@@ -65,14 +67,31 @@ CONTACT_SLACK = 1e-10
 
 _BATCH_DONE, _STUCK, _NO_GAP = 0, 1, 2
 
+#: levels of the cell grid beyond the first, at most (radii below R / 2^MAX_LEVEL share one)
+MAX_LEVEL = 60
+#: cells per side of one level of the cell grid, at most
+MAX_CELLS = 1 << 14
+#: max_failures of the continued packings that guess phi_policy highest's phi, as a
+#: fraction of the packing's: a failure burns max_failures candidates (twice, on a stale
+#: and a fresh triangulation), which dominated the guess's cost
+CONTINUED_FAILURES = 0.1
+#: fewest disks a trimmed packing may keep without a warning
+MIN_TRIMMED = 100
+#: peak bytes per disk of :func:`pack` besides its cell grid: positions, radii, grid links
+#: and the triangulation of the placed disks with their images (measured: 1.2 kB at
+#: N = 1e5, zero BC, R/a = 100; with a margin)
+BYTES_PER_DISK = 1600
+
 
 class PackingFailed(RuntimeError):
     """The target packing fraction is not reachable: not every disk found a place."""
 
-    def __init__(self, message, placed, radius):
+    def __init__(self, message, placed, radius, positions=None):
         super().__init__(message)
         self.placed = placed
         self.radius = radius
+        #: centres of the disks placed before the failure, shape (placed, 2)
+        self.positions = positions
 
 
 @dataclass
@@ -305,6 +324,12 @@ def _grid_insert(k, x, y, level, ncell, offset, head, nxt):
     cell = offset[level] + _cell_of(y, n) * n + _cell_of(x, n)
     nxt[k] = head[cell]
     head[cell] = k
+
+
+@njit(cache=True)
+def _grid_insert_all(pos, level_of, count, ncell, offset, head, nxt):
+    for k in range(count):
+        _grid_insert(k, pos[k, 0], pos[k, 1], level_of[k], ncell, offset, head, nxt)
 
 
 @njit(cache=True)
@@ -550,18 +575,45 @@ def _triangulate(pos, rad, bc, method):
     return np.ascontiguousarray(txy), np.ascontiguousarray(tr)
 
 
+def _grid_cells(R, nlev):
+    """Cells per side of each of the ``nlev`` levels of the cell grid below radius R."""
+    rmax = R / 2.0 ** np.arange(nlev)
+    ncell = np.maximum(1, np.floor(1.0 / (2.0 * rmax))).astype(np.int64)
+    return np.minimum(ncell, MAX_CELLS)
+
+
 def _grid(rad):
     """Multi-level cell grid: level L holds radii in (R/2^(L+1), R/2^L]."""
     R = rad[0]
-    level_of = np.minimum(np.floor(np.log2(R / rad)).astype(np.int64), 60)
-    nlev = int(level_of.max()) + 1
-    rmax = R / 2.0 ** np.arange(nlev)
-    ncell = np.maximum(1, np.floor(1.0 / (2.0 * rmax))).astype(np.int64)
-    ncell = np.minimum(ncell, 1 << 14)
+    level_of = np.minimum(np.floor(np.log2(R / rad)).astype(np.int64), MAX_LEVEL)
+    ncell = _grid_cells(R, int(level_of.max()) + 1)
     offset = np.concatenate([[0], np.cumsum(ncell**2)[:-1]]).astype(np.int64)
     head = np.full(int(np.sum(ncell**2)), -1, dtype=np.int64)
     nxt = np.full(len(rad), -1, dtype=np.int64)
     return level_of, ncell, offset, head, nxt
+
+
+def memory_estimate(N, R=None, a=None) -> int:
+    """Peak bytes of :func:`pack` for N disks of radii R (largest) to a (smallest), box units.
+
+    ``BYTES_PER_DISK`` per disk and 8 bytes per cell of the cell grid; without R and a, the
+    disks alone (the grid is known once the disk set is).
+    """
+    if R is None:
+        return int(N) * BYTES_PER_DISK
+    nlev = min(int(np.floor(np.log2(R / a))), MAX_LEVEL) + 1
+    cells = int(np.sum(_grid_cells(R, nlev).astype(float) ** 2))
+    return int(N) * BYTES_PER_DISK + 8 * cells
+
+
+def check_memory(N, R=None, a=None) -> None:
+    """Refuse a packing of N disks (radii R to a) that cannot fit this machine's memory."""
+    estimate = memory_estimate(N, R, a)
+    grid = estimate - int(N) * BYTES_PER_DISK
+    largest = max(0, (memory_limit() - grid) // BYTES_PER_DISK)
+    detail = f"{BYTES_PER_DISK} B a disk" + (f" and a {size_text(grid)} cell grid" if grid else "")
+    _check_memory(f"N = {int(N)}", estimate, detail,
+                  f"N must be at most about {largest:.3g} here")
 
 
 def validate_options(bc, rebuild_fraction, max_failures, triangulation, placement="uniform"):
@@ -575,7 +627,8 @@ def validate_options(bc, rebuild_fraction, max_failures, triangulation, placemen
 
 
 def pack(radii, bc, rng, *, rebuild_fraction=0.5, max_failures=200_000,
-         triangulation="power", placement="uniform", progress=False, attrs=None):
+         triangulation="power", placement="uniform", progress=False, attrs=None,
+         placed_positions=None):
     """Pack disks one at a time, largest first: RSA, or contact addition.
 
     Parameters
@@ -605,6 +658,10 @@ def pack(radii, bc, rng, *, rebuild_fraction=0.5, max_failures=200_000,
         Show a tqdm progress bar.
     attrs : dict, optional
         Extra attributes stored with the packing.
+    placed_positions : ndarray, shape (j, 2), optional
+        Centres of disks 0..j-1, already placed (they must not overlap with these
+        radii: e.g. a failed packing's :attr:`PackingFailed.positions` with the radii
+        shrunk); the packing goes on from disk j.
 
     Returns
     -------
@@ -627,12 +684,17 @@ def pack(radii, bc, rng, *, rebuild_fraction=0.5, max_failures=200_000,
     if rad[0] >= 0.5:
         raise ConfigError(f"largest radius {rad[0]:.4g} must be < 0.5 of the box")
     n_total = len(rad)
+    check_memory(n_total, rad[0], rad[-1])
     periodic = bc == "periodic"
     pos = np.zeros((n_total, 2))
     level_of, ncell, offset, head, nxt = _grid(rad)
     stats = DTStats()
     t_start = time.perf_counter()
     placed = 0
+    if placed_positions is not None:
+        placed = len(placed_positions)
+        pos[:placed] = placed_positions
+        _grid_insert_all(pos, level_of, placed, ncell, offset, head, nxt)
     bar = tqdm(total=n_total, disable=not progress, unit="disk", desc=f"DT {bc}")
     while placed < n_total:
         t0 = time.perf_counter()
@@ -669,7 +731,8 @@ def pack(radii, bc, rng, *, rebuild_fraction=0.5, max_failures=200_000,
             raise PackingFailed(
                 f"target not reachable: placed {placed} of {n_total} disks; disk {placed} "
                 f"(radius {rad[placed]:.6g}, {rad[placed] / rad[-1]:.4g} a) failed: {why}; "
-                f"{n_total - placed} disks left", placed=placed, radius=float(rad[placed]))
+                f"{n_total - placed} disks left", placed=placed, radius=float(rad[placed]),
+                positions=pos[:placed].copy())
     bar.close()
     stats.wall_seconds = time.perf_counter() - t_start
     meta = {"protocol": "dt", "bc": bc, "triangulation": triangulation, "placement": placement,
@@ -703,7 +766,35 @@ def trim(packing: Packing, edge: float = TrimSettings.trim) -> Packing:
     # part of them inside the unit square, the area fraction an analysis of the square sees
     attrs.update(trim=edge, N_untrimmed=packing.N,
                  phi_square=float(disk_square_overlap(positions, radii).sum()))
-    return Packing(positions=positions, radii=radii, attrs=attrs)
+    out = Packing(positions=positions, radii=radii, attrs=attrs)
+    # what the rescaling makes of a square too small for the packing's disks (phi alone
+    # can exceed 1 in a valid trim: disks overhanging the square are counted whole)
+    if out.N == 0:
+        raise ConfigError(f"trim = {edge:g} keeps no disk: no centre of the {packing.N} lies in "
+                          f"the centred square of edge {edge:g}")
+    R = float(out.radii.max())
+    if R >= 0.5:
+        need = 2.0 * float(packing.radii[keep].max())
+        raise ConfigError(f"trim = {edge:g} keeps {out.N} disks whose largest becomes "
+                          f"{R:.3g} box after rescaling (phi = {out.phi:.3g}): no packing of the "
+                          f"unit square; trim must be above 2 R = {need:.3g}")
+    if out.N < MIN_TRIMMED:
+        log.warning("trim = %g keeps only %d of %d disks: S(q), M(r) and pores of so few "
+                    "disks are noise", edge, out.N, packing.N)
+    return out
+
+
+def phi_steps(phi: float, phi_step: float) -> list[float]:
+    """The packing fractions phi_policy highest may try: phi, phi - phi_step, ... > 0.
+
+    Each is the previous one less ``phi_step``, rounded to 12 decimals (so a phi reads as
+    written: 0.915, not 0.9149999999999999); the last is the first whose next would not
+    be positive.
+    """
+    steps = [float(phi)]
+    while steps[-1] - phi_step > 0.0:
+        steps.append(round(steps[-1] - phi_step, 12))
+    return steps
 
 
 def pack_power_law(disks, bc, make_rng, *, policy="target", phi_step=0.005, progress=False,
@@ -720,7 +811,16 @@ def pack_power_law(disks, bc, make_rng, *, policy="target", phi_step=0.005, prog
         that every attempt (and a rerun) draws the same stream.
     policy : {"target", "highest"}
         ``target``: raise :class:`PackingFailed` if phi is not reached;
-        ``highest``: lower phi by ``phi_step`` until every disk is placed.
+        ``highest``: the highest phi of :func:`phi_steps` at which every disk is
+        placed by a packing from scratch (each with the same stream, so the packing
+        at a phi is the same whichever were tried before). The failed packing at
+        phi is continued at lower phi (:func:`_continued_step`) to guess that step
+        cheaply; packings from scratch at the guess and the step above it confirm
+        it (:func:`_highest_step` searches on if the guess was wrong). Stepping down
+        one phi_step at a time took k + 1 packings for k steps. Where success is
+        monotone in phi (more room never hurts, as in every case measured,
+        benchmarks/results/phi-highest.md) the phi, and so the bits, are those of
+        stepping down.
     options
         Passed to :func:`pack`.
 
@@ -730,8 +830,15 @@ def pack_power_law(disks, bc, make_rng, *, policy="target", phi_step=0.005, prog
         With attributes ``phi_target`` (the requested phi) and ``phi_policy``.
     """
     DTSettings.check_fields(phi_policy=policy)
-    phi = disks.phi
-    while True:
+    steps = phi_steps(disks.phi, phi_step) if policy == "highest" else [disks.phi]
+    t0 = time.perf_counter()
+    failures = {}  # step index -> its PackingFailed
+    tried = []     # step indices in the order tried
+
+    def attempt(k):
+        """The packing at steps[k], or None (its failure kept in ``failures``)."""
+        phi = steps[k]
+        tried.append(k)
         radii = disks.radii * np.sqrt(phi / disks.phi)
         log.info("DT %s: N = %d, D = %g, R/a = %.4g, phi = %.4f", bc, disks.N, disks.D,
                  disks.ratio, phi)
@@ -739,13 +846,78 @@ def pack_power_law(disks, bc, make_rng, *, policy="target", phi_step=0.005, prog
             packing, stats = pack(radii, bc, make_rng(), progress=progress, **options)
         except PackingFailed as err:
             log.warning("%s", err)
-            if policy == "target" or phi - phi_step <= 0.0:
-                raise
-            phi = round(phi - phi_step, 12)
-            continue
+            failures[k] = err
+            return None
         log.info("placed %d disks in %.2f s: %d triangulations (%.2f s), %d candidates "
                  "(%.1f per disk)", disks.N, stats.wall_seconds, stats.triangulations,
                  stats.triangulation_seconds, stats.attempts, stats.attempts / disks.N)
-        packing.attrs.update(attrs or {})
-        packing.attrs.update(phi_policy=policy)
         return packing
+
+    found = attempt(0)
+    if found is None:
+        if len(steps) == 1:
+            raise failures[0]
+        guess = _continued_step(disks, bc, steps, failures[0], make_rng(), options)
+        best, found = _highest_step(attempt, len(steps), guess, failures)
+        log.info("phi_policy highest: phi = %.4f reached (target %.4f) with %d packings "
+                 "from scratch (continuing the failed one pointed at phi = %.4f), %.1f s",
+                 steps[best], steps[0], len(tried), steps[guess], time.perf_counter() - t0)
+    found.attrs.update(attrs or {})
+    found.attrs.update(phi_policy=policy)
+    return found
+
+
+def _continued_step(disks, bc, steps, failure, rng, options) -> int:
+    """The first of ``steps`` at which the failed packing, continued, places every disk.
+
+    The disks placed before the failure shrink (about their centres, so they still do
+    not overlap) to the next phi and the packing goes on from where it stopped, until
+    every disk is placed: a guess of the highest phi reachable from scratch at a
+    fraction of the cost of a packing. Only its step is used: the packing returned is
+    always one made from scratch.
+    """
+    positions = failure.positions
+    # a guess: a failure here need not be as certain as one from scratch
+    options = dict(options, max_failures=max(1, int(options.get(
+        "max_failures", DTSettings.max_failures) * CONTINUED_FAILURES)))
+    for k in range(1, len(steps)):
+        radii = disks.radii * np.sqrt(steps[k] / disks.phi)
+        try:
+            pack(radii, bc, rng, placed_positions=positions, **options)
+            return k
+        except PackingFailed as err:
+            positions = err.positions
+    return len(steps) - 1
+
+
+def _highest_step(attempt, n, guess, failures):
+    """(k, packing): the first step of 0..n-1 at which ``attempt`` succeeds; step 0 failed.
+
+    From the guess: if it fails, gallop down (guess + 1, + 2, + 4, ...) to a success; then
+    gallop up from the success (- 1, - 2, - 4, ...) to a failure; then bisect between
+    the two. A good guess costs two packings (itself and the step above it). Raises the
+    last step's PackingFailed if no step succeeds.
+    """
+    failed, best, found = 0, max(1, min(guess, n - 1)), None
+    d = 1
+    while (found := attempt(best)) is None:
+        if best == n - 1:
+            raise failures[best]
+        failed, best = best, min(best + d, n - 1)
+        d *= 2
+    d = 1
+    while best - failed > 1:
+        k = max(failed + 1, best - d)
+        packing = attempt(k)
+        if packing is None:
+            failed = k
+            break
+        best, found, d = k, packing, 2 * d
+    while best - failed > 1:
+        mid = (failed + best) // 2
+        packing = attempt(mid)
+        if packing is None:
+            failed = mid
+        else:
+            best, found = mid, packing
+    return best, found

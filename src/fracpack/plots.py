@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from .io import output_set
+from .structure import defined_q
 
 
 #: the one look of fracpack's figures (matplotlib rcParams, applied by :func:`styled`)
@@ -190,6 +191,8 @@ def curves_figure(cases, kind: str, *, shift: float = 10.0):
             e = np.full_like(y, np.nan)
         x, y, e = x[start:], y[start:], e[start:]
         ok = np.isfinite(y) & (y > 0)
+        if kind == "S":  # undefined S (periodic shells without a lattice vector), by its flag
+            ok &= defined_q(data)[start:]
         line, = ax.loglog(x[ok], f * y[ok], color=c, lw=1.2)
         line.set_gid(f"curve:{cid}")
         lo, hi = log_band(y, e)
