@@ -105,6 +105,17 @@ def test_report_holds_every_figure_and_table_with_captions(tiny_run):
         assert f'"labels": {{"case": "{case}"}}' in text, case
 
 
+def test_a_job_that_fails_writes_its_error_into_its_own_log(tmp_path):
+    """A failure only a job can see (DT cannot reach phi 0.99 under phi_policy target)."""
+    case = dict(TINY["cases"][1], id="too-dense", phi=0.99, dt={"max_failures": 50})
+    proc = snakemake(tmp_path, {"cases": [case]}, name="fail")
+    assert proc.returncode != 0
+    log = (tmp_path / "results-fail/logs/dt/too-dense/trial-0.log").read_text()
+    assert "phi = 0.9900" in log and "ERROR target not reachable" in log, log[-2000:]
+    assert "Traceback" not in log
+    assert not (tmp_path / "results-fail/too-dense/trial-0/packing.h5").exists()
+
+
 def test_outputs_get_the_umask_permissions(tiny_run):
     mask = os.umask(0o022)
     os.umask(mask)
