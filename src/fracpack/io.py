@@ -639,9 +639,12 @@ def check_packing(packing: Packing) -> None:
                           f"box [0, 1)^2 (the first, disk {k}, at {tuple(pos[k])})")
     if "N" in a and a["N"] != len(radii):
         raise ConfigError(f"attribute N = {a['N']!r} but there are {len(radii)} disks")
-    if packing.phi > 1.0:
-        raise ConfigError(f"phi = {packing.phi:.6g} > 1: the disks' areas add up to more "
-                          f"than the box")
+    # a trimmed packing counts its overhanging disks whole in phi (dt-1575 at 0.92: 1.013);
+    # what it covers of the box is phi_square
+    covered, key = ((float(a["phi_square"]), "phi_square") if "phi_square" in a
+                    else (packing.phi, "phi"))
+    if covered > 1.0:
+        raise ConfigError(f"{key} = {covered:.6g} > 1: the disks cover more than the box")
     i, j, gap = contact_pairs(pos, radii, packing.bc)
     if len(gap):
         rmin = float(radii.min())

@@ -325,7 +325,8 @@ def test_trim_refuses_to_write_an_impossible_packing(tmp_path, capsys):
     with pytest.raises(SystemExit) as exc:
         main(["trim", str(src), "--trim", "0.2", "--out", str(tmp_path / "t.h5"), "--no-gsd"])
     err = capsys.readouterr().err
-    assert exc.value.code == 2 and "not valid, nothing written" in err and "phi = " in err
+    # refused by trim's own check (no packing of the unit square) before the writer's
+    assert exc.value.code == 2 and "no packing of the unit square" in err and "phi = " in err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["big.h5"]
 
 
