@@ -22,6 +22,10 @@ LOG_AXES = ("ratio", "N", "N_min", "m")
 ROWS = (("alpha", r"$\alpha$"), ("D_f", r"$D_f$"))
 
 
+def _axis_name(axis: str) -> str:
+    return {"ratio": "$R/a$", "phi": r"$\varphi$"}.get(axis, axis.split(".")[-1])
+
+
 def _label(axes, values) -> str:
     return ", ".join(f"{a.split('.')[-1]} = {v}" for a, v in zip(axes, values))
 
@@ -95,14 +99,19 @@ def plot_sweep(table_csv, outs, *, x: str, series=(), panels=()) -> None:
                 if x == "D":
                     ax.axline((xs.min(), xs.min()), slope=1, color="0.5", ls="--", lw=0.7)
                 for d in [] if x == "D" else np.unique(_numbers(part, "D")):
-                    ax.axhline(d, color=colour, ls="--", lw=0.7)
+                    # a line per D in its series' colour where D is a series axis
+                    ax.axhline(d, color=colour if "D" in series else "0.5", ls="--", lw=0.7)
     for j, pkey in enumerate(panel_keys):
         if panels:
             axs[0, j].set_title(_label(panels, pkey))
-        axs[1, j].set_xlabel(x.split(".")[-1].replace("ratio", "$R/a$"))
+        axs[1, j].set_xlabel(_axis_name(x))
         for i in range(2):
             if x in LOG_AXES and categories is None:
                 axs[i, j].set_xscale("log")
+                # ticks at the sweep's own values, not at every mantissa of the decade
+                values = np.unique(frame["_x"].to_numpy(float))
+                axs[i, j].set_xticks(values, [f"{v:g}" for v in values])
+                axs[i, j].xaxis.set_minor_locator(plt.NullLocator())
         if categories is not None:
             axs[1, j].set_xticks(range(len(categories)), categories, rotation=30, ha="right")
     for i, (_, label) in enumerate(ROWS):
@@ -110,5 +119,5 @@ def plot_sweep(table_csv, outs, *, x: str, series=(), panels=()) -> None:
     if series:
         axs[0, 0].legend(loc="best")
     fig.suptitle(f"sweep {frame['sweep'].iloc[0]}: exponents against "
-                 f"{x.split('.')[-1]} (dashed: D)" if len(frame) else "empty sweep")
+                 f"{_axis_name(x)} (dashed: D)" if len(frame) else "empty sweep")
     save(fig, outs)

@@ -451,7 +451,11 @@ def sweep_row(sweep: str, axes, values, exponents: dict, pores: dict | None = No
 
 
 def _sweep_table(axes, with_pores: bool, skipped) -> Table:
-    axis_columns = tuple(Column(a, tex_escape(a), lambda r, a=a: str(r[f"set_{a}"]), "l")
+    # an axis named like a column of the values used or reached (phi) is marked "(set)"
+    heads = {c.head.lower() for c in EXPONENTS.columns}
+    axis_columns = tuple(Column(a + (" (set)" if a.lower() in heads else ""),
+                                tex_escape(a + (" (set)" if a.lower() in heads else "")),
+                                lambda r, a=a: str(r[f"set_{a}"]), "l")
                          for a in axes)
     # an axis column replaces Table I's column of the same key (D, protocol, BC); R/a and
     # phi stay: they show the values used and reached beside the configured ones
