@@ -451,17 +451,17 @@ def sweep_row(sweep: str, axes, values, exponents: dict, pores: dict | None = No
 
 
 def _sweep_table(axes, with_pores: bool, skipped) -> Table:
-    # an axis named like a column of the values used or reached (phi) is marked "(set)"
-    heads = {c.head.lower() for c in EXPONENTS.columns}
-    axis_columns = tuple(Column(a + (" (set)" if a.lower() in heads else ""),
-                                tex_escape(a + (" (set)" if a.lower() in heads else "")),
-                                lambda r, a=a: str(r[f"set_{a}"]), "l")
-                         for a in axes)
     # an axis column replaces Table I's column of the same key (D, protocol, BC); R/a and
     # phi stay: they show the values used and reached beside the configured ones
     shown = [c for c in EXPONENTS.columns
              if not (c.head in ("D", "protocol", "BC") and c.head.lower() in
                      {a.lower() for a in axes})]
+    # an axis named like a column of the values used or reached (phi) is marked "(set)"
+    heads = {c.head.lower() for c in shown}
+    axis_columns = tuple(Column(a + (" (set)" if a.lower() in heads else ""),
+                                tex_escape(a + (" (set)" if a.lower() in heads else "")),
+                                lambda r, a=a: str(r[f"set_{a}"]), "l")
+                         for a in axes)
     pore_columns = ()
     if with_pores:
         pore_columns = tuple(c for c in PORES.columns[len(_LEADING) + 2:]
