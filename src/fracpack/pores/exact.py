@@ -24,6 +24,15 @@ WALLS = ("x = 0", "x = 1", "y = 0", "y = 1")
 
 
 @njit(cache=True, inline="always")
+def _min_image(dx, dy, periodic):
+    """The offset (dx, dy) between two points, by minimum image in a periodic unit box."""
+    if periodic:
+        dx -= round(dx)
+        dy -= round(dy)
+    return dx, dy
+
+
+@njit(cache=True, inline="always")
 def _wall_line(w):
     # Wall w (index into WALLS) as the tangency condition n.p - rho = d, with n
     # its inward unit normal: rho is the distance of p from the wall line.
@@ -86,11 +95,7 @@ def _clearance_ok(x, y, rho, positions, radii, offsets, items, G, tol, periodic)
             c = (cy % G) * G + (cx % G)
             for t in range(offsets[c], offsets[c + 1]):
                 k = items[t]
-                dx = x - positions[k, 0]
-                dy = y - positions[k, 1]
-                if periodic:
-                    dx -= round(dx)
-                    dy -= round(dy)
+                dx, dy = _min_image(x - positions[k, 0], y - positions[k, 1], periodic)
                 gap = math.sqrt(dx * dx + dy * dy) - radii[k]
                 if gap < rho - tol:
                     return False
@@ -369,11 +374,7 @@ def _first_of_each_circle(rows, order, starts, periodic):
                 rb = order[b]
                 if rb >= ra or not keep[rb]:
                     continue
-                dx = rows[ra, 0] - rows[rb, 0]
-                dy = rows[ra, 1] - rows[rb, 1]
-                if periodic:
-                    dx -= round(dx)
-                    dy -= round(dy)
+                dx, dy = _min_image(rows[ra, 0] - rows[rb, 0], rows[ra, 1] - rows[rb, 1], periodic)
                 tol = _same_place(max(rows[ra, 2], rows[rb, 2]))
                 if abs(dx) <= tol and abs(dy) <= tol:
                     keep[ra] = False
@@ -440,11 +441,7 @@ def _intrudes(x, y, rho, gen, positions, radii, tol, periodic):
     if gen >= N:
         nx, ny, d = _wall_line(gen - N)
         return nx * x + ny * y - d < rho - tol
-    dx = x - positions[gen, 0]
-    dy = y - positions[gen, 1]
-    if periodic:
-        dx -= round(dx)
-        dy -= round(dy)
+    dx, dy = _min_image(x - positions[gen, 0], y - positions[gen, 1], periodic)
     return math.sqrt(dx * dx + dy * dy) - radii[gen] < rho - tol
 
 
@@ -461,11 +458,7 @@ def _try_third(l, k, g, c, x0, y0, rho0, ex, ey, side, best, positions, radii, o
         return best
     g[2] = l
     if l < N:
-        dx = positions[l, 0] - x0
-        dy = positions[l, 1] - y0
-        if periodic:
-            dx -= round(dx)
-            dy -= round(dy)
+        dx, dy = _min_image(positions[l, 0] - x0, positions[l, 1] - y0, periodic)
         c[2, 0], c[2, 1] = x0 + dx, y0 + dy
     sol = _apollonius(g, c, radii)
     same = _same_place(rho0)
@@ -524,11 +517,7 @@ def _edge_end(i, j, k, x0, y0, rho0, positions, radii, offsets, items, G, period
     g[0], g[1] = i, j
     for v in range(2):
         if g[v] < N:
-            dx = positions[g[v], 0] - x0
-            dy = positions[g[v], 1] - y0
-            if periodic:
-                dx -= round(dx)
-                dy -= round(dy)
+            dx, dy = _min_image(positions[g[v], 0] - x0, positions[g[v], 1] - y0, periodic)
             c[v, 0], c[v, 1] = x0 + dx, y0 + dy
     if j >= N:
         nx, ny, _ = _wall_line(j - N)
@@ -541,11 +530,7 @@ def _edge_end(i, j, k, x0, y0, rho0, positions, radii, offsets, items, G, period
     if k >= 0:
         ck = np.zeros(2)
         if k < N:
-            dx = positions[k, 0] - x0
-            dy = positions[k, 1] - y0
-            if periodic:
-                dx -= round(dx)
-                dy -= round(dy)
+            dx, dy = _min_image(positions[k, 0] - x0, positions[k, 1] - y0, periodic)
             ck[0], ck[1] = x0 + dx, y0 + dy
         gix, giy = _gradient(i, c[0], x0, y0, radii)
         gjx, gjy = _gradient(j, c[1], x0, y0, radii)
@@ -585,11 +570,8 @@ def _gap(d, l, positions, radii, periodic):
     if l >= N:
         nx, ny, w = _wall_line(l - N)
         return nx * positions[d, 0] + ny * positions[d, 1] - w - radii[d], -nx, -ny
-    dx = positions[l, 0] - positions[d, 0]
-    dy = positions[l, 1] - positions[d, 1]
-    if periodic:
-        dx -= round(dx)
-        dy -= round(dy)
+    dx, dy = _min_image(positions[l, 0] - positions[d, 0], positions[l, 1] - positions[d, 1],
+                        periodic)
     h = math.sqrt(dx * dx + dy * dy)
     return h - radii[d] - radii[l], dx / h, dy / h
 
