@@ -125,3 +125,17 @@ def test_a_point_equal_to_a_listed_case_is_that_case():
     s2 = scene({"name": "a", "base": BASE, "product": {"D": [1.4, 1.5]}},
                {"name": "b", "base": BASE, "product": {"D": [1.5, 1.6]}})
     assert s2.sweeps["b"].case_ids[0] == "a-D1.5" and len(s2.cases) == 3
+
+
+def test_a_label_axis_names_points_without_becoming_a_case_key():
+    """configs/protocol-matrix.yaml zips several of the study's cases under a label."""
+    s = scene({"name": "m", "base": {k: v for k, v in BASE.items() if k != "D"},
+               "id": "{label}-{dt.placement}",
+               "zip": {"label": ["low", "high"], "D": [1.3, 1.7]},
+               "product": {"dt.placement": ["uniform", "contact"]}})
+    sw = s.sweeps["m"]
+    assert sw.case_ids == ["low-uniform", "low-contact", "high-uniform", "high-contact"]
+    assert [s.cases[c].dt.D for c in sw.case_ids] == [1.3, 1.3, 1.7, 1.7]
+    assert [v[0] for _, v in sw.points] == ["low", "low", "high", "high"]
+    matrix = read_scene(yaml.safe_load(open("configs/protocol-matrix.yaml")))
+    assert "dt-1575-trim-dt-1575-contact" in matrix.sweeps["matrix-trim"].case_ids
