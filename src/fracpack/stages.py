@@ -284,21 +284,20 @@ def sweep_table(case_curves, stem, *, sweep: str, axes, values, pore_summaries=N
     if len(values) != len(case_curves) or any(len(v) != len(axes) for v in values):
         raise ConfigError(f"sweep {sweep}: give one point of {len(axes)} axis values per "
                           f"curves file ({len(case_curves)} files, {len(values)} points)")
+    if pore_summaries and len(pore_summaries) != len(case_curves):
+        raise ConfigError(f"sweep {sweep}: give one pore summary per curves file")
+    outs = table_paths(stem)
     io.check_outputs({"curves": list(case_curves), "pores": list(pore_summaries or [])},
-                     {"--out": table_paths(stem)})
+                     {"--out": outs})
     cases = _read_cases(case_curves, FITTED_CURVES)
     pores = [None] * len(cases)
     if pore_summaries:
-        if len(pore_summaries) != len(cases):
-            raise ConfigError(f"sweep {sweep}: give one pore summary per curves file")
         pores = [tables.pores_row(cid, attrs)
                  for cid, _, attrs in _read_cases(pore_summaries, io.PORE_SUMMARY)]
     rows = [tables.sweep_row(sweep, axes, v, tables.exponent_row(cid, data, attrs), p)
             for v, (cid, data, attrs), p in zip(values, cases, pores)]
-    stem = str(stem)
-    tables.write_sweep(rows, axes, stem + ".csv", stem + ".md", stem + ".tex",
-                       with_pores=bool(pore_summaries), skipped=skipped)
-    log.info("wrote %s (.md, .tex): sweep %s, %d points, %d left out", stem + ".csv", sweep,
+    tables.write_sweep(rows, axes, *outs, with_pores=bool(pore_summaries), skipped=skipped)
+    log.info("wrote %s (.md, .tex): sweep %s, %d points, %d left out", outs[0], sweep,
              len(rows), len(skipped))
     return rows
 
