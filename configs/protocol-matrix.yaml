@@ -8,12 +8,13 @@ results: results/protocol-matrix
 sweeps:
   - name: matrix
     id: "{label}-{dt.placement}"
-    base: {protocol: dt, phi: 0.955, phi_policy: highest, trials: 20, seed: 1303, sigma_r: 0.2}
+    base: {protocol: dt, phi_policy: highest, trials: 20, seed: 1303, sigma_r: 0.2}
     zip:
       label: [dt-292, dt-1575, dt-2500, dt-d17, dt-d19]
       D: [1.5, 1.5, 1.5, 1.7, 1.9]
       N: [125000, 125000, 125000, 483000, 900000]
       ratio: [292, 1575, 2500, 2205, 1361]
+      phi: [0.955, 0.983, 0.987, 0.961, 0.904]
       bc: [periodic, zero, periodic, zero, zero]
       fit.q: [[5.79, 65], [5.12, 107.12], [5.96, 197], [3.71, 58.55], [2.68, 56.33]]
       fit.r: [[0.00909, 0.110], [0.0140, 0.177], [0.00422, 0.121], [0.028, 0.333],
