@@ -294,7 +294,8 @@ def _run_sweep_table(args) -> int:
         skipped.append((_points([values], len(args.axes), "--skipped")[0], why))
     stages.sweep_table(args.cases, args.out, sweep=args.sweep, axes=args.axes,
                        values=_points(args.point, len(args.axes), "--point"),
-                       pore_summaries=args.pores, skipped=skipped)
+                       pore_summaries=args.pores, pores_per_point=args.pores_per_point,
+                       skipped=skipped)
     return 0
 
 
@@ -309,7 +310,10 @@ def _add_sweep(sub) -> None:
     p.add_argument("--point", action="append", required=True, metavar="V1,V2,...",
                    help="axis values of one point, once per curves file, in their order")
     p.add_argument("--pores", nargs="+", metavar="SUMMARY.h5",
-                   help="the points' pore summaries (same order)")
+                   help="the points' pore summaries (same order; K per point with "
+                        "--pores-per-point K: one per reading)")
+    p.add_argument("--pores-per-point", type=int, default=1, metavar="K",
+                   help="pore summaries per point, its readings (default 1): a row each")
     p.add_argument("--skipped", action="append", default=[], metavar="V1,V2,...=WHY",
                    help="a point left out and why (repeatable)")
     p.add_argument("--out", required=True, metavar="STEM", help="output path without suffix")

@@ -31,9 +31,9 @@ from pathlib import Path
 from .cp import CPParams
 from . import sweep as sweeps
 from .disks import ConfigError, check_range, power_law_disks, resolve_counts
-from .settings import (DTSettings, ErosionSettings, FitSettings, GapSettings, PoreSettings,
-                       ReportSettings, Settings, StructureSettings, TrimSettings, document,
-                       setting)
+from .settings import (MAX_TRIALS, DTSettings, ErosionSettings, FitSettings, GapSettings,
+                       PoreSettings, ReportSettings, Settings, StructureSettings, TrimSettings,
+                       document, setting)
 
 PROTOCOLS = ("dt", "trim", "cp", "dtcp", "gap")
 #: protocols whose packings are made by DT (CP and DT+CP: the DT start packing)
@@ -42,9 +42,6 @@ DT_PROTOCOLS = ("dt", "cp", "dtcp")
 CP_SCHEDULER = {"runtime": 60, "mem_mb": 2000}
 TOP_KEYS = ("results", "cases", "sweeps", "structure", "pores", "cp", "report")
 ID_PATTERN = r"[A-Za-z0-9][A-Za-z0-9._-]*"
-#: most trials of one case: Snakemake's DAG holds a few jobs per trial (a dry run of one
-#: case took 18 s at 3000 trials and did not finish in 190 s, 1.2 GB, at 30000)
-MAX_TRIALS = 1000
 
 
 @document
@@ -136,6 +133,15 @@ class Scene:
         pore figures; sweep points have theirs in their sweep table)."""
         ids = self.listed if listed else self.cases
         return [cid for cid in ids if self.cases[cid].keys.pores]
+
+    def pore_trials(self, case_id: str) -> int:
+        """How many trials of a case get pores: the first ``pores.trials`` (all by default)."""
+        n = self.n_trials(case_id)
+        return n if self.pores.trials is None else min(n, self.pores.trials)
+
+    def pore_readings(self) -> list[str]:
+        """The pore readings: the main one (``pores.count``), then ``pores.readings``."""
+        return [self.pores.reading, *(self.pores.readings or ())]
 
     def packing_figure_cases(self) -> list[str]:
         """The cases that get a packing picture: those named, every listed case by default."""

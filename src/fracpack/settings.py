@@ -38,6 +38,11 @@ NAMES = "names"    # list of strings (case ids)
 TRIANGULATIONS = ("power", "delaunay")
 PLACEMENTS = ("uniform", "contact")
 PHI_POLICIES = ("target", "highest")
+#: most trials of one case: Snakemake's DAG holds a few jobs per trial (a dry run of one
+#: case took 18 s at 3000 trials and did not finish in 190 s, 1.2 GB, at 30000)
+MAX_TRIALS = 1000
+#: readings of the erosion pores: the pixel counts and the exact (continuum) pores
+READINGS = COUNTS + ("exact",)
 #: most points of an S(q) or M(r) grid (the default is 300; the pair counter keeps
 #: 8 * threads * 4 histogram bins per r value)
 MAX_GRID = 100_000
@@ -45,7 +50,7 @@ MAX_GRID = 100_000
 
 def setting(default=dataclasses.MISSING, help_text="", *, kind=None, low=-math.inf,
             high=math.inf, low_open=True, high_open=True, choices=None, optional=False,
-            auto=False, case_level=False, config=True):
+            auto=False, case_level=False, config=True, cli=True):
     """A settings field: its default, help and rule.
 
     Parameters
@@ -60,25 +65,27 @@ def setting(default=dataclasses.MISSING, help_text="", *, kind=None, low=-math.i
     low, high, low_open, high_open
         Allowed range of a number (ints: closed ``[low, high]``).
     choices : tuple, optional
-        The allowed values.
+        The allowed values (of each name, for :data:`NAMES`).
     optional : bool
         None is allowed (it means: not given).
     auto : bool
         For a :data:`PAIR`: the upper end may be None ('auto').
     case_level, config
         Where the field is in the workflow config (see the module docstring).
+    cli : bool
+        The field is a command-line option (False: a workflow setting only).
     """
     if kind is None:
         kind = type(default)
     meta = {"help": help_text, "kind": kind, "low": low, "high": high, "low_open": low_open,
             "high_open": high_open, "choices": choices, "optional": optional, "auto": auto,
-            "case_level": case_level, "config": config}
+            "case_level": case_level, "config": config, "cli": cli}
     return dataclasses.field(default=default, metadata=meta)
 
 
 _RULE_DEFAULTS = {"help": "", "low": -math.inf, "high": math.inf, "low_open": True,
                   "high_open": True, "choices": None, "optional": False, "auto": False,
-                  "case_level": False, "config": True}
+                  "case_level": False, "config": True, "cli": True}
 
 
 def _meta(f) -> dict:
@@ -99,6 +106,13 @@ def _check_field(name: str, value, m) -> None:
         if m["optional"]:
             return
         raise ConfigError(f"{name} is required")
+    if m["choices"] is not None and kind == NAMES:
+        _check_field(name, value, dict(m, choices=None))
+        for v in value:
+            _check_field(name, v, dict(m, kind=str))
+        if len(set(value)) < len(value):
+            raise ConfigError(f"{name} = {list(value)} names a value twice")
+        return
     if m["choices"] is not None:
         if isinstance(value, bool) or value not in m["choices"]:
             raise ConfigError(f"{name} = {value!r} is not allowed; choose one of {m['choices']}")
@@ -245,9 +259,9 @@ class Settings:
     def add_arguments(cls, parser, *, prefix: str = "", skip=(), optional=()) -> None:
         """Add one option per field, ``--<prefix><name>``; ``optional`` fields default to None."""
         for f in dataclasses.fields(cls):
-            if f.name in skip:
-                continue
             m = _meta(f)
+            if f.name in skip or not m["cli"]:
+                continue
             has_default = f.default is not dataclasses.MISSING and f.name not in optional
             default = f.default if has_default else None
             shown = (f" (default {_cli_text(default, m)})" if default is not None else
@@ -277,7 +291,7 @@ class Settings:
         """The settings given by the options of :meth:`add_arguments`, validated."""
         values = {}
         for f in dataclasses.fields(cls):
-            if f.name in skip or f.name in given:
+            if f.name in skip or f.name in given or not _meta(f)["cli"]:
                 continue
             v = getattr(args, cls._dest(f.name))
             if _meta(f)["kind"] == PAIR and v is not None:
@@ -290,7 +304,7 @@ class Settings:
         out = []
         for f in dataclasses.fields(self):
             v = getattr(self, f.name)
-            if f.name in skip or v is None or v is False:
+            if f.name in skip or v is None or v is False or not _meta(f)["cli"]:
                 continue
             out.append("--" + prefix + f.name.replace("_", "-"))
             if v is not True:
@@ -308,7 +322,9 @@ class Settings:
             if not m["config"]:
                 continue
             kind = m["kind"]
-            if m["choices"] is not None:
+            if m["choices"] is not None and kind == NAMES:
+                p = {"type": "array", "items": {"enum": list(m["choices"])}, "uniqueItems": True}
+            elif m["choices"] is not None:
                 p = {"enum": list(m["choices"])}
             elif kind in (int, float):
                 p = _json_number(m, kind)
@@ -549,6 +565,28 @@ class PoreSettings(Settings):
                                     auto=True)
     exact: bool = setting(False, "pixel-free pores: circles tangent to three disks or walls",
                           config=False)
+    trials: int | None = setting(None, "pores of the first TRIALS trials of each case with "
+                                       "pores (null: every trial)", kind=int, low=1,
+                                 high=MAX_TRIALS, optional=True, cli=False)
+    readings: list | None = setting(None, "further readings of the same trials, each with its "
+                                          "own files and table rows: exact (the continuum "
+                                          "pores) or a count other than `count`", kind=NAMES,
+                                    choices=READINGS, optional=True, cli=False)
+
+    def _check(self) -> None:
+        if self.readings and self.count in self.readings:
+            raise ConfigError(f"pores.readings = {list(self.readings)} repeats pores.count = "
+                              f"{self.count!r}, the main reading")
+
+    @property
+    def reading(self) -> str:
+        """This reading's name: ``exact`` or the count."""
+        return "exact" if self.exact else self.count
+
+    def for_reading(self, name: str):
+        """The settings of one packing's reading ``name`` (one of :data:`READINGS`)."""
+        return self.replace(exact=name == "exact", count=self.count if name == "exact" else name,
+                            readings=None)
 
     def check_packing(self, a: float) -> None:
         """The raster must resolve the smallest disk (radius ``a``, box units): a >= 1 pixel.

@@ -264,8 +264,8 @@ def exponents_table(case_curves, stem) -> list[dict]:
 
 
 def sweep_table(case_curves, stem, *, sweep: str, axes, values, pore_summaries=None,
-                skipped=()) -> list[dict]:
-    """A sweep's table, STEM.csv/.md/.tex: one row per point, from its case files; the rows.
+                pores_per_point: int = 1, skipped=()) -> list[dict]:
+    """A sweep's table, STEM.csv/.md/.tex: one row per point (and pore reading); the rows.
 
     Parameters
     ----------
@@ -276,7 +276,9 @@ def sweep_table(case_curves, stem, *, sweep: str, axes, values, pore_summaries=N
     values : sequence of sequence of str
         Each point's axis values as configured.
     pore_summaries : list of path, optional
-        The points' pore summaries (same order): the table gets Table II's columns.
+        The points' pore summaries, ``pores_per_point`` for each point (its readings), in
+        the points' order: the table gets Table II's columns, a row per point and reading.
+    pores_per_point : int
     skipped : sequence of (values, why)
     """
     from . import tables
@@ -284,18 +286,26 @@ def sweep_table(case_curves, stem, *, sweep: str, axes, values, pore_summaries=N
     if len(values) != len(case_curves) or any(len(v) != len(axes) for v in values):
         raise ConfigError(f"sweep {sweep}: give one point of {len(axes)} axis values per "
                           f"curves file ({len(case_curves)} files, {len(values)} points)")
-    if pore_summaries and len(pore_summaries) != len(case_curves):
-        raise ConfigError(f"sweep {sweep}: give one pore summary per curves file")
+    if pore_summaries and (pores_per_point < 1
+                           or len(pore_summaries) != pores_per_point * len(case_curves)):
+        raise ConfigError(f"sweep {sweep}: give {pores_per_point} pore summaries per curves "
+                          f"file ({len(case_curves)} files, {len(pore_summaries)} summaries)")
     outs = table_paths(stem)
     io.check_outputs({"curves": list(case_curves), "pores": list(pore_summaries or [])},
                      {"--out": outs})
     cases = _read_cases(case_curves, FITTED_CURVES)
-    pores = [None] * len(cases)
+    pores = [[None]] * len(cases)
     if pore_summaries:
-        pores = [tables.pores_row(cid, attrs)
-                 for cid, _, attrs in _read_cases(pore_summaries, io.PORE_SUMMARY)]
+        read = [tables.pores_row(cid, attrs)
+                for cid, _, attrs in _read_cases(pore_summaries, io.PORE_SUMMARY)]
+        pores = [read[k:k + pores_per_point] for k in range(0, len(read), pores_per_point)]
+        for (cid, _, _), point in zip(cases, pores):
+            other = [p["case"] for p in point if p["case"] != cid]
+            if other:
+                raise ConfigError(f"sweep {sweep}: the pore summaries of point {cid} are of "
+                                  f"case {other[0]}: give them in the points' order")
     rows = [tables.sweep_row(sweep, axes, v, tables.exponent_row(cid, data, attrs), p)
-            for v, (cid, data, attrs), p in zip(values, cases, pores)]
+            for v, (cid, data, attrs), point in zip(values, cases, pores) for p in point]
     tables.write_sweep(rows, axes, *outs, with_pores=bool(pore_summaries), skipped=skipped)
     log.info("wrote %s (.md, .tex): sweep %s, %d points, %d left out", outs[0], sweep,
              len(rows), len(skipped))

@@ -404,14 +404,26 @@ def _pore_notes(rows):
     return notes
 
 
-PORES = Table(
-    csv=PORE_COLUMNS,
-    columns=_LEADING + (
-        Column("N/1e3", r"$N/10^3$", _number("N", 4, 1e-3)),
-        Column("R/a", r"$R/a$", _number("ratio", 4)))
-    + tuple(Column(head, tex, _scaled(key, scale)) for key, head, tex, scale in PORE_PARAMETERS)
-    + (Column("alpha", r"$\alpha$", lambda r: value_error(r["alpha"], r["alpha_err"])),),
-    notes=_pore_notes)
+#: the pore reading of a row (its count, or exact), shown where a table holds several
+READING = Column("pores", "pores", lambda r: str(r["count"]), "l")
+_PORE_VALUES = (tuple(Column(head, tex, _scaled(key, scale))
+                      for key, head, tex, scale in PORE_PARAMETERS))
+
+
+def _several_readings(rows) -> bool:
+    """The rows hold more than one pore reading (the tables then show a pores column)."""
+    return len({r["count"] for r in rows}) > 1
+
+
+def _pores_table(rows) -> Table:
+    return Table(
+        csv=PORE_COLUMNS,
+        columns=_LEADING + ((READING,) if _several_readings(rows) else ()) + (
+            Column("N/1e3", r"$N/10^3$", _number("N", 4, 1e-3)),
+            Column("R/a", r"$R/a$", _number("ratio", 4)))
+        + _PORE_VALUES
+        + (Column("alpha", r"$\alpha$", lambda r: value_error(r["alpha"], r["alpha_err"])),),
+        notes=_pore_notes)
 
 
 def write_pores(summaries, csv_path, md_path, tex_path, alpha=None) -> None:
@@ -427,7 +439,7 @@ def write_pores(summaries, csv_path, md_path, tex_path, alpha=None) -> None:
     """
     alpha = alpha or {}
     rows = [pores_row(cid, at, alpha.get(cid)) for cid, at in summaries]
-    write_table(rows, PORES, csv_path, md_path, tex_path)
+    write_table(rows, _pores_table(rows), csv_path, md_path, tex_path)
 
 
 # ----------------------------------------------------------------------------
@@ -436,9 +448,10 @@ def write_pores(summaries, csv_path, md_path, tex_path, alpha=None) -> None:
 
 #: CSV columns of a sweep table after its axis columns (``set_<axis>``)
 SWEEP_COLUMNS = ("sweep",) + COLUMNS
-#: pore columns of a sweep table with pores (Table II's parameters, errors and fit ranges)
-SWEEP_PORE_COLUMNS = tuple(k for k in PORE_COLUMNS[PORE_COLUMNS.index("count"):]
-                           if not k.startswith("alpha"))
+#: pore columns of a sweep table with pores: the trials with pores, then Table II's
+#: reading, parameters, errors and fit ranges
+SWEEP_PORE_COLUMNS = ("pore_trials",) + tuple(
+    k for k in PORE_COLUMNS[PORE_COLUMNS.index("count"):] if not k.startswith("alpha"))
 
 
 def sweep_row(sweep: str, axes, values, exponents: dict, pores: dict | None = None) -> dict:
@@ -446,11 +459,11 @@ def sweep_row(sweep: str, axes, values, exponents: dict, pores: dict | None = No
     with ``pores`` (a Table II row, :func:`pores_row`), its pore columns."""
     row = {"sweep": sweep, **{f"set_{a}": v for a, v in zip(axes, values)}, **exponents}
     if pores is not None:
-        row.update({k: pores[k] for k in SWEEP_PORE_COLUMNS})
+        row.update({k: pores[k] for k in SWEEP_PORE_COLUMNS[1:]}, pore_trials=pores["trials"])
     return row
 
 
-def _sweep_table(axes, with_pores: bool, skipped) -> Table:
+def _sweep_table(axes, with_pores: bool, skipped, rows) -> Table:
     # an axis column replaces Table I's column of the same key (D, protocol, BC); R/a and
     # phi stay: they show the values used and reached beside the configured ones
     shown = [c for c in EXPONENTS.columns
@@ -464,8 +477,9 @@ def _sweep_table(axes, with_pores: bool, skipped) -> Table:
                          for a in axes)
     pore_columns = ()
     if with_pores:
-        pore_columns = tuple(c for c in PORES.columns[len(_LEADING) + 2:]
-                             if c.head != "alpha")
+        pore_columns = (((READING,) if _several_readings(rows) else ())
+                        + (Column("pore trials", "pore trials", lambda r: str(r["pore_trials"])),)
+                        + _PORE_VALUES)
 
     def notes(rows):
         out = _exponent_notes(rows) + (_pore_notes(rows)[:-1] if with_pores else [])
@@ -490,9 +504,10 @@ def write_sweep(rows, axes, csv_path, md_path, tex_path, *, with_pores=False,
         The sweep's axes; the CSV holds each as ``set_<axis>`` (the configured value,
         beside the value used: ``ratio`` is N0^(1/D), ``phi`` the one reached).
     with_pores : bool
-        The rows hold pore columns.
+        The rows hold pore columns (with several readings: a row per point and reading).
     skipped : sequence of (values, why)
         Points left out, listed in the notes.
     """
-    write_table(rows, _sweep_table(tuple(axes), with_pores, tuple(skipped)),
+    rows = list(rows)
+    write_table(rows, _sweep_table(tuple(axes), with_pores, tuple(skipped), rows),
                 csv_path, md_path, tex_path)

@@ -132,3 +132,20 @@ def test_attrs_are_the_fields():
     assert set(CPParams().attrs()) == {f"cp_{f.name}" for f in dataclasses.fields(CPParams)
                                        if f.name not in ("threads", "ranks", "launcher",
                                                          "restart_every")}
+
+
+def test_pore_readings_are_checked_and_stay_off_the_command_line():
+    s = PoreSettings(pixels=512, trials=5, readings=["exact", "sequential"]).validated()
+    assert s.reading == "pixels"
+    assert s.for_reading("exact") == PoreSettings(pixels=512, trials=5, exact=True)
+    assert s.for_reading("sequential").count == "sequential"
+    assert "--readings" not in s.to_argv() and "--trials" not in s.to_argv()
+    options = build_parser().parse_args(["pores", "p.h5", "--out", "x.h5"])
+    assert not hasattr(options, "pores_readings") and not hasattr(options, "pores_trials")
+    for bad, words in (({"readings": ["exakt"]}, ("pores.readings", "'exakt'", "exact")),
+                       ({"readings": ["pixels"]}, ("pores.readings", "main reading")),
+                       ({"readings": ["exact", "exact"]}, ("pores.readings", "twice")),
+                       ({"trials": 0}, ("pores.trials", "[1, 1000]"))):
+        with pytest.raises(ConfigError) as err:
+            PoreSettings(**bad).validated()
+        assert all(w in str(err.value) for w in words), str(err.value)

@@ -131,14 +131,32 @@ def structure_targets():
 
 
 # ---- pores (pores.smk)
+# A case's main reading (the `pores` block) is in trial-K/pores.h5 and pores-summary.h5;
+# each of `pores.readings` in trial-K/pores-READING.h5 and pores-summary-READING.h5.
+
+
+def reading_suffixes():
+    """The file-name suffix of each pore reading: "" for the main one, "-READING" after."""
+    main, *others = SCENE.pore_readings()
+    return ["", *(f"-{r}" for r in others)]
+
+
+def reading_pattern():
+    """Wildcard regex of the reading suffixes (the empty one included)."""
+    return "(" + "|".join(map(re.escape, reading_suffixes())) + ")"
+
+
+def reading_settings(wildcards):
+    name = wildcards.reading.removeprefix("-")
+    return SCENE.pores.for_reading(name) if name else SCENE.pores.replace(readings=None)
 
 
 def pores_options(wildcards):
-    return SCENE.pores.to_argv()
+    return reading_settings(wildcards).to_argv()
 
 
 def pores_mem_mb(wildcards):
-    return SCENE.pores.memory_mb()
+    return reading_settings(wildcards).memory_mb()
 
 
 def erosion_mem_mb(wildcards):
@@ -153,9 +171,13 @@ def erosion_options(wildcards):
             f"--case {erosion_case()}")
 
 
+def pore_trial_paths(case_id, name):
+    return trial_paths(case_id, name)[:SCENE.pore_trials(case_id)]
+
+
 def pores_summary_inputs(wildcards):
-    return {"pores": trial_paths(wildcards.case, "pores.h5"),
-            "packings": trial_paths(wildcards.case, "packing.h5")}
+    return {"pores": pore_trial_paths(wildcards.case, f"pores{wildcards.reading}.h5"),
+            "packings": pore_trial_paths(wildcards.case, "packing.h5")}
 
 
 def erosion_case():
@@ -167,8 +189,15 @@ def erosion_packing(wildcards):
     return f"{RESULTS}/{erosion_case()}/trial-0/packing.h5"
 
 
-def pores_summaries():
-    return [f"{RESULTS}/{cid}/pores-summary.h5" for cid in SCENE.pore_case_ids(listed=True)]
+def pore_summary_paths(case_ids, suffixes=None):
+    """Each case's pore summaries, one per reading (default: all), case by case."""
+    return [f"{RESULTS}/{cid}/pores-summary{suffix}.h5" for cid in case_ids
+            for suffix in (reading_suffixes() if suffixes is None else suffixes)]
+
+
+def pores_summaries(suffixes=None):
+    """The listed pore cases' summaries (Table II: every reading; figures: the main one)."""
+    return pore_summary_paths(SCENE.pore_case_ids(listed=True), suffixes)
 
 
 def pores_targets():
@@ -191,7 +220,7 @@ def sweep_inputs(wildcards):
     ids = SCENE.sweeps[wildcards.sweep].case_ids
     out = {"curves": [f"{RESULTS}/{cid}/curves.h5" for cid in ids]}
     if sweep_has_pores(wildcards.sweep):
-        out["pores"] = [f"{RESULTS}/{cid}/pores-summary.h5" for cid in ids]
+        out["pores"] = pore_summary_paths(ids)
     return out
 
 
@@ -203,7 +232,7 @@ def sweep_table_options(wildcards, input):
     words += [w for values, why in s.skipped
               for w in ("--skipped", f"{fsweep.values_text(values)}={why}")]
     if sweep_has_pores(wildcards.sweep):
-        words += ["--pores", *input.pores]
+        words += ["--pores", *input.pores, "--pores-per-point", str(len(reading_suffixes()))]
     return shlex.join(words)
 
 

@@ -1,20 +1,22 @@
 # Pore-size analysis (docs/methods.md section 6): per trial, per case, Table II and figures.
 # Config: the `pores` block (fracpack.settings.PoreSettings) with its `erosion` block
-# (ErosionSettings), and per case `pores: true`.
+# (ErosionSettings), and per case `pores: true`. Each reading of `pores.readings` has its
+# own files, suffix -READING (common.smk, reading_suffixes), and its own Table II rows.
 
 
 rule pores:
     input:
         f"{RESULTS}/{{case}}/trial-{{trial}}/packing.h5",
     output:
-        f"{RESULTS}/{{case}}/trial-{{trial}}/pores.h5",
+        f"{RESULTS}/{{case}}/trial-{{trial}}/pores{{reading}}.h5",
     wildcard_constraints:
         case=id_pattern(SCENE.pore_case_ids()),
         trial=r"\d+",
+        reading=reading_pattern(),
     params:
         options=pores_options,
     log:
-        f"{LOGS}/pores/{{case}}/trial-{{trial}}.log",
+        f"{LOGS}/pores/{{case}}/trial-{{trial}}{{reading}}.log",
     conda:
         "../../envs/fracpack.yaml"
     threads: 2
@@ -30,9 +32,11 @@ rule pores_summary:
     input:
         unpack(pores_summary_inputs),
     output:
-        f"{RESULTS}/{{case}}/pores-summary.h5",
+        f"{RESULTS}/{{case}}/pores-summary{{reading}}.h5",
+    wildcard_constraints:
+        reading=reading_pattern(),
     log:
-        f"{LOGS}/pores_summary/{{case}}.log",
+        f"{LOGS}/pores_summary/{{case}}{{reading}}.log",
     conda:
         "../../envs/fracpack.yaml"
     threads: 1
@@ -70,7 +74,7 @@ rule pores_table:
 
 rule pores_figures:
     input:
-        summaries=pores_summaries(),
+        summaries=pores_summaries([""]),
         packing=erosion_packing,
     output:
         distributions=[report(f"{RESULTS}/figures/pores-distributions.png",

@@ -546,6 +546,22 @@ properties:
             - 'null'
           - const: auto
         description: 'D_c fit range in units of a; HI ''auto'' (null): R/a (none: 1 auto)'
+      trials:
+        type: integer
+        minimum: 1
+        maximum: 1000
+        description: 'pores of the first TRIALS trials of each case with pores (null: every trial)'
+      readings:
+        type: array
+        items:
+          enum:
+          - pixels
+          - islands
+          - sequential
+          - exact
+        uniqueItems: true
+        description: 'further readings of the same trials, each with its own files and table rows: exact
+          (the continuum pores) or a count other than `count`'
       erosion:
         type: object
         additionalProperties: false
