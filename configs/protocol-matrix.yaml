@@ -1,14 +1,16 @@
 # The study's six DT cases (docs/methods.md section 7) with each DT placement rule (issue 13,
-# config 3): exponents over 20 trials; pores (exact and pixels, P = 16384) over the first 5
-# trials are a separate pores run of the same packings. Sweep "matrix" holds the five
-# untrimmed cases x rules, sweep "matrix-trim" the trimmed copies of dt-1575 per rule.
+# config 3): exponents over 20 trials; pores of the first 5 trials by the three pixel
+# readings at P = 16384 and by the exact pores (a row per reading in the table). Sweep
+# "matrix" holds the five untrimmed cases x rules, sweep "matrix-trim" the trimmed copies
+# of dt-1575 per rule.
 # Fit ranges: the study's own, per case (a zip axis).
 #   nohup snakemake --cores 2 --configfile configs/protocol-matrix.yaml > matrix.log 2>&1 &
 results: results/protocol-matrix
 sweeps:
   - name: matrix
     id: "{label}-{dt.placement}"
-    base: {protocol: dt, phi_policy: highest, trials: 20, seed: 1303, sigma_r: 0.2}
+    base: {protocol: dt, phi_policy: highest, trials: 20, seed: 1303, sigma_r: 0.2,
+           pores: true}
     zip:
       label: [dt-292, dt-1575, dt-2500, dt-d17, dt-d19]
       D: [1.5, 1.5, 1.5, 1.7, 1.9]
@@ -29,3 +31,8 @@ sweeps:
     product:
       source: [dt-1575-uniform, dt-1575-contact]
     figure: {x: source}
+pores:
+  pixels: 16384
+  count: pixels
+  trials: 5
+  readings: [exact, islands, sequential]
