@@ -89,7 +89,8 @@ cases:
     sigma_r: 0.2
     fit: {q: [2.68, 56.33], r: [0.047, 0.896]}
     pores: true
-  # CP and DT+CP (LAMMPS; cluster work: ~14 CPU-hours a trial at N = 125000, R/a = 292).
+  # CP and DT+CP (LAMMPS; cluster work: about 4.8 CPU-hours (3.1-7.4) a trial at N = 125000,
+  # R/a = 292, by the measured cost law, benchmarks/results/cp-cost-law.md).
   # `phi` is the phi of the DT start.
   - id: dtcp-292
     protocol: dtcp
