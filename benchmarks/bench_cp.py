@@ -8,8 +8,7 @@ Measures, on DT start packings (D = 1.5, periodic):
 * the cost per atom-step of ``neighbor multi`` against ``bin`` from short
   fixed-length runs on dense (phi 0.85) DT states, up to N = 20000 and
   R/a = 292;
-* a projection of one N = 125000 trial at R/a = 292 and 1575 from the fitted
-  growth of the number of steps with R/a and the measured cost per atom-step.
+* (the projection to N = 125000 is measured by benchmarks/cp_cost_law.py).
 
 The CPU is shared: every timing is listed with the load average at the time.
 Run: ``nice -n 10 python benchmarks/bench_cp.py`` (about 25 minutes on a
@@ -139,7 +138,7 @@ def write_report(costs, runs, total):
             f"{r['phi_at_pa']:.4f} | {r['phi']:.4f} | {r['overlap']:.4f} | "
             f"{r['rattlers']:.2f} | {r['load']} |")
     lines += findings(costs, runs)
-    lines += projection(costs, runs)
+    lines += projection()
     OUT.parent.mkdir(parents=True, exist_ok=True)
     OUT.write_text("\n".join(lines) + "\n")
     print(OUT.read_text())
@@ -192,39 +191,14 @@ def findings(costs, runs):
     ]
 
 
-def projection(costs, runs):
-    """Two projections of the steps at N = 125000: the fitted power of R/a and (R/a)**2."""
-    pts = [(r["ratio"], r["steps"]) for label, r in runs
-           if r["N"] == 2000 and label == "KE < 1e-8"]
-    x, y = np.log([p[0] for p in pts]), np.log([p[1] for p in pts])
-    beta, c0 = np.polyfit(x, y, 1)
-    default = next(r for label, r in runs if label == "default")
-    coarse = next(r for label, r in runs if label == "KE < 1e-8" and r["N"] == 2000
-                  and round(r["ratio"]) == round(default["ratio"]))
-    extra = default["steps"] / coarse["steps"]
-    multi = [c for c in costs if c["neighbor"] == "multi"]
-    us292 = max(multi, key=lambda c: c["ratio"])["us"]
-    lines = ["", "## Projection to N = 125000", "",
-             f"(a) Fit over the N = 2000 runs with KE < 1e-8 (R/a = "
-             f"{', '.join(f'{p[0]:.0f}' for p in pts)}, one trial each): steps ~ "
-             f"(R/a)^{beta:.2f}, times {extra:.2f} for the default threshold 1e-9 (the ratio "
-             f"measured at R/a = {default['ratio']:.1f}). (b) The (R/a)^2 growth of "
-             "docs/methods.md section 3 from the default run at R/a = "
-             f"{default['ratio']:.1f} ({default['steps']} steps). At these small N the "
-             "stop is set by the slow decay of the rattlers' kinetic energy and the fit is "
-             "weak; the two differ by orders of magnitude, and only one large run can tell "
-             "which holds. Cost per atom-step: the "
-             f"multi value measured at the largest R/a ({us292:.3f} us), assumed flat in "
-             "R/a and N.", "",
-             "| R/a | steps (a) | CPU hours (a) | steps (b) | CPU hours (b) |",
-             "|---|---|---|---|---|"]
-    for ratio in (292.0, 1575.0):
-        steps_a = extra * np.exp(c0) * ratio**beta
-        steps_b = default["steps"] * (ratio / default["ratio"]) ** 2
-        hours = [125000 * s * us292 * 1e-6 / 3600 for s in (steps_a, steps_b)]
-        lines.append(f"| {ratio:.0f} | {steps_a:.3g} | {hours[0]:.3g} | {steps_b:.3g} | "
-                     f"{hours[1]:.3g} |")
-    return lines
+def projection():
+    """Where the projection to N = 125000 is: the cost law measured on large runs."""
+    return ["", "## Projection to N = 125000", "",
+            "Measured, not projected from these small runs: `benchmarks/cp_cost_law.py` ran "
+            "CP to the stop at N = 2000-20000 and R/a 21.5-292 and fits the steps against "
+            "R/a and N (benchmarks/results/cp-cost-law.md; docs/results.md section 6). The "
+            "two projections this file gave before from the N = 2000 runs, 14 and 780 "
+            "CPU-hours a trial at R/a = 292, are replaced by that law's 4.8 (3.1-7.4)."]
 
 
 if __name__ == "__main__":
