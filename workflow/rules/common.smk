@@ -148,7 +148,7 @@ def reading_pattern():
 
 def reading_settings(wildcards):
     name = wildcards.reading.removeprefix("-")
-    return SCENE.pores.for_reading(name) if name else SCENE.pores.replace(readings=None)
+    return SCENE.pores.for_reading(name) if name else SCENE.pores
 
 
 def pores_options(wildcards):
