@@ -328,6 +328,7 @@ def read_alpha(path) -> dict:
 PORE_PARAMETERS = (
     ("one_minus_phi", "1-phi", r"$1-\varphi$", 1.0),
     ("S_pcov", "S_pcov", r"$S_{\rm pcov}$", 1.0),
+    ("F_p", "F_p", r"$F_p$", 1.0),
     ("d_over_a", "d/a", r"$d/a$", 1.0),
     ("Np_d", "N_p(d)/1e3", r"$N_p(d)/10^3$", 1e-3),
     ("mean_rp_over_d", "<r>_p/d", r"$\langle r\rangle_p/d$", 1.0),

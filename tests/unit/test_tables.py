@@ -99,7 +99,7 @@ def summary_attrs(**kw):
     at = {"protocol": "dt", "bc": "zero", "D": 1.5, "ratio": 100.0, "N": 20000, "trials": 3,
           "a": 1e-3, "R": 0.1, "count": "pixels", "pixels": 8192, "neighbourhood": 8,
           "p_lo": 1.0, "p_hi": 1.08, "c_lo": 1.0, "c_hi": 100.0}
-    for k in ("phi", "S_pcov", "d_over_a", "Np_d", "mean_rp_over_d", "S_d", "D_p", "D_c"):
+    for k in ("phi", "S_pcov", "F_p", "d_over_a", "Np_d", "mean_rp_over_d", "S_d", "D_p", "D_c"):
         at[k], at[k + "_sem"] = 0.5, 0.01
     at.update(kw)
     return at

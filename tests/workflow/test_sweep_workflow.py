@@ -95,7 +95,7 @@ def test_each_reading_has_the_pores_of_the_first_trials_only(sweep_run):
         # a one-trial summary is that trial's pore set, here the exact pores of trial 0
         with h5py.File(sweep_run / case / "trial-0/pores-exact.h5") as f:
             assert f.attrs["count"] == "exact"
-            for key in ("S_pcov", "d_over_a", "S_d"):
+            for key in ("S_pcov", "F_p", "d_over_a", "S_d"):
                 assert float(exact[key]) == pytest.approx(float(f.attrs[key]), rel=1e-5), key
             assert int(exact["pore_trials"]) == 1 and int(exact["trials"]) == 2
         assert float(exact["S_pcov"]) != pytest.approx(float(pix["S_pcov"]), rel=1e-3)
