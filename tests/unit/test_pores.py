@@ -480,13 +480,18 @@ def brute_force_tangent_circles(pos, r):
     return np.array([v[:3] for v in uniq.values()])
 
 
+def small_packing(bc, N, phi, m, seed, brute_force):
+    """A small DT packing and its brute-force tangent circles: (positions, radii, circles)."""
+    from fracpack import dt
+    ds = disks.power_law_disks(1.5, N, phi, m=m)
+    pk, _ = dt.pack(ds.radii, bc, np.random.default_rng(seed))
+    return pk.positions, pk.radii, brute_force(pk.positions, pk.radii)
+
+
 @pytest.fixture(scope="module")
 def small_zero_packing():
     """A zero-BC DT packing and its brute-force tangent circles."""
-    from fracpack import dt
-    ds = disks.power_law_disks(1.5, 60, 0.6, m=3)
-    pk, _ = dt.pack(ds.radii, "zero", np.random.default_rng(2))
-    return pk.positions, pk.radii, brute_force_tangent_circles(pk.positions, pk.radii)
+    return small_packing("zero", 60, 0.6, 3, 2, brute_force_tangent_circles)
 
 
 def test_exact_zero_bc_matches_brute_force_enumeration(small_zero_packing):
@@ -532,10 +537,7 @@ def brute_force_periodic_tangent_circles(pos, r):
 @pytest.fixture(scope="module")
 def small_periodic_packing():
     """A periodic DT packing and its brute-force tangent circles."""
-    from fracpack import dt
-    ds = disks.power_law_disks(1.5, 48, 0.7, m=4)
-    pk, _ = dt.pack(ds.radii, "periodic", np.random.default_rng(4))
-    return pk.positions, pk.radii, brute_force_periodic_tangent_circles(pk.positions, pk.radii)
+    return small_packing("periodic", 48, 0.7, 4, 4, brute_force_periodic_tangent_circles)
 
 
 def sorted_rows(a):
