@@ -137,8 +137,7 @@ def structure_targets():
 
 def reading_suffixes():
     """The file-name suffix of each pore reading: "" for the main one, "-READING" after."""
-    main, *others = SCENE.pore_readings()
-    return ["", *(f"-{r}" for r in others)]
+    return ["", *(f"-{r}" for r in SCENE.pore_readings()[1:])]
 
 
 def reading_pattern():
