@@ -3,7 +3,8 @@
 # out (the table lists them); phi is the highest DT reaches from 0.98 down in steps of
 # 0.005 (the table gives it). Fit ranges scale with R/a as fractions of the log range
 # (docs/methods.md section 8), about those of the study's dt-292, dt-1575 and dt-2500.
-# Large: 56 points x 10 trials, N up to 5e5 -- run it in the background:
+# 10 trials, 5 where N > 5e5 (fewer_trials). Large: 56 points, 540 packings, N up to 6e5,
+# about 9.5 million disks a trial over the grid -- run it in the background or on a cluster:
 #   nohup snakemake --cores 2 --configfile configs/sweep-dt.yaml > sweep-dt.log 2>&1 &
 results: results/sweep-dt
 sweeps:
@@ -22,4 +23,5 @@ sweeps:
       ratio: [50, 100, 292, 1000, 2500]
       bc: [zero, periodic]
     max_N0: 1000000
+    fewer_trials: {N_above: 500000, trials: 5}
     figure: {x: ratio, series: D, panels: bc}

@@ -425,12 +425,18 @@ def _read_sweeps(raw_sweeps, config: dict, cases: dict, raw_cases: list):
     out = {}
     for raw in raw_sweeps:
         info, points, skipped = sweeps.expand(raw)
+        rule = info.pop("fewer_trials")
         if info["name"] in out:
             raise ConfigError(f"config: sweep {info['name']}: sweep names must be unique")
         refs = []
         for values, c in points:
             try:
                 case = _read_case(c, config)
+                # a point's N is known once it is read (N_min resolved)
+                if rule and case.dt is not None and case.dt.N > rule[0] \
+                        and case.keys.trials > rule[1]:
+                    c = dict(c, trials=rule[1])
+                    case = _read_case(c, config)
             except ConfigError as err:
                 raise sweeps.point_error(info["name"], info["axes"], values, err) from None
             cid = known.get(_same_case_key(case))
@@ -489,6 +495,11 @@ def sweep_schema() -> dict:
                                         "with the product axes"},
          "max_N0": {"type": "number", "minimum": 1,
                     "description": "leave out points with round((R/a)^D) above this"},
+         "fewer_trials": _object(
+             {"N_above": {"type": "integer", "minimum": 1},
+              "trials": {"type": "integer", "minimum": 1}},
+             required=["N_above", "trials"],
+             description="points with more than N_above disks run at most this many trials"),
          "figure": _object({"x": {"type": "string"}, "series": names, "panels": names},
                            description="axes of the sweep figure (defaults: ratio or phi on "
                                        "x, panels by bc, placement or protocol)")},

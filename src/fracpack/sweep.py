@@ -27,7 +27,9 @@ from .disks import ConfigError
 
 #: the axis that only names points (ids, tables): not a case key
 LABEL = "label"
-SWEEP_KEYS = ("name", "id", "base", "product", "zip", "max_N0", "figure")
+SWEEP_KEYS = ("name", "id", "base", "product", "zip", "max_N0", "fewer_trials", "figure")
+#: the keys of a sweep's ``fewer_trials`` rule
+FEWER_TRIALS_KEYS = ("N_above", "trials")
 FIGURE_KEYS = ("x", "series", "panels")
 #: short prefixes of numeric axes in default ids (string axes show their value only)
 ID_PREFIX = {"D": "D", "ratio": "R", "m": "m", "N": "N", "N_min": "N", "phi": "phi",
@@ -167,13 +169,32 @@ def _n0(case: dict):
         return None
 
 
+def _fewer_trials(rule, where: str):
+    """``fewer_trials: {N_above, trials}`` checked: (N_above, trials) or None."""
+    if rule is None:
+        return None
+    if not isinstance(rule, dict) or set(rule) != set(FEWER_TRIALS_KEYS):
+        raise ConfigError(f"config: {where}: fewer_trials = {rule!r} must be a mapping with "
+                          f"the keys {list(FEWER_TRIALS_KEYS)}")
+    out = []
+    for key in FEWER_TRIALS_KEYS:
+        v = rule[key]
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not float(v).is_integer() \
+                or v < 1:
+            raise ConfigError(f"config: {where}: fewer_trials.{key} = {v!r} must be an "
+                              f"integer >= 1")
+        out.append(int(v))
+    return tuple(out)
+
+
 def expand(raw: dict) -> tuple[dict, list[tuple[tuple, dict]], list[tuple[tuple, str]]]:
     """Expand one sweep block into raw cases.
 
     Returns
     -------
     info : dict
-        name, axes, figure (x, series, panels).
+        name, axes, figure (x, series, panels), fewer_trials ((N_above, trials) or None:
+        points with more than N_above disks run at most that many trials).
     points : list of (values, case)
         The axis values (tuple, config order) and the raw case of each point, ``id`` set.
     skipped : list of (values, why)
@@ -206,6 +227,7 @@ def expand(raw: dict) -> tuple[dict, list[tuple[tuple, dict]], list[tuple[tuple,
     if max_n0 is not None and (isinstance(max_n0, bool) or not isinstance(max_n0, (int, float))
                                or not max_n0 >= 1):
         raise ConfigError(f"config: {where}: max_N0 = {max_n0!r} must be a number >= 1")
+    fewer = _fewer_trials(raw.get("fewer_trials"), where)
     template = raw.get("id", _default_template(name, axes))
     if not isinstance(template, str):
         raise ConfigError(f"config: {where}: id must be a template string, got {template!r}")
@@ -232,8 +254,8 @@ def expand(raw: dict) -> tuple[dict, list[tuple[tuple, dict]], list[tuple[tuple,
         raise ConfigError(f"config: {where}: the id template {template!r} gives the same id to "
                           f"several points ({dup[:3]}); put every axis in it")
     x, series, panels = _figure(raw, axes, where)
-    return {"name": name, "axes": axes, "x": x, "series": series, "panels": panels}, \
-        points, skipped
+    return {"name": name, "axes": axes, "x": x, "series": series, "panels": panels,
+            "fewer_trials": fewer}, points, skipped
 
 
 def point_error(name: str, axes, values, err: ConfigError) -> ConfigError:

@@ -139,3 +139,22 @@ def test_a_label_axis_names_points_without_becoming_a_case_key():
     assert [v[0] for _, v in sw.points] == ["low", "low", "high", "high"]
     matrix = read_scene(yaml.safe_load(open("configs/protocol-matrix.yaml")))
     assert "dt-1575-trim-dt-1575-contact" in matrix.sweeps["matrix-trim"].case_ids
+
+
+def test_fewer_trials_caps_the_trials_of_points_above_n_and_refuses_a_bad_rule():
+    base = {k: v for k, v in BASE.items() if k not in ("N", "m")}
+    raw = {"name": "s", "base": dict(base, N_min=1000, trials=10),
+           "product": {"ratio": [30, 300]}, "fewer_trials": {"N_above": 2000, "trials": 5}}
+    s = scene(raw)
+    for cid, (ratio,) in s.sweeps["s"].points:
+        N = round(ratio ** 1.5) * math.ceil(1000 / round(ratio ** 1.5))   # 1001 and 5196
+        assert s.cases[cid].dt.N == N
+        assert s.n_trials(cid) == (5 if N > 2000 else 10)
+    # a point already at fewer trials keeps them
+    s = scene(dict(raw, base=dict(raw["base"], trials=3)))
+    assert {s.n_trials(cid) for cid in s.sweeps["s"].case_ids} == {3}
+    for rule, message in [({"N_above": 2000}, r"sweep s: fewer_trials = .* must be a mapping"),
+                          ({"N_above": 2000, "trials": 0}, r"fewer_trials.trials = 0 must be"),
+                          ({"N_above": 1.5, "trials": 5}, r"fewer_trials.N_above = 1.5 must")]:
+        with pytest.raises(ConfigError, match=message):
+            scene(dict(raw, fewer_trials=rule))

@@ -473,6 +473,20 @@ properties:
           type: number
           minimum: 1
           description: leave out points with round((R/a)^D) above this
+        fewer_trials:
+          type: object
+          additionalProperties: false
+          properties:
+            N_above:
+              type: integer
+              minimum: 1
+            trials:
+              type: integer
+              minimum: 1
+          required:
+          - N_above
+          - trials
+          description: points with more than N_above disks run at most this many trials
         figure:
           type: object
           additionalProperties: false
