@@ -3,7 +3,7 @@
 For each case, in the same process: the old search (pack at phi, phi - step, ... from
 scratch until every disk fits, as fracpack did before) and the new one
 (:func:`fracpack.dt.pack_power_law`: a guess by continuing the failed packing,
-confirmed from scratch). Reported: the reached
+galloped and bisected over the steps, confirmed from scratch). Reported: the reached
 phi of both, whether the packings are bit-identical, the packings each made, the
 times and their ratio (new / old).
 
@@ -33,6 +33,9 @@ CASES = [
     ("dtcp-34, phi_step 0.0005", 1.5, 2000, 10, "periodic", 0.955, 0.0005, 4, 1, True),
     ("D = 1.7, R/a = 99", 1.7, 20000, 8, "periodic", 0.95, 0.005, 1, 1, False),
     ("D = 1.99, R/a = 102", 1.99, 20000, 2, "zero", 0.95, 0.005, 1, 1, False),
+    # configs/sweep-dt.yaml's start (phi 0.98) at a point that reaches only 0.89
+    ("sweep-dt shape, D = 1.8, R/a = 50", 1.8, 19431, 17, "zero", 0.98, 0.005, 1301, 1,
+     False),
 ]
 
 

@@ -868,26 +868,50 @@ def pack_power_law(disks, bc, make_rng, *, policy="target", phi_step=0.005, prog
 
 
 def _continued_step(disks, bc, steps, failure, rng, options) -> int:
-    """The first of ``steps`` at which the failed packing, continued, places every disk.
+    """A step of ``steps`` at which the failed packing, continued, places every disk.
 
-    The disks placed before the failure shrink (about their centres, so they still do
-    not overlap) to the next phi and the packing goes on from where it stopped, until
-    every disk is placed: a guess of the highest phi reachable from scratch at a
-    fraction of the cost of a packing. Only its step is used: the packing returned is
-    always one made from scratch.
+    The disks placed before a failure shrink (about their centres, so they still do not
+    overlap) to a lower phi and the packing goes on from where it stopped: a guess of the
+    highest phi reachable from scratch at a fraction of the cost of a packing. Only its
+    step is used: the packing returned is always one made from scratch. The steps are
+    galloped (1, 3, 7, 15, ... below step 0) to a continuation that places every disk,
+    then bisected between it and the last one that failed, each try continuing from
+    that failure: near its threshold a continued packing stalls disk by disk, so a
+    failed try costs about as much far above the threshold as just above it, and
+    stepping down one phi_step at a time paid that price at every step
+    (benchmarks/results/phi-highest.md).
     """
     positions = failure.positions
     # a guess: a failure here need not be as certain as one from scratch
     options = dict(options, max_failures=max(1, int(options.get(
         "max_failures", DTSettings.max_failures) * CONTINUED_FAILURES)))
-    for k in range(1, len(steps)):
+
+    def places_all(k):
+        nonlocal positions
         radii = disks.radii * np.sqrt(steps[k] / disks.phi)
         try:
             pack(radii, bc, rng, placed_positions=positions, **options)
-            return k
+            return True
         except PackingFailed as err:
             positions = err.positions
-    return len(steps) - 1
+            return False
+
+    failed, d, n = 0, 1, len(steps)
+    while True:
+        k = min(failed + d, n - 1)
+        if places_all(k):
+            break
+        if k == n - 1:
+            return k
+        failed, d = k, 2 * d
+    placed = k
+    while placed - failed > 1:
+        mid = (failed + placed) // 2
+        if places_all(mid):
+            placed = mid
+        else:
+            failed = mid
+    return placed
 
 
 def _highest_step(attempt, n, guess, failures):
