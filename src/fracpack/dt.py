@@ -868,7 +868,8 @@ def pack_power_law(disks, bc, make_rng, *, policy="target", phi_step=0.005, prog
 
 
 def _continued_step(disks, bc, steps, failure, rng, options) -> int:
-    """A step of ``steps`` at which the failed packing, continued, places every disk.
+    """A step of ``steps`` at which the failed packing, continued, places every disk (the
+    last step if none does).
 
     The disks placed before a failure shrink (about their centres, so they still do not
     overlap) to a lower phi and the packing goes on from where it stopped: a guess of the
@@ -887,6 +888,7 @@ def _continued_step(disks, bc, steps, failure, rng, options) -> int:
         "max_failures", DTSettings.max_failures) * CONTINUED_FAILURES)))
 
     def places_all(k):
+        """True if the packing, continued at steps[k], places every disk (else None)."""
         nonlocal positions
         radii = disks.radii * np.sqrt(steps[k] / disks.phi)
         try:
@@ -894,9 +896,10 @@ def _continued_step(disks, bc, steps, failure, rng, options) -> int:
             return True
         except PackingFailed as err:
             positions = err.positions
-            return False
+            return None
 
     failed, d, n = 0, 1, len(steps)
+    assert n >= 2, "step 0 failed: a guess needs a step below it"
     while True:
         k = min(failed + d, n - 1)
         if places_all(k):
@@ -904,14 +907,20 @@ def _continued_step(disks, bc, steps, failure, rng, options) -> int:
         if k == n - 1:
             return k
         failed, d = k, 2 * d
-    placed = k
-    while placed - failed > 1:
-        mid = (failed + placed) // 2
-        if places_all(mid):
-            placed = mid
-        else:
+    return _bisect(places_all, failed, k, True)[0]
+
+
+def _bisect(attempt, failed, best, found):
+    """(k, attempt(k)): the first success of ``attempt`` between step ``failed``, a failure,
+    and step ``best``, a success that gave ``found`` (None: a failure)."""
+    while best - failed > 1:
+        mid = (failed + best) // 2
+        got = attempt(mid)
+        if got is None:
             failed = mid
-    return placed
+        else:
+            best, found = mid, got
+    return best, found
 
 
 def _highest_step(attempt, n, guess, failures):
@@ -937,11 +946,4 @@ def _highest_step(attempt, n, guess, failures):
             failed = k
             break
         best, found, d = k, packing, 2 * d
-    while best - failed > 1:
-        mid = (failed + best) // 2
-        packing = attempt(mid)
-        if packing is None:
-            failed = mid
-        else:
-            best, found = mid, packing
-    return best, found
+    return _bisect(attempt, failed, best, found)

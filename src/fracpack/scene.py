@@ -496,10 +496,10 @@ def sweep_schema() -> dict:
          "max_N0": {"type": "number", "minimum": 1,
                     "description": "leave out points with round((R/a)^D) above this"},
          "fewer_trials": _object(
-             {"N_above": {"type": "integer", "minimum": 1},
-              "trials": {"type": "integer", "minimum": 1}},
-             required=["N_above", "trials"],
-             description="points with more than N_above disks run at most this many trials"),
+             {k: {"type": "integer", "minimum": 1} for k in sweeps.FEWER_TRIALS_KEYS},
+             required=list(sweeps.FEWER_TRIALS_KEYS),
+             description="points with more than N_above disks run at most this many trials "
+                         "(DT settings only; not with a trials axis)"),
          "figure": _object({"x": {"type": "string"}, "series": names, "panels": names},
                            description="axes of the sweep figure (defaults: ratio or phi on "
                                        "x, panels by bc, placement or protocol)")},

@@ -6,7 +6,8 @@ varied together; the zipped rows are combined with the product axes). An axis is
 case key, a dotted key for a case block (``dt.placement``, ``structure.sigma_r``) or
 one of the resolved keys ``N_min`` and the fit-range forms (docs/methods.md section 8);
 an axis named ``label`` only names the points (ids, tables), for a zip of several cases.
-Each point is base + axis values, then checked by :func:`fracpack.scene.read_scene`
+Each point is base + axis values (its trials capped by ``fewer_trials`` where it has more
+disks than that rule's N_above), then checked by :func:`fracpack.scene.read_scene`
 exactly like a hand-written case, naming the sweep, the axis and the value.
 
 Ids come from a template (``id``: ``{axis}`` fields; default ``<name>-<axis><value>-...``)
@@ -228,6 +229,9 @@ def expand(raw: dict) -> tuple[dict, list[tuple[tuple, dict]], list[tuple[tuple,
                                or not max_n0 >= 1):
         raise ConfigError(f"config: {where}: max_N0 = {max_n0!r} must be a number >= 1")
     fewer = _fewer_trials(raw.get("fewer_trials"), where)
+    if fewer is not None and "trials" in axes:
+        raise ConfigError(f"config: {where}: fewer_trials and a trials axis exclude each other "
+                          f"(give the trials in the axis)")
     template = raw.get("id", _default_template(name, axes))
     if not isinstance(template, str):
         raise ConfigError(f"config: {where}: id must be a template string, got {template!r}")

@@ -265,6 +265,33 @@ def test_highest_policy_finds_the_phi_of_stepping_down_in_fewer_packings(monkeyp
     assert sum(fresh) <= k // 2
 
 
+@pytest.mark.parametrize("n, threshold, tried, guess", [
+    (30, 19, [1, 3, 7, 15, 29, 22, 18, 20, 19], 19),   # gallop to 29 (the last), bisect
+    (30, 4, [1, 3, 7, 5, 4], 4),
+    (2, 1, [1], 1),
+    (6, 99, [1, 3, 5], 5),                                 # none places every disk: the last
+])
+def test_the_continued_guess_gallops_then_bisects(monkeypatch, n, threshold, tried, guess):
+    # a stand-in pack: a continuation places every disk at step k >= threshold; the steps
+    # tried and the guess follow from the gallop (1, 3, 7, 15, ...) and the bisection alone
+    ds = power_law_disks(1.5, 100, 0.9, m=1)
+    steps = [0.9 - 0.01 * k for k in range(n)]
+    seen = []
+
+    def fake_pack(radii, bc, rng, *, placed_positions, **options):
+        k = min(range(n), key=lambda j: abs(steps[j] - np.pi * np.sum(radii**2)))  # its phi
+        seen.append(k)
+        if k < threshold:
+            raise dt.PackingFailed("stuck", placed=len(placed_positions), radius=0.0,
+                                   positions=placed_positions)
+        return None, None
+
+    monkeypatch.setattr(dt, "pack", fake_pack)
+    failure = dt.PackingFailed("stuck", placed=1, radius=0.0, positions=np.zeros((1, 2)))
+    got = dt._continued_step(ds, "zero", steps, failure, _rng(0), {})
+    assert seen == tried and got == guess
+
+
 def test_phi_steps_are_the_rounded_decrements():
     assert dt.phi_steps(0.955, 0.005)[:9] == [0.955, 0.95, 0.945, 0.94, 0.935, 0.93, 0.925,
                                               0.92, 0.915]

@@ -143,18 +143,21 @@ def test_a_label_axis_names_points_without_becoming_a_case_key():
 
 def test_fewer_trials_caps_the_trials_of_points_above_n_and_refuses_a_bad_rule():
     base = {k: v for k, v in BASE.items() if k not in ("N", "m")}
-    raw = {"name": "s", "base": dict(base, N_min=1000, trials=10),
-           "product": {"ratio": [30, 300]}, "fewer_trials": {"N_above": 2000, "trials": 5}}
+    # N_min 200: R/a 10, 30, 100 give N0 = 32, 164, 1000 and N = 224, 328, 1000; the rule
+    # is on N (N0 of R/a 30 is below N_above, its N above) and strict (224 is not above)
+    raw = {"name": "s", "base": dict(base, N_min=200, trials=10),
+           "product": {"ratio": [10, 30, 100]}, "fewer_trials": {"N_above": 224, "trials": 5}}
     s = scene(raw)
-    for cid, (ratio,) in s.sweeps["s"].points:
-        N = round(ratio ** 1.5) * math.ceil(1000 / round(ratio ** 1.5))   # 1001 and 5196
-        assert s.cases[cid].dt.N == N
-        assert s.n_trials(cid) == (5 if N > 2000 else 10)
+    got = {ratio: (s.cases[cid].dt.N, s.n_trials(cid)) for cid, (ratio,) in s.sweeps["s"].points}
+    assert got == {10: (224, 10), 30: (328, 5), 100: (1000, 5)}
     # a point already at fewer trials keeps them
     s = scene(dict(raw, base=dict(raw["base"], trials=3)))
     assert {s.n_trials(cid) for cid in s.sweeps["s"].case_ids} == {3}
-    for rule, message in [({"N_above": 2000}, r"sweep s: fewer_trials = .* must be a mapping"),
-                          ({"N_above": 2000, "trials": 0}, r"fewer_trials.trials = 0 must be"),
-                          ({"N_above": 1.5, "trials": 5}, r"fewer_trials.N_above = 1.5 must")]:
+    for bad, message in [
+            ({"fewer_trials": {"N_above": 2000}}, r"sweep s: fewer_trials = .* must be a mapping"),
+            ({"fewer_trials": {"N_above": 2000, "trials": 0}}, r"fewer_trials.trials = 0 must"),
+            ({"fewer_trials": {"N_above": 1.5, "trials": 5}}, r"fewer_trials.N_above = 1.5 must"),
+            ({"product": {"ratio": [10], "trials": [5, 10]}}, r"sweep s: fewer_trials and a "
+                                                               r"trials axis exclude each other")]:
         with pytest.raises(ConfigError, match=message):
-            scene(dict(raw, fewer_trials=rule))
+            scene(dict(raw, **bad))

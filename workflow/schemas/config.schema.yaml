@@ -486,7 +486,8 @@ properties:
           required:
           - N_above
           - trials
-          description: points with more than N_above disks run at most this many trials
+          description: points with more than N_above disks run at most this many trials (DT settings only;
+            not with a trials axis)
         figure:
           type: object
           additionalProperties: false
