@@ -399,7 +399,7 @@ def _add_plot(sub) -> None:
     w = _command(ps, "sweep", _run_plot_sweep, help="alpha and D_f of a sweep against an axis",
                  description="From a sweep table: alpha (top) and D_f (bottom) against X, a "
                              "series per value of the series axes, a panel per value of the "
-                             "panel axes, dashed lines at D.")
+                             "panel axes, dashed lines at D, shaded bands D ± 0.03.")
     w.add_argument("table", help="sweep table (CSV)")
     w.add_argument("--x", required=True, help="axis on the x axis")
     w.add_argument("--series", nargs="*", default=[], help="axes of the series")

@@ -4,7 +4,8 @@ Top row alpha, bottom row D_f; one column per value of the panel axes (BC, place
 rule, protocol), one marker series per value of the series axes (D, protocol, ...).
 Error bars are the tables' errors (``alpha_err``, ``D_f_err``: the standard error of
 the slope of the trial-mean curve); a dashed line of the series' colour marks D, the
-value both exponents reach for an ideal fractal. R/a and N are drawn on log axes.
+value both exponents reach for an ideal fractal, and a band of D ± 0.03 (``REACH``) shows
+where they come within 0.03 of it. R/a and N are drawn on log axes.
 The figure is made from the CSV alone, so it shows exactly what the table says.
 """
 
@@ -20,6 +21,9 @@ from .plots import pyplot, save, styled
 LOG_AXES = ("ratio", "N", "N_min", "m")
 #: the exponents of the two rows: (column, label)
 ROWS = (("alpha", r"$\alpha$"), ("D_f", r"$D_f$"))
+#: half-width of the shaded band about each D: where an exponent "reaches D" (the question
+#: of configs/sweep-dt.yaml)
+REACH = 0.03
 
 
 def _axis_name(axis: str) -> str:
@@ -101,6 +105,8 @@ def plot_sweep(table_csv, outs, *, x: str, series=(), panels=()) -> None:
                 for d in [] if x == "D" else np.unique(_numbers(part, "D")):
                     # a line per D in its series' colour where D is a series axis
                     ax.axhline(d, color=colour if "D" in series else "0.5", ls="--", lw=0.7)
+                    ax.axhspan(d - REACH, d + REACH, color=colour if "D" in series else "0.5",
+                               alpha=0.08, lw=0)
     for j, pkey in enumerate(panel_keys):
         if panels:
             axs[0, j].set_title(_label(panels, pkey))
@@ -119,5 +125,5 @@ def plot_sweep(table_csv, outs, *, x: str, series=(), panels=()) -> None:
     if series:
         axs[0, 0].legend(loc="best")
     fig.suptitle(f"sweep {frame['sweep'].iloc[0]}: exponents against "
-                 f"{_axis_name(x)} (dashed: D)" if len(frame) else "empty sweep")
+                 f"{_axis_name(x)} (dashed: D, shaded: D ± {REACH:g})" if len(frame) else "empty sweep")
     save(fig, outs)
