@@ -18,6 +18,9 @@ validate(config, "../schemas/config.schema.yaml", set_default=False)
 RESULTS = SCENE.results
 CASES = SCENE.cases
 LOGS = f"{RESULTS}/logs"
+# wall and CPU seconds and peak memory of each heavy job (Snakemake's benchmark TSV): what
+# a run of this size costs, for sizing the next one (cluster runtime, mem_mb)
+BENCHMARKS = f"{RESULTS}/benchmarks"
 
 
 def id_pattern(ids):

@@ -15,6 +15,8 @@ rule cp_start:
         options=dt_options,
     log:
         f"{LOGS}/cp_start/{{case}}/trial-{{trial}}.log",
+    benchmark:
+        f"{BENCHMARKS}/cp_start/{{case}}/trial-{{trial}}.tsv"
     conda:
         "../../envs/fracpack.yaml"
     threads: 1
@@ -40,6 +42,8 @@ rule cp_packing:
         workdir=f"{RESULTS}/{{case}}/trial-{{trial}}/packing.lammps",
     log:
         f"{LOGS}/cp/{{case}}/trial-{{trial}}.log",
+    benchmark:
+        f"{BENCHMARKS}/cp/{{case}}/trial-{{trial}}.tsv"
     conda:
         "../../envs/fracpack.yaml"
     threads: cp_threads

@@ -13,6 +13,8 @@ rule dt_packing:
         options=dt_options,
     log:
         f"{LOGS}/dt/{{case}}/trial-{{trial}}.log",
+    benchmark:
+        f"{BENCHMARKS}/dt/{{case}}/trial-{{trial}}.tsv"
     conda:
         "../../envs/fracpack.yaml"
     threads: 1

@@ -17,6 +17,8 @@ rule pores:
         options=pores_options,
     log:
         f"{LOGS}/pores/{{case}}/trial-{{trial}}{{reading}}.log",
+    benchmark:
+        f"{BENCHMARKS}/pores/{{case}}/trial-{{trial}}{{reading}}.tsv"
     conda:
         "../../envs/fracpack.yaml"
     threads: 2

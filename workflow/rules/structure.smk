@@ -16,6 +16,8 @@ rule structure_trial:
         options=structure_options,
     log:
         f"{LOGS}/structure/{{case}}/trial-{{trial}}.log",
+    benchmark:
+        f"{BENCHMARKS}/structure/{{case}}/trial-{{trial}}.tsv"
     conda:
         "../../envs/fracpack.yaml"
     threads: 2
