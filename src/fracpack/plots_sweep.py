@@ -124,6 +124,6 @@ def plot_sweep(table_csv, outs, *, x: str, series=(), panels=()) -> None:
         axs[i, 0].set_ylabel(label)
     if series:
         axs[0, 0].legend(loc="best")
-    fig.suptitle(f"sweep {frame['sweep'].iloc[0]}: exponents against "
-                 f"{_axis_name(x)} (dashed: D, shaded: D ± {REACH:g})" if len(frame) else "empty sweep")
+    fig.suptitle(f"sweep {frame['sweep'].iloc[0]}: exponents against {_axis_name(x)} "
+                 f"(dashed: D, shaded: D ± {REACH:g})" if len(frame) else "empty sweep")
     save(fig, outs)
