@@ -898,16 +898,19 @@ def _continued_step(disks, bc, steps, failure, rng, options) -> int:
             positions = err.positions
             return None
 
-    failed, d, n = 0, 1, len(steps)
-    assert n >= 2, "step 0 failed: a guess needs a step below it"
-    while True:
-        k = min(failed + d, n - 1)
-        if places_all(k):
-            break
-        if k == n - 1:
-            return k
-        failed, d = k, 2 * d
-    return _bisect(places_all, failed, k, True)[0]
+    assert len(steps) >= 2, "step 0 failed: a guess needs a step below it"
+    failed, k, placed = _gallop(places_all, 0, 1, len(steps), d=2)
+    return k if placed is None else _bisect(places_all, failed, k, True)[0]
+
+
+def _gallop(attempt, failed, k, n, d=1):
+    """(failed, k, attempt(k)): tries step k, then after each failure the failed step + d
+    with d doubling (never past n - 1), until a success; attempt(k) is None where the
+    last step failed too. ``failed`` is the last step that failed before k."""
+    while (got := attempt(k)) is None and k < n - 1:
+        failed, k = k, min(k + d, n - 1)
+        d *= 2
+    return failed, k, got
 
 
 def _bisect(attempt, failed, best, found):
@@ -931,13 +934,9 @@ def _highest_step(attempt, n, guess, failures):
     the two. A good guess costs two packings (itself and the step above it). Raises the
     last step's PackingFailed if no step succeeds.
     """
-    failed, best, found = 0, max(1, min(guess, n - 1)), None
-    d = 1
-    while (found := attempt(best)) is None:
-        if best == n - 1:
-            raise failures[best]
-        failed, best = best, min(best + d, n - 1)
-        d *= 2
+    failed, best, found = _gallop(attempt, 0, max(1, min(guess, n - 1)), n)
+    if found is None:
+        raise failures[best]
     d = 1
     while best - failed > 1:
         k = max(failed + 1, best - d)
