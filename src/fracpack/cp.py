@@ -424,11 +424,18 @@ def _is_thermo_row(line: str) -> bool:
 
 
 def read_thermo(path) -> np.ndarray:
-    """The thermo table as an array of shape (T, 7); empty (0, 7) if no row was written."""
+    """The thermo table as an array of shape (T, 7); empty (0, 7) if no row was written.
+
+    A last line without its newline is one a killed run was writing: it is left out.
+    """
     rows = []
     path = Path(path)
     if path.exists():
-        for line in path.read_text().splitlines():
+        text = path.read_text()
+        lines = text.splitlines()
+        if lines and not text.endswith("\n"):
+            lines.pop()
+        for line in lines:
             if _is_thermo_row(line):
                 rows.append([float(v) for v in line.split()])
     return np.array(rows, dtype=np.float64).reshape(-1, 7)

@@ -461,3 +461,12 @@ def test_killed_fracpack_leaves_no_lammps_in_a_long_run(tmp_path, signum):
     endless = cp.CPParams(ke_threshold=1e-30, restart_every=5000)
     _, _, work = _interrupted_run(tmp_path, 20000, endless, signum)
     assert _no_lammps_left(work, seconds=3.0), "LAMMPS outlived the killed fracpack"
+
+
+def test_read_thermo_leaves_out_the_line_a_killed_run_was_writing(tmp_path):
+    row = "1000 0.5 1e-9 0.91 1.0 2.0 3.0\n"
+    path = tmp_path / "thermo.txt"
+    path.write_text("# title\nstep ke press phi lx ly vol\n" + row * 2 + "2000 0.4 9.14652122215e-")
+    assert cp.read_thermo(path).shape == (2, 7)
+    path.write_text("# title\n" + row * 2)
+    assert cp.read_thermo(path).tolist() == [[float(v) for v in row.split()]] * 2
