@@ -1,0 +1,438 @@
+"""CP run time against error (issue 23): which of the CP settings' savings keep the physics.
+
+Every setting runs on the same DT starts (phi 0.66, periodic; the starts of
+configs/cp-292-n10k.yaml and one R/a = 100 case). One LAMMPS trajectory per *run*
+(timestep, stop measure, barostat, neighbour skin) writes a snapshot of the state each time
+its stop criterion is first met for a kinetic-energy threshold of THRESHOLDS, tightest last;
+a *setting* is a run and a threshold. The first-hit steps of one stop measure are nested
+(KE < 1e-7 implies KE < 1e-6), so the snapshots of one trajectory are the final states of
+the runs that would have stopped there: each later threshold continues the same trajectory
+with a new ``run ... upto`` (LAMMPS rebuilds its neighbour lists between runs, a change at
+rounding level, like a resume; cp.py's docstring measures its effect on the run length).
+
+Cost: steps to the snapshot and CPU seconds (the LAMMPS child's CPU time, shared out over
+the run's segments by LAMMPS's own loop times). Error: phi, alpha and D_f (fit ranges of the
+study's cp-292 case as fractions of the log range, the same fractions at every R/a), and the
+exact-pore S_pcov and D_c, each as the difference from the reference setting on the same
+start (dt_fraction 1/50, KE < 1e-9), against the spread between starts of the reference.
+
+    python benchmarks/bench_cp_tradeoff.py --runs DIR --run          # run what is left, resumably
+    python benchmarks/bench_cp_tradeoff.py --runs DIR --table benchmarks/results/cp-tradeoff.md
+
+Runs are resumable: LAMMPS writes restart files every RESTART_EVERY steps and an interrupted
+run resumes from the newest complete one when ``--run`` is given again; finished snapshots
+are kept. One LAMMPS process at a time (one core).
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import math
+import os
+import re
+import resource
+import subprocess
+import sys
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from fracpack.cp import (CPError, CPInterrupted, CPParams, DATA_NAME, INPUT_NAME, LOG_NAME, THERMO_NAME,
+                         _run_lammps, _truncate_thermo, data_text, granular_pressure,
+                         lammps_command, read_dump, read_thermo, render_input, restart_files)
+from fracpack.geometry import contact_pairs
+from fracpack.io import Packing, read_packing, write_packing
+
+#: kinetic-energy thresholds (kn a^2 per disk) at which each trajectory leaves a snapshot
+THRESHOLDS = (1e-6, 1e-7, 1e-8, 1e-9)
+RESTART_EVERY = int(os.environ.get("CP_TRADEOFF_RESTART_EVERY", 20_000))
+D = 1.5
+PHI_START = 0.66
+#: the study's cp-292 fit ranges (q R, r / R) as fractions of the log ranges 2 pi/R..2 pi/a
+#: and a..R, so that R/a = 100 gets the same shape
+FIT_Q_292 = (6.74, 114.65)
+FIT_R_292 = (0.0101, 0.148)
+
+#: case id -> (N, m, seed): the starts are `fracpack pack dt ... --trial k` of this seed
+CASES = {"R292": (9980, 2, 2921), "R100": (10000, 10, 2921),
+         "T21": (500, 5, 7)}       # T21: a seconds-long check of the machinery, not in QUEUE
+STARTS = (0, 1, 2)
+#: run id -> CPParams overrides; the reference is dt50
+RUNS = {
+    "dt50": {"dt_fraction": 1 / 50},
+    "dt25": {"dt_fraction": 1 / 25},
+    "dt12": {"dt_fraction": 1 / 12},
+    "dt8": {"dt_fraction": 1 / 8},
+    "dt6": {"dt_fraction": 1 / 6},
+    "dt8-contacts": {"dt_fraction": 1 / 8, "stop_on": "contacts"},
+    "dt8-pm20": {"dt_fraction": 1 / 8, "pdamp": 20.0},
+    "dt8-pm1.25": {"dt_fraction": 1 / 8, "pdamp": 1.25},
+    "dt8-skin0.2": {"dt_fraction": 1 / 8, "skin": 0.2},
+    "dt100": {"dt_fraction": 1 / 100},
+}
+REFERENCE = ("dt50", 1e-9)
+#: the order runs are made in: the cheapest candidate on every start first, then the
+#: default and the reference start by start, so that every finished block already answers
+#: something; then the other axes
+_BOTH = ("R100", "R292")
+QUEUE = ([(c, k, "dt8") for k in STARTS for c in _BOTH]
+         + [(c, k, r) for k in STARTS for r in ("dt25", "dt50") for c in _BOTH]
+         + [(c, k, r) for r in ("dt12", "dt6", "dt8-contacts") for k in STARTS for c in _BOTH]
+         + [(c, k, r) for r in ("dt8-pm20", "dt8-pm1.25", "dt8-skin0.2") for k in STARTS
+            for c in _BOTH]
+         + [("R292", 0, "dt100")])
+#: the choice: phi within this of the reference; the other errors below half the spread
+PHI_TOL = 1e-3
+
+
+def fit_ranges(ratio: float):
+    """The cp-292 fit ranges moved to ``ratio`` at the same fractions of the log ranges."""
+    lq = math.log(292.0)
+    fq = [math.log(q / (2 * math.pi)) / lq for q in FIT_Q_292]
+    fr = [math.log(r * 292.0) / lq for r in FIT_R_292]
+    lr = math.log(ratio)
+    return ([2 * math.pi * math.exp(f * lr) for f in fq], [math.exp(f * lr) / ratio for f in fr])
+
+
+def sh(*cmd):
+    subprocess.run([str(c) for c in cmd], check=True)
+
+
+def start_file(runs: Path, case: str, k: int) -> Path:
+    n, m, seed = CASES[case]
+    path = runs / case / f"start-{k}.h5"
+    if not path.exists():
+        path.parent.mkdir(parents=True, exist_ok=True)
+        sh("fracpack", "pack", "dt", "--D", D, "--N", n, "--m", m, "--bc", "periodic",
+           "--phi", PHI_START, "--seed", seed, "--trial", k, "--out", path, "--no-gsd",
+           "--no-progress")
+    return path
+
+
+def snapshot_name(t: float) -> str:
+    return f"snap-{t:.0e}.dump"
+
+
+def snapshot_input(text: str, params: CPParams, done: set) -> str:
+    """The rendered input with its one stop and run replaced by one run per threshold."""
+    head = text[:text.index("fix             stop all halt")]
+    restart = next(line for line in text.splitlines() if line.startswith(("restart ", "# no restart")))
+    head += restart + "\n"
+    measure = "ke_all" if params.stop_on == "all" else "ke_contact"
+    body = []
+    for t in THRESHOLDS:
+        name = snapshot_name(t)
+        if name in done:
+            continue
+        tag = f"{t:.0e}".replace("-", "m")
+        body += [f"variable        done_{tag} equal (v_{measure}<{t:.10g})&&(v_prel<"
+                 f"{params.pressure_tol:.10g})",
+                 f"fix             stop all halt {params.check_every} v_done_{tag} == 1 "
+                 "error continue",
+                 f"run             {params.max_steps} upto",
+                 f"write_dump      all custom {name} id radius mass x y vx vy modify sort id "
+                 "format float %.17g",
+                 "unfix           stop"]
+    return head + "\n".join(body) + "\n"
+
+
+def loop_times(log: Path) -> list[tuple[float, int]]:
+    """(seconds, steps) of every ``run`` in a LAMMPS log."""
+    text = log.read_text(errors="replace") if log.exists() else ""
+    return [(float(s), int(n)) for s, n in
+            re.findall(r"Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps", text)]
+
+
+def run_one(runs: Path, case: str, k: int, run: str) -> None:
+    """Make (or resume) the trajectory of ``run`` on start ``k`` of ``case``."""
+    wd = runs / case / f"start-{k}" / run
+    state_path = wd / "state.json"
+    state = json.loads(state_path.read_text()) if state_path.exists() else {"segments": []}
+    if state.get("finished"):
+        return
+    start = read_packing(start_file(runs, case, k))
+    params = replace(CPParams(), restart_every=RESTART_EVERY, **RUNS[run]).validated()
+    rad = np.asarray(start.radii)
+    a = float(rad.min())
+    ratio = float(rad.max() / a)
+    wd.mkdir(parents=True, exist_ok=True)
+    data = data_text(np.mod(start.positions, 1.0) / a, rad / a, 1.0 / a)
+    fresh = render_input(params, ratio)
+    fingerprint = hashlib.sha256((fresh + data).encode()).hexdigest()
+    if state.get("fingerprint") not in (None, fingerprint):
+        raise SystemExit(f"{wd}: made with other settings or another start; remove it")
+    done = {p.name for p in wd.glob("snap-*.dump")}
+    restarts = restart_files(wd) if state.get("fingerprint") else []
+    if restarts:
+        step0, restart = restarts[0]
+        _truncate_thermo(wd / THERMO_NAME, step0)
+        text = render_input(params, ratio, restart_file=restart.name)
+        print(f"{case} start {k} {run}: resuming from step {step0}", flush=True)
+    else:
+        for p in wd.iterdir():
+            if p.name.startswith(("restart.", "snap-")) or p.name in (THERMO_NAME, LOG_NAME):
+                p.unlink()
+        done = set()
+        (wd / DATA_NAME).write_text(data)
+        text = fresh
+        state = {"segments": [], "fingerprint": fingerprint}
+        state_path.write_text(json.dumps(state))
+        print(f"{case} start {k} {run}: starting", flush=True)
+    (wd / INPUT_NAME).write_text(snapshot_input(text, params, done))
+    cmd, env = lammps_command(params)
+    first = int(restarts[0][0]) if restarts else 0
+    if state["segments"] and state["segments"][-1]["cpu_s"] is None:
+        # the last invocation died without recording (the session was killed): its steps
+        # up to the restart this one resumes from are counted at the run's measured rate
+        state["segments"][-1]["to_step"] = first
+    state["segments"].append({"cpu_s": None, "from_step": first, "to_step": first})
+    state_path.write_text(json.dumps(state, indent=1))
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.time()
+    error = None
+
+    def record():
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        rows = read_thermo(wd / THERMO_NAME)
+        state["segments"][-1] = ({
+            "cpu_s": (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime),
+            "wall_s": time.time() - t0, "from_step": first,
+            "to_step": int(rows[-1, 0]) if len(rows) else first,
+            "loops": loop_times(wd / LOG_NAME), "load": os.getloadavg()[0]})
+        state_path.write_text(json.dumps(state, indent=1))
+
+    try:
+        _run_lammps(cmd, env, wd, params.max_steps, progress=False)
+    except CPInterrupted:        # SIGTERM: resumable; its CPU time counts
+        record()
+        raise
+    except CPError as err:       # an unstable timestep: recorded as such
+        error = str(err)
+    record()
+    cpu = state["segments"][-1]["cpu_s"]
+    state["finished"] = True
+    state["error"] = error
+    for _, path in restart_files(wd):
+        path.unlink()
+    (wd / DATA_NAME).unlink(missing_ok=True)
+    state_path.write_text(json.dumps(state, indent=1))
+    print(f"{case} start {k} {run}: {'failed: ' + error if error else 'done'} "
+          f"({cpu:.0f} CPU s)", flush=True)
+
+
+# ---------------------------------------------------------------------------------------
+# analysis
+
+
+def snapshot_packing(dump: Path, start: Packing) -> tuple[Packing, dict]:
+    """A snapshot on the unit square with what the CP stage's checks measure."""
+    step, box, cols = read_dump(dump)
+    lx = box[0, 1] - box[0, 0]
+    pos = np.stack([np.mod(cols["x"] - box[0, 0], lx), np.mod(cols["y"] - box[1, 0], lx)], 1)
+    rad_a = cols["radius"]
+    p = granular_pressure(pos, rad_a, lx, np.stack([cols["vx"], cols["vy"]], 1), cols["mass"])
+    unit_pos, unit_rad = np.mod(pos / lx, 1.0), rad_a / lx
+    i, j, gap = contact_pairs(unit_pos, unit_rad, "periodic")
+    overlap = float(max(0.0, -gap.min()) * lx) if len(gap) else 0.0
+    attrs = {key: start.attrs[key] for key in ("D", "ratio", "m", "seed", "trial", "N0")}
+    attrs.update(protocol="cp", bc="periodic", cp_max_overlap=1.0)
+    packing = Packing(positions=unit_pos, radii=unit_rad, attrs=attrs)
+    return packing, {"step": step, "P": p, "max_overlap_a": overlap}
+
+
+def analyse(runs: Path, case: str, k: int, run: str, t: float) -> dict | None:
+    """phi, alpha, D_f, S_pcov, D_c and cost of one setting (cached in result-<t>.json)."""
+    import h5py
+    import pandas
+
+    wd = runs / case / f"start-{k}" / run
+    dump = wd / snapshot_name(t)
+    state_path = wd / "state.json"
+    if not dump.exists() or not state_path.exists() or not json.loads(
+            state_path.read_text()).get("finished"):
+        return None
+    cache = wd / f"result-{t:.0e}.json"
+    if cache.exists():
+        return json.loads(cache.read_text())
+    start = read_packing(start_file(runs, case, k))
+    packing, checks = snapshot_packing(dump, start)
+    tmp = wd / "analysis"
+    tmp.mkdir(exist_ok=True)
+    write_packing(tmp / "packing.h5", packing)
+    fq, fr = fit_ranges(float(start.attrs["ratio"]))
+    sh("fracpack", "structure", tmp / "packing.h5", "--out", tmp / "curves.h5", "--no-progress")
+    sh("fracpack", "average", tmp / "curves.h5", "--fit-q", *fq, "--fit-r", *fr,
+       "--out", tmp / "case" / "curves.h5", "--no-progress")
+    sh("fracpack", "table", tmp / "case" / "curves.h5", "--out", tmp / "exponents",
+       "--no-progress")
+    sh("fracpack", "pores", tmp / "packing.h5", "--exact", "--out", tmp / "pores.h5",
+       "--no-progress")
+    exponents = pandas.read_csv(tmp / "exponents.csv").iloc[0]
+    alpha, d_f = float(exponents["alpha"]), float(exponents["D_f"])
+    with h5py.File(tmp / "pores.h5", "r") as f:
+        s_pcov, d_c = float(f.attrs["S_pcov"]), float(f.attrs["D_c"])
+    state = json.loads(state_path.read_text())
+    thermo = read_thermo(wd / THERMO_NAME)
+    row = thermo[np.flatnonzero(thermo[:, 0] == checks["step"])[-1]]
+    measure = row[3] if RUNS[run].get("stop_on", "all") == "all" else row[4]
+    result = {"case": case, "start": k, "run": run, "threshold": t, "steps": checks["step"],
+              "error": state.get("error"),
+              "met": bool(measure < t and abs(row[2] / 1e-4 - 1) < CPParams().pressure_tol),
+              "cpu_s": cpu_to(state, checks["step"]), "phi": float(packing.phi),
+              "alpha": alpha, "D_f": d_f, "S_pcov": s_pcov, "D_c": d_c,
+              "P_over_pa": checks["P"] / 1e-4, "P_lammps_over_pa": float(row[2]) / 1e-4,
+              "max_overlap_a": checks["max_overlap_a"],
+              "rattlers": 1.0 - float(row[5]) / len(packing.radii)}
+    cache.write_text(json.dumps(result))
+    for p in tmp.rglob("*"):
+        if p.is_file():
+            p.unlink()
+    return result
+
+
+def cpu_to(state: dict, step: int) -> float:
+    """CPU seconds of the trajectory up to ``step``.
+
+    An invocation that ran to its end shares its CPU time out over its ``run`` commands by
+    LAMMPS's loop times; one that was interrupted (no loop times for its last run) counts
+    its CPU time uniformly over the steps it covered. The steps an interrupted invocation
+    made after its last restart file are paid twice (at most RESTART_EVERY of them), as
+    they were. An invocation killed before it could record its CPU time (a session's end)
+    is counted at the mean CPU time per step of the others.
+    """
+    measured = [g for g in state["segments"] if g["cpu_s"] is not None and g["to_step"] > g["from_step"]]
+    rate = (sum(g["cpu_s"] for g in measured) / sum(g["to_step"] - g["from_step"] for g in measured)
+            if measured else math.nan)
+    total = 0.0
+    for seg in state["segments"]:
+        lo, hi, cpu = seg["from_step"], seg["to_step"], seg["cpu_s"]
+        if cpu is None:
+            cpu = rate * (hi - lo)
+        loops = seg["loops"]
+        if loops and sum(n for _, n in loops) == hi - lo:
+            wall = sum(s for s, _ in loops) or 1.0
+            reached = lo
+            for seconds, n in loops:
+                if n and reached < step:
+                    total += cpu * seconds / wall * min(1.0, (step - reached) / n)
+                reached += n
+        elif hi > lo:
+            total += cpu * min(1.0, max(0.0, (step - lo) / (hi - lo)))
+    return total
+
+
+def table(runs: Path, out: Path) -> None:
+    rows = [r for c, k, run in sorted({(c, k, run) for c, k, run in QUEUE})
+            for t in THRESHOLDS if (r := analyse(runs, c, k, run, t)) is not None]
+    keys = ("phi", "alpha", "D_f", "S_pcov", "D_c")
+    ref = {(r["case"], r["start"]): r for r in rows if (r["run"], r["threshold"]) == REFERENCE}
+    spread = {}
+    for case in _BOTH:
+        refs = [r for (c, _), r in ref.items() if c == case]
+        if len(refs) >= 2:
+            spread[case] = {key: float(np.std([r[key] for r in refs], ddof=1)) for key in keys}
+    lines = [
+        "# CP run time against error (issue 23)", "",
+        "Generated by `benchmarks/bench_cp_tradeoff.py --table` from the runs it made "
+        "(2-core shared machine, one LAMMPS process at nice 19 beside other work: CPU "
+        "seconds are the cost; wall time is inflated by the load).", "",
+        "Reference: dt_fraction 1/50, KE < 1e-9 (stop on all disks) on the same start. "
+        "Differences are setting minus reference; `spread` is the standard deviation of the "
+        "reference over the starts.", "",
+        "| case | start | run | KE < | steps | CPU s | phi | d phi | d alpha | d D_f | "
+        "d S_pcov | d D_c | P/p_a | max overlap / a |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        base = ref.get((r["case"], r["start"]))
+        diff = ({key: r[key] - base[key] for key in keys} if base
+                else {key: math.nan for key in keys})
+        lines.append(f"| {r['case']} | {r['start']} | {r['run']} | {r['threshold']:.0e} | "
+                     f"{r['steps']} | {r['cpu_s']:.0f} | {r['phi']:.5f} | {diff['phi']:+.5f} | "
+                     f"{diff['alpha']:+.3f} | {diff['D_f']:+.3f} | {diff['S_pcov']:+.4f} | "
+                     f"{diff['D_c']:+.3f} | {r['P_over_pa']:.3f} | {r['max_overlap_a']:.3f} |"
+                     + ("" if r["met"] and not r["error"] else " not met or failed |"))
+    lines += ["", "Spread between starts (reference setting):", ""]
+    for case, s in spread.items():
+        lines.append(f"- {case}: " + ", ".join(f"{key} {v:.4g}" for key, v in s.items()))
+    lines += ["", *choice(rows, ref, spread, keys)]
+    out.write_text("\n".join(lines) + "\n")
+    figure(rows, ref, spread, out.with_suffix(".png"))
+
+
+def choice(rows, ref, spread, keys) -> list[str]:
+    """The cheapest setting that keeps phi within PHI_TOL and the other errors below half the
+    spread on every start of every case; settings not yet run on every start are left out."""
+    by_setting = {}
+    for r in rows:
+        by_setting.setdefault((r["run"], r["threshold"]), []).append(r)
+    needed = {(c, k) for c in _BOTH for k in STARTS}
+    ok = []
+    for setting, rs in by_setting.items():
+        if any(r["error"] or not r["met"] for r in rs):
+            continue
+        if {(r["case"], r["start"]) for r in rs} != needed or any(
+                (r["case"], r["start"]) not in ref for r in rs) or len(spread) < 2:
+            continue
+        good = all(abs(r["phi"] - ref[r["case"], r["start"]]["phi"]) <= PHI_TOL and all(
+            abs(r[key] - ref[r["case"], r["start"]][key]) < 0.5 * spread[r["case"]][key]
+            for key in keys if key != "phi") for r in rs)
+        if good:
+            ok.append((sum(r["cpu_s"] for r in rs), setting))
+    if not ok:
+        done = sum(len(v) == len(needed) for v in by_setting.values())
+        return [f"**Choice:** not yet: {done} settings are complete on every start of both "
+                "cases and none of them (or not yet the reference on every start) passes."]
+    cpu, (run, t) = min(ok)
+    return [f"**Choice:** {run} with KE < {t:.0e} ({RUNS[run]}): the cheapest setting that "
+            f"passes on every start ({cpu:.0f} CPU s over them)."]
+
+
+def figure(rows, ref, spread, path: Path) -> None:
+    from fracpack.plots import pyplot, save, styled
+
+    plt = pyplot()
+    keys = ("phi", "alpha", "D_f", "S_pcov", "D_c")
+    with styled():
+        fig, axes = plt.subplots(1, len(keys), figsize=(3.2 * len(keys), 3.2))
+        for ax, key in zip(axes, keys):
+            for case, marker in zip(CASES, "os"):
+                rs = [r for r in rows if r["case"] == case and (case, r["start"]) in ref]
+                x = [r["cpu_s"] for r in rs]
+                y = [abs(r[key] - ref[case, r["start"]][key]) for r in rs]
+                ax.scatter(x, y, marker=marker, s=12, label=case)
+                if case in spread:
+                    ax.axhline(0.5 * spread[case][key], ls=":", lw=1,
+                               color=ax.collections[-1].get_facecolor()[0])
+            ax.set_xscale("log")
+            ax.set_yscale("symlog", linthresh=1e-5)
+            ax.set_xlabel("CPU s to the snapshot")
+            ax.set_title(f"|d {key}|")
+        axes[0].legend(title="dotted: half the spread")
+        save(fig, path)
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    p.add_argument("--runs", type=Path, required=True)
+    p.add_argument("--run", action="store_true", help="make or resume the runs of the queue")
+    p.add_argument("--only", nargs="*", help="queue entries CASE:START:RUN to make, in order")
+    p.add_argument("--table", type=Path, metavar="OUT.md")
+    args = p.parse_args(argv)
+    args.runs.mkdir(parents=True, exist_ok=True)
+    if args.run:
+        queue = ([(c, int(k), r) for c, k, r in (s.split(":") for s in args.only)]
+                 if args.only else QUEUE)
+        for case, k, run in queue:
+            run_one(args.runs, case, k, run)
+    if args.table:
+        table(args.runs, args.table)
+        print(args.table.read_text())
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
