@@ -18,7 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
-from fracpack import cp, dt
+from fracpack import dt
+from fracpack.cp import run as cp
 from fracpack.disks import power_law_disks
 
 OUT = Path(__file__).parent / "results" / "cp-ranks.md"

@@ -87,7 +87,8 @@ def _run_pack_dt(args) -> int:
 
 
 def _run_pack_cp(args) -> int:
-    from .cp import CPError, CPParams
+    from .cp.params import CPParams
+    from .cp.run import CPError
 
     try:
         stages.pack_cp(args.start, args.out, CPParams.from_args(args), protocol=args.protocol,
@@ -110,7 +111,8 @@ def _run_trim(args) -> int:
 
 
 def _add_packings(sub) -> None:
-    from .cp import PROTOCOLS, CPParams
+    from .cp.params import CPParams
+    from .cp.run import PROTOCOLS
 
     pack = sub.add_parser("pack", help="make a packing (dt, cp, gap)",
                           description="Make a packing and store it in the packing layout.")

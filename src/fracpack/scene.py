@@ -28,7 +28,7 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
-from .cp import CPParams
+from .cp.params import CPParams
 from . import sweep as sweeps
 from .disks import ConfigError, check_range, power_law_disks, resolve_counts
 from .settings import (MAX_TRIALS, DTSettings, ErosionSettings, FitSettings, GapSettings,

@@ -18,7 +18,7 @@ Where a field lives in the workflow config: the class's ``section`` names its bl
 (``dt``, ``structure``, ``pores``, ...); a field with ``case_level=True`` is a key of the
 case itself (``D``, ``phi``, ``sigma_r``); one with ``config=False`` is not a config key
 (a wildcard or a command-line-only switch). :mod:`fracpack.scene` reads the config this way.
-:class:`fracpack.cp.CPParams` uses this base too.
+:class:`fracpack.cp.params.CPParams` uses this base too.
 """
 
 from __future__ import annotations

@@ -118,7 +118,7 @@ def pack_cp(start, out, params, *, protocol: str = "cp", workdir=None, gsd: Path
     fracpack.cp.CPError
         When the LAMMPS run fails or its final state is unusable.
     """
-    from . import cp
+    from .cp import run as cp
 
     _existing(start, "start packing")
     workdir_path = cp.workdir_for(out) if workdir is None else Path(workdir)

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from fracpack import cp
+from fracpack.cp import run as cp
 from fracpack.disks import ConfigError, power_law_disks
 from fracpack.io import Packing, read_packing, write_packing
 

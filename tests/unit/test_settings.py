@@ -7,7 +7,7 @@ import shlex
 import pytest
 
 from fracpack.cli import build_parser
-from fracpack.cp import CPParams
+from fracpack.cp.params import CPParams
 from fracpack.disks import ConfigError
 from fracpack.scene import CaseSettings
 from fracpack.settings import (NAMES, PAIR, DTSettings, ErosionSettings, FitSettings,

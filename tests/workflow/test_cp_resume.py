@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from fracpack import cp
+from fracpack.cp import run as cp
 from fracpack.io import read_packing
 
 REPO = Path(__file__).resolve().parents[2]

@@ -1,95 +1,8 @@
-"""CP protocol: compression to a constant pressure in LAMMPS (docs/methods.md section 3).
-
-A periodic start packing (a DT packing at phi ~ 0.66, or at 0.955 for DT+CP)
-is scaled into LAMMPS units, compressed by a Berendsen barostat to the
-target pressure p_a while frictionless, damped Hookean contacts relax it,
-and read back onto the unit square.
-
-Units
------
-LAMMPS runs in lj units with the normal stiffness kn = 1, the smallest radius
-a = 1 and areal mass density 1, so that a disk of radius r has mass pi r^2
-and the time unit is sqrt(1/kn) for unit mass. The start packing (unit
-square, radii in box units) is multiplied by 1/a; the final box of edge L is
-divided out again, so the stored packing is on the unit square like every
-other. Pressures are in kn/a (2-d: force per length), energies in kn a^2,
-times in LAMMPS units; ``dt_fraction`` is the timestep in units of the
-collision time of the smallest disk, t_c = pi sqrt(m_min/kn) = pi**1.5.
-
-Choices (not published, exposed here; see :class:`CPParams`)
-------------------------------------------------------------
-* Barostat. ``fix press/berendsen`` rescales the box each step by
-  ``(1 - dt (p_a - P) / (pdamp * modulus))**(1/3)`` (LAMMPS uses the cube
-  root in 2-d too), so only the product ``pdamp * modulus`` matters: while
-  the disks are loose (P ~ 0) the edge shrinks at the rate
-  d ln L / dt = p_a / (3 pdamp modulus). The default product 5 (time x kn/a)
-  reaches p_a from phi 0.66 in about 1.4e5 steps at dt = t_c/25 (N = 2000,
-  R/a = 21.5 to 100), the pressure overshooting p_a by at most 1-7% before
-  settling. Measured at N = 2000, R/a = 21.5 (benchmarks/results/cp.md):
-  products 1.25 / 5 / 20 give phi 0.9041 / 0.9053 / 0.9061 when P first
-  reaches p_a, for 0.56 / 1.4 / 4.8 x 1e5 steps. The compression is affine
-  and, at fixed product, faster than the response time of the largest disks
-  (~ t_c R/a) at large R/a; raise the product with R/a for a more
-  quasi-static compression.
-* Timestep. ``dt_fraction`` <= 2 / (pi sqrt 12) ~ 0.184, the velocity-Verlet
-  stability bound for the stiffest mode of a disk of mass m_min pressed by
-  six contacts (omega**2 <= 12 kn / m_min by Gershgorin's theorem); 1/25 is
-  the default (measured stable), 1/50 the check of its accuracy.
-* Stop. Every ``check_every`` steps: |P/p_a - 1| < ``pressure_tol`` and the
-  mean kinetic energy per disk below ``ke_threshold``, taken either over
-  all disks (``stop_on = "all"``) or over disks that have a contact
-  (``"contacts"``; rattlers hold most of the residual kinetic energy).
-  After P reaches p_a, phi keeps creeping by ~1e-3 while the kinetic energy
-  decays slowly (the default 1e-9 kn a^2 costs ~3 times the steps of 1e-8);
-  the drift of phi over the last tenth of the run is stored with the
-  packing. ``max_steps`` caps the run; reaching it is an error.
-* Checks of the final state: all disks present, finite, masses pi r^2, and
-  the largest overlap below ``max_overlap`` (a). Measured overlaps grow like
-  p_a R / kn (0.009 a at R/a = 100), so R/a = 1575 needs a bound ~0.3 a.
-* Start: periodic, and the largest disk must stay below a quarter of the box
-  up to phi = 1 (minimum image); at D = 1.5 this needs m >= 2.
-
-Running LAMMPS
---------------
-The LAMMPS console (``lmp`` of the PyPI ``lammps`` package) runs as a child
-process, started directly with the environment its Python wrapper would set
-(the mpich package's libmpi on LD_LIBRARY_PATH): in-process use needs libmpi
-preloaded before Python starts, and a LAMMPS crash cannot take the Python
-process down with it. It runs in a session of its own, killed whole when
-fracpack leaves by an exception, Ctrl-C or SIGTERM, and the kernel sends it
-SIGKILL when fracpack dies otherwise (prctl PR_SET_PDEATHSIG), so no LAMMPS
-outlives a killed ``fracpack pack cp``. ``$FRACPACK_LMP`` overrides the
-executable (e.g. a cluster build). ``ranks`` > 1 runs it under
-``mpiexec -n ranks`` (the mpich package's), or under ``launcher``.
-One rank and one thread is the default; every setting is bitwise
-reproducible on the same machine, but OpenMP threads and MPI ranks change
-the order of force sums, hence the trajectory (measured: 178000 / 195000 /
-183000 steps for 2 threads / 2 ranks / serial on the same start). On 2
-shared cores two OpenMP threads ran a 120-disk run 400 times slower than one
-(spin-waiting); use them only on dedicated cores and large N.
-
-Resuming
---------
-Every ``restart_every`` steps LAMMPS writes a restart file
-``restart.<step>`` into the run directory; the two newest complete ones are
-kept (LAMMPS ends a complete file with its magic string), and ``run.sha256``
-records which input and start packing they belong to. A run started again
-in the same directory with the same input and start resumes from the newest
-complete, readable restart file (a cut-short or unreadable one is skipped for
-the previous one), truncates the thermo table to the rows before that step,
-and continues to the same stop criterion (``run ... upto``); the packing
-records ``cp_resumed_from_step``. A finished run deletes its restart files.
-Writing restart files changes the trajectory at rounding level, and so does
-a resume (the neighbour lists are rebuilt): measured on one 300-disk start,
-171000 steps to the stop (KE < 1e-8) without restart files and 215000 with
-one every 5000 steps; the run length is chaotic at that level. The same
-settings and interruptions give the same bits.
-"""
+"""One CP run in LAMMPS: :func:`run_cp` (docs/methods.md section 3; units: :mod:`fracpack.cp`)."""
 
 from __future__ import annotations
 
 import ctypes
-import dataclasses
 import hashlib
 import logging
 import math
@@ -109,21 +22,17 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from .disks import ConfigError, _check_int, check_range
-from .geometry import contact_pairs
-from .io import Packing, gsd_beside, read_packing, write_packing
-from .settings import Settings
+from ..disks import ConfigError
+from ..geometry import contact_pairs
+from ..io import Packing, gsd_beside, read_packing, write_packing
+from .params import CPParams
 
 log = logging.getLogger(__name__)
 
-#: timestep bound in units of t_c: velocity-Verlet stability, omega**2 <= 12 kn/m_min
-DT_FRACTION_MAX = 2.0 / (math.pi * math.sqrt(12.0))
 #: the contact model of docs/methods.md section 3, fixed: kn, gamma_n
 KN = 1.0
 GAMMA_N = 0.5
-STOP_ON = ("all", "contacts")
 PR_SET_PDEATHSIG = 1   # prctl option (linux/prctl.h)
-NEIGHBOR_STYLES = ("multi", "bin")
 PROTOCOLS = ("cp", "dt+cp")
 
 INPUT_NAME = "in.lammps"
@@ -140,89 +49,6 @@ RESTART_MAGIC = b"LammpS RestartT"
 
 class CPError(RuntimeError):
     """A LAMMPS run that failed or whose final state is unusable; the message names its log."""
-
-
-def _param(default, help_text):
-    return dataclasses.field(default=default, metadata={"help": help_text})
-
-
-@dataclass(frozen=True)
-class CPParams(Settings):
-    """Parameters of one CP run (units: see the module docstring).
-
-    The attributes and their meaning are listed below (generated from the
-    field help that the command line shows too).
-    """
-
-    section = "cp"
-
-    pressure: float = _param(1e-4, "target pressure p_a (kn/a); docs/methods.md: 1e-4")
-    dt_fraction: float = _param(
-        1.0 / 25.0, f"timestep in units of t_c = pi sqrt(m_min/kn), in (0, {DT_FRACTION_MAX:.4f}]")
-    pdamp: float = _param(5.0, "barostat damping time (LAMMPS time); only pdamp*modulus matters")
-    modulus: float = _param(1.0, "barostat bulk modulus (kn/a); only pdamp*modulus matters")
-    ke_threshold: float = _param(1e-9, "stop when the mean kinetic energy per disk is below "
-                                       "this (kn a^2)")
-    pressure_tol: float = _param(0.005, "stop when |P/p_a - 1| is below this")
-    stop_on: str = _param("all", "disks whose kinetic energy the stop criterion averages: "
-                                 "all | contacts (disks with a contact)")
-    check_every: int = _param(1000, "steps between evaluations of the stop criterion and "
-                                    "rows of the thermo table")
-    max_steps: int = _param(10_000_000, "hard cap on the steps; reaching it is an error")
-    neighbor: str = _param("multi", "LAMMPS neighbour-list style: multi | bin")
-    skin: float = _param(0.5, "neighbour skin (a)")
-    collection_ratio: float = _param(2.0, "multi: ratio of the upper diameter bounds of "
-                                          "consecutive size collections")
-    max_overlap: float = _param(0.05, "largest allowed overlap r_i + r_j - d_ij of the final "
-                                      "state (a)")
-    threads: int = _param(1, "OpenMP threads of LAMMPS (-sf omp); 1 runs the plain styles")
-    ranks: int = _param(1, "MPI ranks of LAMMPS; more than one runs it on this node under the "
-                           "mpiexec of the mpich package (or under `launcher`)")
-    launcher: str = _param("", "command prefix for MPI runs, e.g. 'srun -n {ranks}' across "
-                               "nodes ({ranks} is replaced); empty: mpiexec -launcher fork -n "
-                               "{ranks} when ranks > 1")
-    restart_every: int = _param(20_000, "steps between LAMMPS restart files (a multiple of "
-                                         "check_every; 0: none); an interrupted run resumes "
-                                         "from the newest complete one")
-
-    def validated(self) -> "CPParams":
-        """Return self after checking every field; raise :class:`ConfigError` naming the field."""
-        check_range("cp.pressure", self.pressure, 0.0, 1e-2, high_open=False)
-        check_range("cp.dt_fraction", self.dt_fraction, 0.0, DT_FRACTION_MAX, high_open=False)
-        check_range("cp.pdamp", self.pdamp, 0.0, math.inf)
-        check_range("cp.modulus", self.modulus, 0.0, math.inf)
-        check_range("cp.ke_threshold", self.ke_threshold, 0.0, math.inf)
-        check_range("cp.pressure_tol", self.pressure_tol, 0.0, 0.5)
-        if self.stop_on not in STOP_ON:
-            raise ConfigError(f"cp.stop_on = {self.stop_on!r} is not allowed; choose one of {STOP_ON}")
-        if self.neighbor not in NEIGHBOR_STYLES:
-            raise ConfigError(f"cp.neighbor = {self.neighbor!r} is not allowed; "
-                              f"choose one of {NEIGHBOR_STYLES}")
-        _check_int("cp.check_every", self.check_every, 1)
-        _check_int("cp.max_steps", self.max_steps, 1)
-        check_range("cp.skin", self.skin, 0.0, 10.0, high_open=False)
-        check_range("cp.collection_ratio", self.collection_ratio, 1.0, math.inf)
-        check_range("cp.max_overlap", self.max_overlap, 0.0, 1.0, high_open=False)
-        _check_int("cp.threads", self.threads, 1)
-        _check_int("cp.ranks", self.ranks, 1)
-        if not isinstance(self.launcher, str):
-            raise ConfigError(f"cp.launcher = {self.launcher!r} must be a string")
-        _check_int("cp.restart_every", self.restart_every, 0)
-        if self.restart_every % self.check_every:
-            raise ConfigError(f"cp.restart_every = {self.restart_every} must be 0 or a multiple "
-                              f"of cp.check_every = {self.check_every}")
-        return self
-
-    def attrs(self) -> dict:
-        """The parameters as packing attributes (``cp_`` prefix), without the execution settings
-        (threads, ranks, launcher, restart_every)."""
-        skip = {"threads", "ranks", "launcher", "restart_every"}
-        return {f"cp_{k}": v for k, v in dataclasses.asdict(self).items() if k not in skip}
-
-
-CPParams.__doc__ += "\n    Attributes\n    ----------\n" + "".join(
-    f"    {f.name} : {f.type}\n        {f.metadata['help']}; default {f.default!r}.\n"
-    for f in dataclasses.fields(CPParams))
 
 
 @dataclass

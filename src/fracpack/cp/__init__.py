@@ -1,0 +1,87 @@
+"""CP protocol: compression to a constant pressure in LAMMPS (docs/methods.md section 3).
+
+A periodic start packing (a DT packing at phi ~ 0.66, or at 0.955 for DT+CP)
+is scaled into LAMMPS units, compressed by a Berendsen barostat to the
+target pressure p_a while frictionless, damped Hookean contacts relax it,
+and read back onto the unit square.
+
+Units
+-----
+LAMMPS runs in lj units with the normal stiffness kn = 1, the smallest radius
+a = 1 and areal mass density 1, so that a disk of radius r has mass pi r^2
+and the time unit is sqrt(1/kn) for unit mass. The start packing (unit
+square, radii in box units) is multiplied by 1/a; the final box of edge L is
+divided out again, so the stored packing is on the unit square like every
+other. Pressures are in kn/a (2-d: force per length), energies in kn a^2,
+times in LAMMPS units; ``dt_fraction`` is the timestep in units of the
+collision time of the smallest disk, t_c = pi sqrt(m_min/kn) = pi**1.5.
+
+Choices (not published, exposed here; see :class:`CPParams`)
+------------------------------------------------------------
+* Barostat. ``fix press/berendsen`` rescales the box each step by
+  ``(1 - dt (p_a - P) / (pdamp * modulus))**(1/3)`` (LAMMPS uses the cube
+  root in 2-d too), so only the product ``pdamp * modulus`` matters: while
+  the disks are loose (P ~ 0) the edge shrinks at the rate
+  d ln L / dt = p_a / (3 pdamp modulus). The default product 5 (time x kn/a)
+  reaches p_a from phi 0.66 in about 1.4e5 steps at dt = t_c/25 (N = 2000,
+  R/a = 21.5 to 100), the pressure overshooting p_a by at most 1-7% before
+  settling. Measured at N = 2000, R/a = 21.5 (benchmarks/results/cp.md):
+  products 1.25 / 5 / 20 give phi 0.9041 / 0.9053 / 0.9061 when P first
+  reaches p_a, for 0.56 / 1.4 / 4.8 x 1e5 steps. The compression is affine
+  and, at fixed product, faster than the response time of the largest disks
+  (~ t_c R/a) at large R/a; raise the product with R/a for a more
+  quasi-static compression.
+* Timestep. ``dt_fraction`` <= 2 / (pi sqrt 12) ~ 0.184, the velocity-Verlet
+  stability bound for the stiffest mode of a disk of mass m_min pressed by
+  six contacts (omega**2 <= 12 kn / m_min by Gershgorin's theorem); 1/25 is
+  the default (measured stable), 1/50 the check of its accuracy.
+* Stop. Every ``check_every`` steps: |P/p_a - 1| < ``pressure_tol`` and the
+  mean kinetic energy per disk below ``ke_threshold``, taken either over
+  all disks (``stop_on = "all"``) or over disks that have a contact
+  (``"contacts"``; rattlers hold most of the residual kinetic energy).
+  After P reaches p_a, phi keeps creeping by ~1e-3 while the kinetic energy
+  decays slowly (the default 1e-9 kn a^2 costs ~3 times the steps of 1e-8);
+  the drift of phi over the last tenth of the run is stored with the
+  packing. ``max_steps`` caps the run; reaching it is an error.
+* Checks of the final state: all disks present, finite, masses pi r^2, and
+  the largest overlap below ``max_overlap`` (a). Measured overlaps grow like
+  p_a R / kn (0.009 a at R/a = 100), so R/a = 1575 needs a bound ~0.3 a.
+* Start: periodic, and the largest disk must stay below a quarter of the box
+  up to phi = 1 (minimum image); at D = 1.5 this needs m >= 2.
+
+Running LAMMPS
+--------------
+The LAMMPS console (``lmp`` of the PyPI ``lammps`` package) runs as a child
+process, started directly with the environment its Python wrapper would set
+(the mpich package's libmpi on LD_LIBRARY_PATH): in-process use needs libmpi
+preloaded before Python starts, and a LAMMPS crash cannot take the Python
+process down with it. It runs in a session of its own, killed whole when
+fracpack leaves by an exception, Ctrl-C or SIGTERM, and the kernel sends it
+SIGKILL when fracpack dies otherwise (prctl PR_SET_PDEATHSIG), so no LAMMPS
+outlives a killed ``fracpack pack cp``. ``$FRACPACK_LMP`` overrides the
+executable (e.g. a cluster build). ``ranks`` > 1 runs it under
+``mpiexec -n ranks`` (the mpich package's), or under ``launcher``.
+One rank and one thread is the default; every setting is bitwise
+reproducible on the same machine, but OpenMP threads and MPI ranks change
+the order of force sums, hence the trajectory (measured: 178000 / 195000 /
+183000 steps for 2 threads / 2 ranks / serial on the same start). On 2
+shared cores two OpenMP threads ran a 120-disk run 400 times slower than one
+(spin-waiting); use them only on dedicated cores and large N.
+
+Resuming
+--------
+Every ``restart_every`` steps LAMMPS writes a restart file
+``restart.<step>`` into the run directory; the two newest complete ones are
+kept (LAMMPS ends a complete file with its magic string), and ``run.sha256``
+records which input and start packing they belong to. A run started again
+in the same directory with the same input and start resumes from the newest
+complete, readable restart file (a cut-short or unreadable one is skipped for
+the previous one), truncates the thermo table to the rows before that step,
+and continues to the same stop criterion (``run ... upto``); the packing
+records ``cp_resumed_from_step``. A finished run deletes its restart files.
+Writing restart files changes the trajectory at rounding level, and so does
+a resume (the neighbour lists are rebuilt): measured on one 300-disk start,
+171000 steps to the stop (KE < 1e-8) without restart files and 215000 with
+one every 5000 steps; the run length is chaotic at that level. The same
+settings and interruptions give the same bits.
+"""
