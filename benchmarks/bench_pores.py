@@ -39,9 +39,10 @@ RESULTS = HERE / "results" / "pores.md"
 CHILD = r"""
 import json, resource, sys, time
 import numpy as np
-from fracpack import io, pores
+from fracpack import pores
+from fracpack.io.layouts import read_packing
 task, path, P = sys.argv[1], sys.argv[2], int(sys.argv[3])
-pk = io.read_packing(path)
+pk = read_packing(path)
 pos, rad, bc = pk.positions, pk.radii, pk.bc
 pores.find_pores(pos[:50], rad[:50] * 0.1, bc, 64)          # warm the numba cache
 out = {}
@@ -152,9 +153,10 @@ def convergence_section(path, pixels, title="Convergence: pixels vs the exact co
     import numpy as np
     from scipy.spatial import cKDTree
 
-    from fracpack import io, pores
+    from fracpack import pores
+    from fracpack.io.layouts import read_packing
 
-    pk = io.read_packing(path)
+    pk = read_packing(path)
     t = time.perf_counter()
     ex = pores.exact_pores(pk.positions, pk.radii, pk.bc)
     t_exact = time.perf_counter() - t

@@ -34,9 +34,10 @@ CASES = (("dt-292", 292, 0.955, 292), ("dt-1575", 1575, 0.983, 1575))
 
 CHILD = r"""
 import json, resource, sys, time
-from fracpack import io, pores
+from fracpack import pores
+from fracpack.io.layouts import read_packing
 path, P = sys.argv[1], int(sys.argv[2])
-pk = io.read_packing(path)
+pk = read_packing(path)
 pores.exact_pores(pk.positions[:200], pk.radii[:200] * 0.3, pk.bc)        # warm numba's cache
 pores.find_pores(pk.positions[:50], pk.radii[:50] * 0.1, pk.bc, 64)
 out = {}

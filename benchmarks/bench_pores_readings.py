@@ -33,9 +33,10 @@ PARAMS = ("K", "F_p", "S_pcov", "Np_d", "mean_rp_over_d", "S_d", "D_p", "D_c")
 
 CHILD = r"""
 import json, resource, sys, time
-from fracpack import io, pores
+from fracpack import pores
+from fracpack.io.layouts import read_packing
 path, P, count = sys.argv[1], int(sys.argv[2]), sys.argv[3]
-pk = io.read_packing(path)
+pk = read_packing(path)
 pores.find_pores(pk.positions[:50], pk.radii[:50] * 0.1, pk.bc, 64, 8,
                  "pixels" if count == "exact" else count)          # warm the cache
 w = time.perf_counter()
@@ -75,8 +76,8 @@ def main():
              f"{time.strftime('%Y-%m-%d')}, {os.cpu_count()} cores shared with other jobs; "
              f"`{' '.join(sys.argv)}`. 8 neighbours, default fit ranges.", ""]
     for path in paths:
-        from fracpack import io
-        pk = io.read_packing(path)
+        from fracpack.io.layouts import read_packing
+        pk = read_packing(path)
         a = float(pk.radii.min())
         lines += [f"## {path.name}: N = {pk.N}, bc {pk.bc}, R/a = {pk.radii.max() / a:.4g}, "
                   f"phi = {float(pk.attrs.get('phi', float('nan'))):.4g}", "",

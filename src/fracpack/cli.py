@@ -13,8 +13,9 @@ import logging
 import sys
 from pathlib import Path
 
-from . import __version__, io, stages
-from .disks import ConfigError
+from . import __version__, stages
+from .errors import ConfigError
+from .io.atomic import check_outputs
 from .settings import (DTSettings, ErosionSettings, FitSettings, GapSettings, PoreSettings,
                        StructureSettings, TrimSettings)
 
@@ -74,7 +75,7 @@ def _command(sub, name: str, func, **kwargs) -> argparse.ArgumentParser:
 
 
 def _run_pack_dt(args) -> int:
-    from .dt import PackingFailed
+    from .errors import PackingFailed
 
     settings = DTSettings.from_args(args)
     trim = TrimSettings.from_args(args) if args.trim_trim is not None else None
@@ -88,7 +89,7 @@ def _run_pack_dt(args) -> int:
 
 def _run_pack_cp(args) -> int:
     from .cp.params import CPParams
-    from .cp.run import CPError
+    from .errors import CPError
 
     try:
         stages.pack_cp(args.start, args.out, CPParams.from_args(args), protocol=args.protocol,
@@ -112,7 +113,7 @@ def _run_trim(args) -> int:
 
 def _add_packings(sub) -> None:
     from .cp.params import CPParams
-    from .cp.run import PROTOCOLS
+    from .packing import CP_PROTOCOLS
 
     pack = sub.add_parser("pack", help="make a packing (dt, cp, gap)",
                           description="Make a packing and store it in the packing layout.")
@@ -136,7 +137,7 @@ def _add_packings(sub) -> None:
                              "are kept in --workdir.")
     p.add_argument("--from", dest="start", required=True, metavar="START.h5",
                    help="periodic start packing (HDF5)")
-    p.add_argument("--protocol", choices=PROTOCOLS, default="cp",
+    p.add_argument("--protocol", choices=CP_PROTOCOLS, default="cp",
                    help="label stored with the packing: cp, or dt+cp for a DT(0.955) start")
     p.add_argument("--workdir", help="LAMMPS run directory (default: beside --out, "
                                      "<out without suffix>.lammps/)")
@@ -446,7 +447,7 @@ def _check_log(args) -> None:
     outputs = {"--out": args.out}
     if hasattr(args, "no_gsd"):
         outputs[stages.GSD_OPTION] = _gsd(args)
-    io.check_outputs(inputs, {"--log": args.log}, others=outputs)
+    check_outputs(inputs, {"--log": args.log}, others=outputs)
 
 
 def main(argv=None) -> int:

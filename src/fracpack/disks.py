@@ -16,14 +16,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-BOUNDARY_CONDITIONS = ("zero", "periodic")
+from .errors import ConfigError
+from .packing import BOUNDARY_CONDITIONS
 
 #: relative tolerance between a configured size ratio and N0**(1/D)
 RATIO_RTOL = 0.01
-
-
-class ConfigError(ValueError):
-    """An input outside its allowed range; the message names the field."""
 
 
 def check_range(name: str, value, low, high, *, low_open=True, high_open=True):

@@ -53,9 +53,10 @@ from numba import njit
 from scipy.spatial import ConvexHull, Delaunay
 from tqdm.auto import tqdm
 
-from .disks import ConfigError, check_bc
+from .disks import check_bc
+from .errors import ConfigError
 from .geometry import disk_square_overlap
-from .io import Packing
+from .packing import Packing
 from .resources import check_memory as _check_memory
 from .resources import memory_limit, size_text
 from .settings import PLACEMENTS, TRIANGULATIONS, DTSettings, TrimSettings  # noqa: F401 (re-exported)

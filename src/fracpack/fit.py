@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .disks import ConfigError
+from .errors import ConfigError
 from .structure import trial_spread
 
 log = logging.getLogger(__name__)

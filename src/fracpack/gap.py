@@ -45,9 +45,10 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
-from .disks import ConfigError, check_range
+from .disks import check_range
+from .errors import ConfigError
 from .fit import NoRange, power_law_fit
-from .io import Packing
+from .packing import Packing
 from .pores.metrics import cumulative_count
 
 log = logging.getLogger(__name__)

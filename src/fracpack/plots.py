@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .io import output_set
+from .io.atomic import output_set
 from .structure import defined_q
 
 

@@ -14,7 +14,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from .disks import ConfigError
+from .errors import ConfigError
 
 #: cgroup files that may cap this process's memory below the machine's (v2, then v1)
 CGROUP_LIMITS = ("/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory/memory.limit_in_bytes")

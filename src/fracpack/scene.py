@@ -28,14 +28,17 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
-from .cp.params import CPParams
 from . import sweep as sweeps
-from .disks import ConfigError, check_range, power_law_disks, resolve_counts
+from .cp.params import CPParams
+from .disks import check_range, power_law_disks, resolve_counts
+from .errors import ConfigError
+from .packing import STORED_PROTOCOL
 from .settings import (MAX_TRIALS, DTSettings, ErosionSettings, FitSettings, GapSettings,
                        PoreSettings, ReportSettings, Settings, StructureSettings, TrimSettings,
                        document, setting)
 
-PROTOCOLS = ("dt", "trim", "cp", "dtcp", "gap")
+#: a case's protocol ids (what each stores in its packings: fracpack.packing.STORED_PROTOCOL)
+PROTOCOLS = tuple(STORED_PROTOCOL)
 #: protocols whose packings are made by DT (CP and DT+CP: the DT start packing)
 DT_PROTOCOLS = ("dt", "cp", "dtcp")
 #: keys of a cp block that are scheduler hints, not CPParams: runtime (minutes), mem_mb

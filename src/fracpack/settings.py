@@ -28,7 +28,9 @@ import math
 import shlex
 from dataclasses import dataclass
 
-from .disks import BOUNDARY_CONDITIONS, SEED_MAX, ConfigError, check_range, resolve_counts
+from .disks import SEED_MAX, check_range, resolve_counts
+from .errors import ConfigError
+from .packing import BOUNDARY_CONDITIONS
 from .pores import COUNTS, EROSION_DEFAULTS, MAX_PIXELS, NEIGHBOURHOODS
 
 #: kinds of a field besides the Python types float, int, str, bool

@@ -14,8 +14,12 @@ from pathlib import Path
 
 import numpy as np
 
-from . import io
-from .disks import ConfigError, check_bc
+from .disks import check_bc
+from .errors import ConfigError, UnsafeOutput
+from .io.atomic import check_outputs
+from .io.gsd import gsd_beside
+from .io import layouts
+from .packing import Packing
 from .settings import (DTSettings, ErosionSettings, FitSettings, GapSettings, PoreSettings,
                        StructureSettings, TrimSettings)
 
@@ -26,7 +30,7 @@ def gsd_path(out, gsd=None, *, no_gsd: bool = False) -> Path | None:
     """Where the GSD copy of a packing goes: ``gsd``, else beside ``out`` (suffix .gsd)."""
     if no_gsd:
         return None
-    return Path(gsd) if gsd else io.gsd_beside(out)
+    return Path(gsd) if gsd else gsd_beside(out)
 
 
 #: the label of a packing's GSD copy in output-path errors (it may be the default path)
@@ -39,20 +43,15 @@ def _existing(path, what: str) -> Path:
     return Path(path)
 
 
-def read_packing(path) -> io.Packing:
-    """The packing of an input file, checked (:func:`fracpack.io.read_packing`)."""
-    return io.read_packing(path)
-
-
 def packing_outputs(out, gsd: Path | None) -> dict:
-    """The outputs of a packing command, for :func:`fracpack.io.check_outputs`."""
+    """The outputs of a packing command, for :func:`fracpack.check_outputs`."""
     return {"--out": out, GSD_OPTION: gsd}
 
 
-def write_packing(packing: io.Packing, out, gsd: Path | None) -> None:
+def write_packing(packing: Packing, out, gsd: Path | None) -> None:
     """The one writer of packings: the HDF5 contract layout and, if ``gsd``, its GSD copy,
-    as one set (:func:`fracpack.io.write_packing`, which checks the packing first)."""
-    io.write_packing(out, packing, gsd=gsd)
+    as one set (:func:`fracpack.io.layouts.write_packing`, which checks the packing first)."""
+    layouts.write_packing(out, packing, gsd=gsd)
     if "phi_square" in packing.attrs:      # trimmed: disks overhanging the square count whole
         log.info("wrote %s: N = %d, phi = %.6f (disks counted whole), phi_square = %.6f "
                  "(their area inside the kept square)", out, packing.N, packing.phi,
@@ -77,7 +76,7 @@ def use_threads(threads: int | None) -> None:
 
 
 def pack_dt(settings: DTSettings, out, *, gsd: Path | None = None,
-            trim: TrimSettings | None = None, progress: bool = False) -> io.Packing:
+            trim: TrimSettings | None = None, progress: bool = False) -> Packing:
     """A DT packing of a power-law disk set (docs/methods.md sections 1-2), optionally trimmed.
 
     Raises
@@ -91,7 +90,7 @@ def pack_dt(settings: DTSettings, out, *, gsd: Path | None = None,
     s = settings
     if trim is not None and s.bc != "zero":
         raise ConfigError("trim applies to bc = zero only")
-    io.check_outputs({}, packing_outputs(out, gsd))
+    check_outputs({}, packing_outputs(out, gsd))
     dt.check_memory(s.N)  # before the disk set itself is allocated
     disks = power_law_disks(s.D, s.N, s.phi, m=s.m, ratio=s.ratio)
     dt.check_memory(s.N, disks.R, disks.a)
@@ -123,8 +122,8 @@ def pack_cp(start, out, params, *, protocol: str = "cp", workdir=None, gsd: Path
     _existing(start, "start packing")
     workdir_path = cp.workdir_for(out) if workdir is None else Path(workdir)
     if workdir_path.exists() and not workdir_path.is_dir():
-        raise io.UnsafeOutput(f"--workdir {workdir_path} exists and is not a directory")
-    io.check_outputs({"--from": start}, packing_outputs(out, gsd))
+        raise UnsafeOutput(f"--workdir {workdir_path} exists and is not a directory")
+    check_outputs({"--from": start}, packing_outputs(out, gsd))
     result = cp.pack_file(start, out, params.validated(), protocol=protocol, workdir=workdir,
                           gsd=gsd, progress=progress, keep_state=keep_state)
     a = result.packing.attrs
@@ -135,24 +134,24 @@ def pack_cp(start, out, params, *, protocol: str = "cp", workdir=None, gsd: Path
 
 
 def pack_gap(settings: GapSettings, out, *, gsd: Path | None = None,
-             progress: bool = False) -> io.Packing:
+             progress: bool = False) -> Packing:
     """The windowed space-filling bearing (docs/methods.md section 4)."""
     from . import gap
 
     s = settings.validated()
-    io.check_outputs({}, packing_outputs(out, gsd))
+    check_outputs({}, packing_outputs(out, gsd))
     packing = gap.gap_packing(s.ratio, s.n1, s.n2, s.window(), progress=progress)
     write_packing(packing, out, gsd)
     return packing
 
 
-def trim(packing_path, out, settings: TrimSettings, *, gsd: Path | None = None) -> io.Packing:
+def trim(packing_path, out, settings: TrimSettings, *, gsd: Path | None = None) -> Packing:
     """The boundary-trimmed copy of a zero-BC packing (docs/methods.md section 2)."""
     from . import dt
 
     settings.validated()
-    io.check_outputs({"packing": packing_path}, packing_outputs(out, gsd))
-    packing = dt.trim(read_packing(packing_path), settings.trim)
+    check_outputs({"packing": packing_path}, packing_outputs(out, gsd))
+    packing = dt.trim(layouts.read_packing(packing_path), settings.trim)
     write_packing(packing, out, gsd)
     return packing
 
@@ -168,8 +167,8 @@ def structure(packing_path, out, settings: StructureSettings, *, threads: int = 
     qR = st.log_grid(s.qR_min, s.qR_max, s.nq)
     rR = st.log_grid(s.rR_min, s.rR_max, s.nr)
     use_threads(threads)
-    io.check_outputs({"packing": packing_path}, {"--out": out})
-    packing = read_packing(packing_path)
+    check_outputs({"packing": packing_path}, {"--out": out})
+    packing = layouts.read_packing(packing_path)
     check_bc(packing.bc)
     R = float(packing.radii.max())
     s.check_packing(R, packing.bc)
@@ -183,7 +182,7 @@ def structure(packing_path, out, settings: StructureSettings, *, threads: int = 
         attrs["S_undefined"] = st.UNDEFINED_PERIODIC
         log.info("S(q) is undefined at %d of %d q values, q*R up to %.4g: %s", undefined.sum(),
                  undefined.size, qR[undefined].max(), st.UNDEFINED_PERIODIC)
-    io.write_curves(out, {k: v for k, v in res.items() if k != "R"}, attrs)
+    layouts.write_h5(out, {k: v for k, v in res.items() if k != "R"}, attrs)
     log.info("wrote %s", out)
     return attrs
 
@@ -203,8 +202,8 @@ def average(curve_paths, out, fit: FitSettings, *, case: str | None = None) -> d
     from .structure import average_trials
 
     fit.validated()
-    io.check_outputs({"curves": list(curve_paths)}, {"--out": out})
-    trials = [io.read_h5(c, io.CURVES) for c in curve_paths]
+    check_outputs({"curves": list(curve_paths)}, {"--out": out})
+    trials = [layouts.read_h5(c, layouts.CURVES) for c in curve_paths]
     data = average_trials([d for d, _ in trials])
     attrs = dict(trials[0][1])
     for key in ("trial", "seed", "packing"):
@@ -223,22 +222,23 @@ def average(curve_paths, out, fit: FitSettings, *, case: str | None = None) -> d
         attrs["fit_q"] = np.array(fit.q)
     if fit.r is not None:
         attrs["fit_r"] = np.array(fit.r)
-    io.write_curves(out, data, attrs)
+    layouts.write_h5(out, data, attrs)
     log.info("wrote %s: %d trials", out, len(trials))
     return attrs
 
 
-def _read_cases(paths, layout: io.Layout) -> list[tuple[str, dict, dict]]:
+def _read_cases(paths, layout: layouts.Layout) -> list[tuple[str, dict, dict]]:
     """(case id, datasets, attrs) of case files (case curves or pore summaries)."""
     cases = []
     for c in paths:
-        data, attrs = io.read_h5(c, layout)
+        data, attrs = layouts.read_h5(c, layout)
         cases.append((case_id(c, attrs), data, attrs))
     return cases
 
 
 #: case curves with the fit ranges that Table I and the sweep tables fit over
-FITTED_CURVES = io.CASE_CURVES.with_attrs(io.Attr("fit_q", "pair"), io.Attr("fit_r", "pair"))
+FITTED_CURVES = layouts.CASE_CURVES.with_attrs(layouts.Attr("fit_q", "pair"),
+                                               layouts.Attr("fit_r", "pair"))
 
 
 def table_paths(stem) -> list[Path]:
@@ -251,7 +251,7 @@ def exponents_table(case_curves, stem) -> list[dict]:
     from . import tables
 
     outs = table_paths(stem)
-    io.check_outputs({"cases": list(case_curves)}, {"--out": outs})
+    check_outputs({"cases": list(case_curves)}, {"--out": outs})
     rows = [tables.exponent_row(cid, data, attrs)
             for cid, data, attrs in _read_cases(case_curves, FITTED_CURVES)]
     stem = str(stem)
@@ -291,13 +291,13 @@ def sweep_table(case_curves, stem, *, sweep: str, axes, values, pore_summaries=N
         raise ConfigError(f"sweep {sweep}: give {pores_per_point} pore summaries per curves "
                           f"file ({len(case_curves)} files, {len(pore_summaries)} summaries)")
     outs = table_paths(stem)
-    io.check_outputs({"curves": list(case_curves), "pores": list(pore_summaries or [])},
+    check_outputs({"curves": list(case_curves), "pores": list(pore_summaries or [])},
                      {"--out": outs})
     cases = _read_cases(case_curves, FITTED_CURVES)
     pores = [[None]] * len(cases)
     if pore_summaries:
         read = [tables.pores_row(cid, attrs)
-                for cid, _, attrs in _read_cases(pore_summaries, io.PORE_SUMMARY)]
+                for cid, _, attrs in _read_cases(pore_summaries, layouts.PORE_SUMMARY)]
         pores = [read[k:k + pores_per_point] for k in range(0, len(read), pores_per_point)]
         for (cid, _, _), point in zip(cases, pores):
             other = [p["case"] for p in point if p["case"] != cid]
@@ -321,13 +321,13 @@ def pores(packing_path, out, settings: PoreSettings, *, threads: int | None = No
 
     s = settings.validated()
     use_threads(threads)
-    io.check_outputs({"packing": packing_path}, {"--out": out})
-    packing = read_packing(packing_path)
+    check_outputs({"packing": packing_path}, {"--out": out})
+    packing = layouts.read_packing(packing_path)
     s.check_packing(float(packing.radii.min()))
     ps, attrs = pr.analyse_packing(packing, pixels=s.pixels,
                                    neighbourhood=s.neighbourhood, count=s.count,
                                    p_range=s.p_range, c_range=s.c_range, exact=s.exact)
-    io.write_pores(out, ps.centers, ps.radii, attrs)
+    layouts.write_pores(out, ps.centers, ps.radii, attrs)
     log.info("wrote %s: %d pore disks, F_p = %.4g, d/a = %.4g, D_p = %.3f, D_c = %.3f",
              out, attrs["K"], attrs["F_p"], attrs["d_over_a"], attrs["D_p"], attrs["D_c"])
     return attrs
@@ -337,11 +337,11 @@ def pores_summary(pores_paths, packing_paths, out, *, case: str) -> dict:
     """Trial means and standard errors of one case's pore parameters; the attrs."""
     from . import pores as pr
 
-    io.check_outputs({"pores": list(pores_paths), "--packings": list(packing_paths)},
+    check_outputs({"pores": list(pores_paths), "--packings": list(packing_paths)},
                      {"--out": out})
     data, attrs = pr.summarize(list(map(str, pores_paths)), list(map(str, packing_paths)))
     attrs = dict(attrs, case=case)
-    io.write_h5(out, data, attrs)
+    layouts.write_h5(out, data, attrs)
     log.info("wrote %s from %d trials: D_p = %.3f, D_c = %.3f", out, len(pores_paths),
              attrs["D_p"], attrs["D_c"])
     return attrs
@@ -349,14 +349,15 @@ def pores_summary(pores_paths, packing_paths, out, *, case: str) -> dict:
 
 def pores_table(summary_paths, alpha_csv, stem) -> None:
     """Table II from the cases' pore summaries (alpha from Table I's CSV), STEM.csv/.md/.tex."""
-    from . import plots_pores
+    from . import tables
 
     outs = table_paths(stem)
-    io.check_outputs({"summaries": list(summary_paths), "--alpha": alpha_csv}, {"--out": outs})
-    summaries = [(cid, attrs) for cid, _, attrs in _read_cases(summary_paths, io.PORE_SUMMARY)]
+    check_outputs({"summaries": list(summary_paths), "--alpha": alpha_csv}, {"--out": outs})
+    summaries = [(cid, attrs)
+                 for cid, _, attrs in _read_cases(summary_paths, layouts.PORE_SUMMARY)]
     stem = str(stem)
-    plots_pores.write_pores_table(summaries, *outs,
-                                  alpha=plots_pores.read_alpha(_existing(alpha_csv, "Table I")))
+    tables.write_pore_table(summaries, *outs,
+                            alpha=tables.read_alpha(_existing(alpha_csv, "Table I")))
     log.info("wrote %s (.md, .tex): %d cases", stem + ".csv", len(summaries))
 
 
@@ -373,10 +374,10 @@ def figure_curves(case_curves, kind: str, outs) -> None:
 
     if kind not in ("S", "M"):
         raise ConfigError(f"kind = {kind!r} is not allowed; choose S or M")
-    io.check_outputs({"cases": list(case_curves)}, {"--out": list(outs)})
+    check_outputs({"cases": list(case_curves)}, {"--out": list(outs)})
     cases = []
     for path in case_curves:
-        data, attrs = io.read_curves(path)
+        data, attrs = layouts.read_curves(path)
         cid = case_id(path, attrs)
         if "trial" in attrs and "case" not in attrs:       # a trial's own curves file
             cid = f"{trial_case(path)} {Path(path).resolve().parent.name}"
@@ -405,11 +406,11 @@ def figure_packing(packing_path, outs, *, window=None, pores_path=None, case=Non
 
     if window:
         check_range("window side", window[2], 0.0, 1.0, high_open=False)
-    io.check_outputs({"packing": packing_path, "--pores": pores_path}, {"--out": list(outs)})
-    packing = read_packing(packing_path)
+    check_outputs({"packing": packing_path, "--pores": pores_path}, {"--out": list(outs)})
+    packing = layouts.read_packing(packing_path)
     pore_disks = None
     if pores_path:
-        d, _ = io.read_h5(pores_path, io.PORES)
+        d, _ = layouts.read_h5(pores_path, layouts.PORES)
         pore_disks = (d["centers"], d["radii"])
     attrs = dict(packing.attrs, N=packing.N, phi=packing.attrs.get("phi_square", packing.phi))
     title = plots.case_title(case or trial_case(packing_path), attrs)
@@ -422,8 +423,8 @@ def figure_pore_distributions(summary_paths, outs) -> None:
     """N_p(r) and N(r) + N_p(r) of the cases' pore summaries."""
     from . import plots_pores
 
-    io.check_outputs({"summaries": list(summary_paths)}, {"--out": list(outs)})
-    plots_pores.plot_distributions(_read_cases(summary_paths, io.PORE_SUMMARY), outs)
+    check_outputs({"summaries": list(summary_paths)}, {"--out": list(outs)})
+    plots_pores.plot_distributions(_read_cases(summary_paths, layouts.PORE_SUMMARY), outs)
     log.info("wrote %s", ", ".join(map(str, outs)))
 
 
@@ -441,8 +442,8 @@ def figure_erosion(packing_path, outs, erosion: ErosionSettings, *,
 
     e = erosion.validated()
     PoreSettings.check_fields(neighbourhood=neighbourhood, count=count)
-    io.check_outputs({"packing": packing_path}, {"--out": list(outs)})
-    packing = read_packing(packing_path)
+    check_outputs({"packing": packing_path}, {"--out": list(outs)})
+    packing = layouts.read_packing(packing_path)
     win = pr.erosion_window(packing.positions, packing.radii, packing.bc,
                             neighbourhood=neighbourhood, pixels=e.pixels, size=e.size,
                             count=count)
@@ -461,6 +462,6 @@ def figure_sweep(table_csv, outs, *, x: str, series=(), panels=()) -> None:
     """The sweep figure from its table (:func:`fracpack.plots_sweep.plot_sweep`)."""
     from .plots_sweep import plot_sweep
 
-    io.check_outputs({"table": table_csv}, {"--out": list(outs)})
+    check_outputs({"table": table_csv}, {"--out": list(outs)})
     plot_sweep(_existing(table_csv, "sweep table"), outs, x=x, series=series, panels=panels)
     log.info("wrote %s", ", ".join(map(str, outs)))

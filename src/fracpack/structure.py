@@ -53,7 +53,8 @@ import numba
 import numpy as np
 from numba import njit, prange
 
-from .disks import ConfigError, check_bc, check_range
+from .disks import check_bc, check_range
+from .errors import ConfigError
 from .resources import check_memory
 
 log = logging.getLogger(__name__)

@@ -24,7 +24,7 @@ import itertools
 import re
 from dataclasses import dataclass
 
-from .disks import ConfigError
+from .errors import ConfigError
 
 #: the axis that only names points (ids, tables): not a case key
 LABEL = "label"

@@ -2,7 +2,7 @@
 
 Table I (:func:`write_exponents`): exponents alpha and D_f per case, fitted by
 :func:`fracpack.fit.case_exponents` over the fit ranges stored in the case
-curve files (``results/{case}/curves.h5``). Table II (:func:`write_pores`): the
+curve files (``results/{case}/curves.h5``). Table II (:func:`write_pore_table`): the
 pore parameters of the case summaries (``results/{case}/pores-summary.h5``,
 see :func:`fracpack.pores.summarize`), with alpha from Table I's CSV.
 
@@ -35,9 +35,10 @@ from typing import Callable
 
 import numpy as np
 
-from .disks import ConfigError
+from .errors import ConfigError, InvalidFile
 from .fit import case_exponents
-from .io import InvalidFile, output_set
+from .io.atomic import output_set
+from .packing import STORED_PROTOCOL
 from .structure import defined_q
 
 #: significant digits of the numbers in a CSV table
@@ -47,8 +48,9 @@ NO_RANGE = "no range"
 #: the text of an empty cell in Markdown and LaTeX (a note says why)
 EMPTY = "—"
 
-#: protocol names in tables, by the ``protocol`` attribute of a packing
-PROTOCOL_NAMES = {"dt": "DT", "cp": "CP", "dtcp": "DT+CP", "dt+cp": "DT+CP", "gap": "GAP"}
+#: protocol names in tables, by the ``protocol`` attribute of a packing (a config's protocol
+#: id is read through :data:`fracpack.packing.STORED_PROTOCOL`)
+PROTOCOL_NAMES = {"dt": "DT", "cp": "CP", "dt+cp": "DT+CP", "gap": "GAP"}
 
 
 # ----------------------------------------------------------------------------
@@ -190,7 +192,8 @@ def write_table(rows, table: Table, csv_path, md_path, tex_path) -> None:
 def protocol_label(attrs) -> str:
     """The protocol of a packing or case as tables name it: "DT", "DT, contact, trimmed"."""
     protocol = str(attrs.get("protocol", "?"))
-    parts = [PROTOCOL_NAMES.get(protocol.lower(), protocol)]
+    stored = STORED_PROTOCOL.get(protocol.lower(), protocol.lower())
+    parts = [PROTOCOL_NAMES.get(stored, protocol)]
     placement = str(attrs.get("placement", "uniform"))
     if placement != "uniform":
         parts.append(placement)
@@ -427,7 +430,7 @@ def _pores_table(rows) -> Table:
         notes=_pore_notes)
 
 
-def write_pores(summaries, csv_path, md_path, tex_path, alpha=None) -> None:
+def write_pore_table(summaries, csv_path, md_path, tex_path, alpha=None) -> None:
     """Write Table II from case summaries as CSV, Markdown and LaTeX, atomically.
 
     Parameters

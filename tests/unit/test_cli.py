@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from fracpack.cli import main
-from fracpack.io import read_packing
+from fracpack.io.layouts import read_packing
 
 BASE = ["pack", "dt", "--D", "1.5", "--N", "1000", "--ratio", "100", "--bc", "zero",
         "--phi", "0.8", "--seed", "7", "--no-progress"]
@@ -111,7 +111,7 @@ def test_trim_command(tmp_path, capsys):
 
 
 def test_structure_smoothing_width_follows_the_protocol(tmp_path):
-    from fracpack.io import read_h5
+    from fracpack.io.layouts import read_h5
 
     dt_p, gap_p = tmp_path / "dt.h5", tmp_path / "gap.h5"
     main(BASE + ["--out", str(dt_p), "--no-gsd"])

@@ -7,8 +7,10 @@ import numpy as np
 import pytest
 
 from fracpack.cp import run as cp
-from fracpack.disks import ConfigError, power_law_disks
-from fracpack.io import Packing, read_packing, write_packing
+from fracpack.disks import power_law_disks
+from fracpack.errors import ConfigError
+from fracpack.io.layouts import read_packing, write_packing
+from fracpack.packing import Packing
 
 # LAMMPS is a pinned dependency (envs/requirements.txt): a missing one fails these tests
 # rather than skipping them.

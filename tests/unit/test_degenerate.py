@@ -7,8 +7,8 @@ import pytest
 
 from fracpack import stages
 from fracpack.cli import main
-from fracpack.disks import ConfigError
-from fracpack.io import read_h5
+from fracpack.errors import ConfigError
+from fracpack.io.layouts import read_h5
 from fracpack.scene import read_scene
 from fracpack.settings import (DTSettings, FitSettings, GapSettings, PoreSettings,
                                StructureSettings, TrimSettings)
@@ -46,7 +46,8 @@ def test_trim_to_no_disk_is_refused(zero_packing, tmp_path):
 
 def _giant_in_the_middle(path):
     """A valid zero-BC packing: a disk of radius 0.15 at the centre and small ones around."""
-    from fracpack.io import Packing, write_packing
+    from fracpack.io.layouts import write_packing
+    from fracpack.packing import Packing
 
     small = np.array([[0.1, 0.1], [0.9, 0.1], [0.1, 0.9], [0.9, 0.9], [0.5, 0.9]])
     pos = np.vstack([[0.5, 0.5], small])
@@ -170,7 +171,8 @@ def test_config_refuses_a_periodic_fit_range_with_undefined_q():
 
 def test_trim_may_exceed_phi_1_by_overhang(tmp_path):
     """The trimmed construction counts overhanging disks whole (dt-1575 at 0.92: phi 1.013)."""
-    from fracpack.io import Packing, write_packing
+    from fracpack.io.layouts import write_packing
+    from fracpack.packing import Packing
 
     src = tmp_path / "p.h5"
     pos = np.array([[0.25, 0.25], [0.75, 0.25], [0.25, 0.75], [0.75, 0.75]])

@@ -1,7 +1,8 @@
 import numpy as np
 import pytest
 
-from fracpack.disks import ConfigError, power_law_disks, resolve_counts, trial_rng
+from fracpack.disks import power_law_disks, resolve_counts, trial_rng
+from fracpack.errors import ConfigError
 
 # (D, N, m, N0, R/a) as published in the study (docs/methods.md section 1)
 STUDY_SETS = [

@@ -3,7 +3,8 @@ import pytest
 from scipy import stats
 
 from fracpack import dt
-from fracpack.disks import ConfigError, power_law_disks, trial_rng
+from fracpack.disks import power_law_disks, trial_rng
+from fracpack.errors import ConfigError
 from fracpack.geometry import contact_pairs
 
 

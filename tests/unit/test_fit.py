@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from fracpack import fit, structure
-from fracpack.disks import ConfigError
+from fracpack.errors import ConfigError
 
 
 def test_exact_power_law():

@@ -16,8 +16,8 @@ from scipy.sparse.csgraph import breadth_first_order, connected_components
 from scipy.spatial import cKDTree
 
 from fracpack import gap
-from fracpack.disks import ConfigError
-from fracpack.io import read_packing, write_gsd, write_packing
+from fracpack.errors import ConfigError
+from fracpack.io.layouts import read_packing, write_packing
 
 R00 = 0.25  # largest radius of the (0, 0) member, strip units
 
@@ -282,8 +282,7 @@ def test_default_window_and_file_round_trip(tmp_path):
     assert p.attrs["D_source"] == "nominal" and p.attrs["D"] == gap.D_NOMINAL
     _, _, g = gap.near_pairs(p.positions[:, 0], p.positions[:, 1], p.radii, reach=1e-3)
     assert g.min() >= -1e-12
-    write_packing(tmp_path / "g.h5", p)
-    write_gsd(tmp_path / "g.gsd", p)
+    write_packing(tmp_path / "g.h5", p, gsd=tmp_path / "g.gsd")
     q = read_packing(tmp_path / "g.h5")
     assert np.array_equal(q.positions, p.positions) and np.array_equal(q.radii, p.radii)
     for k in ("protocol", "bc", "l", "n1", "n2", "window", "cutoff", "D", "ratio"):

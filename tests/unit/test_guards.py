@@ -6,7 +6,8 @@ import sys
 import numpy as np
 import pytest
 
-from fracpack.disks import ConfigError, trial_rng
+from fracpack.disks import trial_rng
+from fracpack.errors import ConfigError
 from fracpack.scene import read_scene
 
 FIT = {"q": [5.0, 30.0], "r": [0.05, 0.5]}
@@ -119,7 +120,7 @@ def test_a_seed_of_2_64_is_refused_before_packing(tmp_path):
 
 def test_largest_seed_is_stored_and_read_back(tmp_path):
     from fracpack.cli import main
-    from fracpack.io import read_packing
+    from fracpack.io.layouts import read_packing
 
     out = tmp_path / "p.h5"
     assert main(["pack", "dt", "--D", "1.5", "--N", "300", "--m", "1", "--bc", "zero",

@@ -9,7 +9,9 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from fracpack import io, stages
+from fracpack import stages
+from fracpack.errors import InvalidFile
+from fracpack.io import layouts
 from fracpack.cli import main
 from fracpack.settings import DTSettings, FitSettings, PoreSettings, StructureSettings
 
@@ -33,11 +35,11 @@ def files(tmp_path_factory):
                    FitSettings(q=(2.0, 30.0), r=(0.05, 0.5)), case="c")
     stages.pores_summary([t / "pores.h5" for t in trials], [t / "packing.h5" for t in trials],
                          d / "pores-summary.h5", case="c")
-    return {io.PACKING.name: (io.PACKING, trials[0] / "packing.h5"),
-            io.CURVES.name: (io.CURVES, trials[0] / "curves.h5"),
-            io.CASE_CURVES.name: (io.CASE_CURVES, d / "curves.h5"),
-            io.PORES.name: (io.PORES, trials[0] / "pores.h5"),
-            io.PORE_SUMMARY.name: (io.PORE_SUMMARY, d / "pores-summary.h5")}
+    return {layouts.PACKING.name: (layouts.PACKING, trials[0] / "packing.h5"),
+            layouts.CURVES.name: (layouts.CURVES, trials[0] / "curves.h5"),
+            layouts.CASE_CURVES.name: (layouts.CASE_CURVES, d / "curves.h5"),
+            layouts.PORES.name: (layouts.PORES, trials[0] / "pores.h5"),
+            layouts.PORE_SUMMARY.name: (layouts.PORE_SUMMARY, d / "pores-summary.h5")}
 
 
 def raw(path):
@@ -56,7 +58,7 @@ def write_raw(path, data, attrs, extra=None):
 
 
 def read(layout, path):
-    return io.read_packing(path) if layout is io.PACKING else io.read_h5(path, layout)
+    return layouts.read_packing(path) if layout is layouts.PACKING else layouts.read_h5(path, layout)
 
 
 def test_every_writer_output_passes_its_reader(files):
@@ -109,8 +111,8 @@ def damaged(data, name, kind, bad, where):
     return data
 
 
-@pytest.mark.parametrize("layout_name", [io.PACKING.name, io.CURVES.name, io.CASE_CURVES.name,
-                                         io.PORES.name, io.PORE_SUMMARY.name])
+@pytest.mark.parametrize("layout_name", [layouts.PACKING.name, layouts.CURVES.name, layouts.CASE_CURVES.name,
+                                         layouts.PORES.name, layouts.PORE_SUMMARY.name])
 @FAST
 @given(st.data())
 def test_a_damaged_dataset_is_refused_naming_it(files, tmp_path, layout_name, hdata):
@@ -122,7 +124,7 @@ def test_a_damaged_dataset_is_refused_naming_it(files, tmp_path, layout_name, hd
     bad_path = tmp_path / f"damaged-{layout_name.replace(' ', '-')}.h5"
     write_raw(bad_path, {k: v for k, v in data.items() if v is not None}, attrs,
               lambda f: [f.create_group(g) for g in groups])
-    with pytest.raises(io.InvalidFile) as exc:
+    with pytest.raises(InvalidFile) as exc:
         read(layout, bad_path)
     msg = str(exc.value)
     assert str(bad_path) in msg and f"{layout.name} file" in msg
@@ -135,7 +137,7 @@ def test_a_damaged_dataset_is_refused_naming_it(files, tmp_path, layout_name, hd
         assert f"dataset {name}" in msg, msg
 
 
-@pytest.mark.parametrize("layout_name", [io.PACKING.name, io.CURVES.name, io.PORES.name])
+@pytest.mark.parametrize("layout_name", [layouts.PACKING.name, layouts.CURVES.name, layouts.PORES.name])
 @FAST
 @given(st.data())
 def test_a_missing_or_wrong_attribute_is_refused_naming_it(files, tmp_path, layout_name, hdata):
@@ -150,7 +152,7 @@ def test_a_missing_or_wrong_attribute_is_refused_naming_it(files, tmp_path, layo
         attrs[spec.name] = hdata.draw(st.sampled_from([np.inf, "1.0", np.array([1.0, 2.0])]))
     bad_path = tmp_path / "attrs.h5"
     write_raw(bad_path, data, attrs)
-    with pytest.raises(io.InvalidFile, match=f"attribute {spec.name}") as exc:
+    with pytest.raises(InvalidFile, match=f"attribute {spec.name}") as exc:
         read(layout, bad_path)
     assert str(bad_path) in str(exc.value)
 
@@ -159,7 +161,7 @@ def test_a_missing_or_wrong_attribute_is_refused_naming_it(files, tmp_path, layo
 @given(extras=st.lists(st.tuples(st.sampled_from(["group", "dataset", "attr", "nested"]),
                                  st.text("abcxyz_", min_size=1, max_size=6)), max_size=4))
 def test_extra_groups_datasets_and_attributes_are_ignored(files, tmp_path, extras):
-    _, path = files[io.PACKING.name]
+    _, path = files[layouts.PACKING.name]
     data, attrs = raw(path)
 
     def add(f):
@@ -178,7 +180,7 @@ def test_extra_groups_datasets_and_attributes_are_ignored(files, tmp_path, extra
 
     extra_path = tmp_path / "extra.h5"
     write_raw(extra_path, data, attrs, add)
-    p = io.read_packing(extra_path)
+    p = layouts.read_packing(extra_path)
     np.testing.assert_array_equal(p.positions, data["positions"])
     np.testing.assert_array_equal(p.radii, data["radii"])
 
@@ -191,29 +193,29 @@ def test_extra_groups_datasets_and_attributes_are_ignored(files, tmp_path, extra
 def test_random_bytes_are_refused(tmp_path, blob, signature):
     path = tmp_path / "random.h5"
     path.write_bytes((b"\x89HDF\r\n\x1a\n" if signature else b"") + blob)
-    with pytest.raises(io.InvalidFile, match="not a readable HDF5 file") as exc:
-        io.read_packing(path)
+    with pytest.raises(InvalidFile, match="not a readable HDF5 file") as exc:
+        layouts.read_packing(path)
     assert str(path) in str(exc.value)
 
 
 @FAST
 @given(fraction=st.floats(0.0, 0.999))
 def test_a_truncated_file_is_refused(files, tmp_path, fraction):
-    _, path = files[io.PACKING.name]
+    _, path = files[layouts.PACKING.name]
     full = path.read_bytes()
     cut = tmp_path / "cut.h5"
     cut.write_bytes(full[:int(fraction * len(full))])
-    with pytest.raises(io.InvalidFile) as exc:
-        io.read_packing(cut)
+    with pytest.raises(InvalidFile) as exc:
+        layouts.read_packing(cut)
     assert str(cut) in str(exc.value)
 
 
 def test_a_text_file_or_a_directory_is_refused(tmp_path):
     (tmp_path / "notes.h5").write_text("positions, radii\n0.5, 0.5, 0.1\n")
-    with pytest.raises(io.InvalidFile, match="notes.h5 is not a readable HDF5 file"):
-        io.read_packing(tmp_path / "notes.h5")
-    with pytest.raises(io.InvalidFile, match="is not a regular file"):
-        io.read_packing(tmp_path)
+    with pytest.raises(InvalidFile, match="notes.h5 is not a readable HDF5 file"):
+        layouts.read_packing(tmp_path / "notes.h5")
+    with pytest.raises(InvalidFile, match="is not a regular file"):
+        layouts.read_packing(tmp_path)
 
 
 # ---------------------------------------------------------------- sizes
@@ -227,18 +229,18 @@ def test_a_file_declaring_a_billion_rows_is_refused_before_allocating(tmp_path):
         f.attrs.update(bc="zero", protocol="dt")
     assert path.stat().st_size < 100_000
     tracemalloc.start()
-    with pytest.raises(io.InvalidFile, match="dataset positions declares shape") as exc:
-        io.read_packing(path)
+    with pytest.raises(InvalidFile, match="dataset positions declares shape") as exc:
+        layouts.read_packing(path)
     peak = tracemalloc.get_traced_memory()[1]
     tracemalloc.stop()
     assert peak < 10 * 2**20 and str(path) in str(exc.value)
 
 
 def test_a_file_larger_than_the_memory_limit_is_refused(files, monkeypatch):
-    _, path = files[io.PACKING.name]
-    monkeypatch.setattr(io, "memory_limit", lambda: 4000)
-    with pytest.raises(io.InvalidFile, match="more than the memory limit"):
-        io.read_packing(path)
+    _, path = files[layouts.PACKING.name]
+    monkeypatch.setattr(layouts, "read_budget", lambda: 4000)
+    with pytest.raises(InvalidFile, match="more than the memory limit"):
+        layouts.read_packing(path)
 
 
 # ---------------------------------------------------------------- packings that cannot be
@@ -268,8 +270,8 @@ TWO = [[0.3, 0.5], [0.7, 0.5]]
 ])
 def test_a_packing_no_stage_can_use_is_refused(tmp_path, positions, radii, attrs, match):
     path = packing_file(tmp_path / "bad.h5", positions, radii, **attrs)
-    with pytest.raises(io.InvalidFile, match=match) as exc:
-        io.read_packing(path)
+    with pytest.raises(InvalidFile, match=match) as exc:
+        layouts.read_packing(path)
     assert str(path) in str(exc.value)
 
 
@@ -278,7 +280,7 @@ def test_a_packing_no_stage_can_use_is_refused(tmp_path, positions, radii, attrs
     ([0.2 + 0.009, 0.2], {"protocol": "cp", "cp_max_overlap": 0.05}),   # soft: its own bound
 ])
 def test_overlaps_within_the_tolerance_are_accepted(tmp_path, radii, attrs):
-    io.read_packing(packing_file(tmp_path / "ok.h5", TWO, radii, **attrs))
+    layouts.read_packing(packing_file(tmp_path / "ok.h5", TWO, radii, **attrs))
 
 
 # ---------------------------------------------------------------- through the command line
@@ -308,7 +310,7 @@ def test_the_command_line_refuses_a_bad_packing_with_exit_2(tmp_path, capsys, ar
 
 
 def test_average_given_a_packing_names_the_curves_layout(files, tmp_path, capsys):
-    _, packing = files[io.PACKING.name]
+    _, packing = files[layouts.PACKING.name]
     with pytest.raises(SystemExit) as exc:
         main(["average", str(packing), "--out", str(tmp_path / "a.h5")])
     err = capsys.readouterr().err
@@ -337,7 +339,7 @@ def test_a_bad_table_i_csv_is_refused_naming_it(tmp_path, text):
 
     path = tmp_path / "exponents.csv"
     path.write_bytes(text)
-    with pytest.raises(io.InvalidFile, match="is not a readable Table I CSV") as exc:
+    with pytest.raises(InvalidFile, match="is not a readable Table I CSV") as exc:
         read_alpha(path)
     assert str(path) in str(exc.value)
 
@@ -345,10 +347,11 @@ def test_a_bad_table_i_csv_is_refused_naming_it(tmp_path, text):
 
 HANG = """
 import sys
-from fracpack import io
+from fracpack.errors import InvalidFile
+from fracpack.io.layouts import read_packing
 try:
-    io.read_packing(sys.argv[1])
-except io.InvalidFile as err:
+    read_packing(sys.argv[1])
+except InvalidFile as err:
     print(err)
 """
 
@@ -359,7 +362,7 @@ def test_a_damaged_string_heap_is_refused_not_read_forever(files, tmp_path):
     import subprocess
     import sys
 
-    _, path = files[io.PACKING.name]
+    _, path = files[layouts.PACKING.name]
     blob = bytearray(path.read_bytes())
     first_size = blob.find(b"GCOL") + 24          # the size field of the first heap object
     blob[first_size] ^= 0xBE

@@ -11,9 +11,10 @@ import sys
 import numpy as np
 import pytest
 
-from fracpack import io, stages
+from fracpack import stages
 from fracpack.cli import main
-from fracpack.disks import ConfigError
+from fracpack.errors import ConfigError, UnsafeOutput
+from fracpack.io.atomic import check_outputs
 from fracpack.scene import read_scene
 from fracpack.settings import DTSettings
 
@@ -220,10 +221,10 @@ def test_a_write_killed_midway_leaves_no_output_and_its_temporaries_go_next_time
 
 
 def test_check_outputs_allows_a_new_file_in_a_new_directory(tmp_path):
-    io.check_outputs({"packing": tmp_path / "in.h5"},
+    check_outputs({"packing": tmp_path / "in.h5"},
                      {"--out": tmp_path / "new/dir/out.h5", "--gsd": tmp_path / "new/out.gsd"})
-    with pytest.raises(io.UnsafeOutput, match="--gsd .* same file as the output --out"):
-        io.check_outputs({}, {"--out": tmp_path / "a.h5", "--gsd": tmp_path / "x/../a.h5"})
+    with pytest.raises(UnsafeOutput, match="--gsd .* same file as the output --out"):
+        check_outputs({}, {"--out": tmp_path / "a.h5", "--gsd": tmp_path / "x/../a.h5"})
 
 
 # ---------------------------------------------------------------- the results directory

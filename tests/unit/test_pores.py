@@ -11,7 +11,7 @@ from hypothesis import given, settings, strategies as st
 from scipy import ndimage
 
 from fracpack import disks, pores
-from fracpack.disks import ConfigError
+from fracpack.errors import ConfigError
 
 
 def rsa(radii, rng, bc="periodic", tries=20000):
@@ -612,9 +612,10 @@ def test_exact_and_pixel_radii_agree_for_small_wall_gaps():
 def test_exact_zero_bc_trimmed_packing_has_no_count_rule(zero_packing):
     # trimming rescales the kept disks onto the square, so some cross a wall:
     # the circles stay exact and empty, but no vertex count applies
-    from fracpack import dt, io
+    from fracpack import dt
+    from fracpack.packing import Packing
     pos, r = zero_packing
-    tp = dt.trim(io.Packing(positions=pos, radii=r, attrs={"bc": "zero"}), 0.9)
+    tp = dt.trim(Packing(positions=pos, radii=r, attrs={"bc": "zero"}), 0.9)
     ex = pores.exact_pores(tp.positions, tp.radii, "zero")
     assert not ex.inside and ex.expected is None and not ex.complete
     pos, r = tp.positions, tp.radii
@@ -698,7 +699,9 @@ def test_periodic_image_without_mass_is_an_error():
 # --- files: CLI, case summary, Table II ---------------------------------------------------
 
 def test_cli_summary_and_table_round_trip(packing, tmp_path):
-    from fracpack import cli, io, plots_pores
+    from fracpack import cli, tables
+    from fracpack.io.layouts import read_h5, write_packing
+    from fracpack.packing import Packing
 
     pos, r = packing
     files = []
@@ -706,24 +709,24 @@ def test_cli_summary_and_table_round_trip(packing, tmp_path):
         attrs = {"protocol": "dt", "bc": "periodic", "D": 1.5, "ratio": 14.1, "m": 2,
                  "seed": 1, "trial": k}
         kf = tmp_path / f"packing-{k}.h5"
-        io.write_packing(kf, io.Packing(positions=(pos + 0.1 * k) % 1.0, radii=r, attrs=attrs))
+        write_packing(kf, Packing(positions=(pos + 0.1 * k) % 1.0, radii=r, attrs=attrs))
         pf = tmp_path / f"pores-{k}.h5"
         assert cli.main(["pores", str(kf), "--pixels", "512", "--p-range", "0.2", "auto",
                          "--out", str(pf)]) == 0
         files.append((pf, kf))
-    data, attrs = io.read_h5(files[0][0])
+    data, attrs = read_h5(files[0][0])
     assert data["centers"].shape == (attrs["K"], 2) and data["radii"].shape == (attrs["K"],)
     assert attrs["pixels"] == 512 and np.isclose(attrs["phi"], np.pi * np.sum(r**2))
     assert np.isclose(attrs["F_p"], np.pi * np.sum(data["radii"] ** 2) / (1 - attrs["phi"]))
     sdata, sattrs = pores.summarize([f[0] for f in files], [f[1] for f in files])
-    per_trial = [io.read_h5(f[0])[1]["S_pcov"] for f in files]
+    per_trial = [read_h5(f[0])[1]["S_pcov"] for f in files]
     assert np.isclose(sattrs["S_pcov"], np.mean(per_trial))
     assert np.isclose(sattrs["S_pcov_sem"], np.std(per_trial, ddof=1) / np.sqrt(2))
     assert sdata["Np"].shape == (2, pores.CURVE_POINTS)
     _, one = pores.summarize([files[0][0]], [files[0][1]])      # one trial: no error (NaN)
     assert one["S_pcov"] == per_trial[0] and np.isnan(one["S_pcov_sem"])
     out = [tmp_path / f"t.{e}" for e in ("csv", "md", "tex")]
-    plots_pores.write_pores_table([("c1", sattrs)], *out, alpha={"c1": (1.49, 0.01)})
+    tables.write_pore_table([("c1", sattrs)], *out, alpha={"c1": (1.49, 0.01)})
     import pandas as pd
     row = pd.read_csv(out[0]).iloc[0]
     assert np.isclose(row["S_pcov"], sattrs["S_pcov"], rtol=1e-5) and row["alpha"] == 1.49

@@ -7,7 +7,7 @@ import jsonschema
 import pytest
 import yaml
 
-from fracpack.disks import ConfigError
+from fracpack.errors import ConfigError
 from fracpack.scene import config_schema, default_results, numbers_from_yaml, read_scene
 
 REPO = Path(__file__).resolve().parents[2]

@@ -8,7 +8,7 @@ import pytest
 
 from fracpack.cli import build_parser
 from fracpack.cp.params import CPParams
-from fracpack.disks import ConfigError
+from fracpack.errors import ConfigError
 from fracpack.scene import CaseSettings
 from fracpack.settings import (NAMES, PAIR, DTSettings, ErosionSettings, FitSettings,
                                GapSettings, PoreSettings, ReportSettings, StructureSettings,

@@ -9,8 +9,8 @@ import pandas as pd
 import pytest
 
 from fracpack import stages
-from fracpack.disks import ConfigError
-from fracpack.io import read_h5, read_packing, write_h5
+from fracpack.errors import ConfigError
+from fracpack.io.layouts import read_h5, read_packing, write_h5
 from fracpack.settings import (DTSettings, ErosionSettings, FitSettings, PoreSettings,
                                StructureSettings, TrimSettings)
 

@@ -6,7 +6,7 @@ from scipy.spatial.distance import pdist
 from scipy.special import j0 as scipy_j0
 
 from fracpack import structure as st
-from fracpack.disks import ConfigError
+from fracpack.errors import ConfigError
 
 
 def uniform(n, seed=0):

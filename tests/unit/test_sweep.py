@@ -6,7 +6,7 @@ import math
 import pytest
 import yaml
 
-from fracpack.disks import ConfigError
+from fracpack.errors import ConfigError
 from fracpack.scene import read_scene
 from fracpack.sweep import value_text
 

@@ -11,7 +11,7 @@ import numpy as np
 import yaml
 
 from fracpack.cp import run as cp
-from fracpack.io import read_packing
+from fracpack.io.layouts import read_packing
 
 REPO = Path(__file__).resolve().parents[2]
 

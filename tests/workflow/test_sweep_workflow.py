@@ -105,7 +105,7 @@ def test_each_reading_has_the_pores_of_the_first_trials_only(sweep_run):
 
 def test_pore_summaries_out_of_the_points_order_are_refused(sweep_run, tmp_path):
     from fracpack import stages
-    from fracpack.disks import ConfigError
+    from fracpack.errors import ConfigError
 
     cases = ["hand", "tiny-D1.3-periodic"]
     curves = [sweep_run / c / "curves.h5" for c in cases]

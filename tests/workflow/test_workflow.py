@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 import yaml
 
-from fracpack.io import read_h5, read_packing
+from fracpack.io.layouts import read_h5, read_packing
 
 REPO = Path(__file__).resolve().parents[2]
 

@@ -9,6 +9,7 @@ from snakemake.utils import validate
 
 from fracpack import scene as fscene
 from fracpack import sweep as fsweep
+from fracpack.packing import STORED_PROTOCOL
 
 config.update(fscene.numbers_from_yaml(config))
 SCENE = fscene.read_scene(
@@ -63,8 +64,7 @@ def trim_options(wildcards):
 def cp_options(wildcards):
     """Options of `fracpack pack cp`, its threads and MPI ranks included."""
     case = case_of(wildcards)
-    protocol = "dt+cp" if case.protocol == "dtcp" else "cp"
-    return f"--protocol {protocol} {case.cp.to_argv()}"
+    return f"--protocol {STORED_PROTOCOL[case.protocol]} {case.cp.to_argv()}"
 
 
 def cp_threads(wildcards):

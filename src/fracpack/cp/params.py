@@ -6,7 +6,8 @@ import dataclasses
 import math
 from dataclasses import dataclass
 
-from ..disks import ConfigError, _check_int, check_range
+from ..disks import _check_int, check_range
+from ..errors import ConfigError
 from ..settings import Settings
 
 #: timestep bound in units of t_c: velocity-Verlet stability, omega**2 <= 12 kn/m_min

@@ -22,9 +22,11 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from ..disks import ConfigError
+from ..errors import ConfigError
 from ..geometry import contact_pairs
-from ..io import Packing, gsd_beside, read_packing, write_packing
+from ..io.gsd import gsd_beside
+from ..io.layouts import read_packing, write_packing
+from ..packing import Packing
 from .params import CPParams
 
 log = logging.getLogger(__name__)

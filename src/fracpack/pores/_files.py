@@ -9,7 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..disks import ConfigError, check_range
+from ..disks import check_range
+from ..errors import ConfigError
 from ..structure import trial_mean
 from .exact import exact_pores
 from .metrics import CURVE_POINTS, PARAMETERS, distributions, pore_parameters, pore_set
@@ -97,7 +98,7 @@ def summarize(pore_files, packing_files) -> tuple[dict, dict]:
         parameter; ``trials``; the labels of the first trial, and of its
         packing those that name the protocol's options (``LABEL_ATTRS``).
     """
-    from ..io import PORES, Attr, read_h5, read_packing
+    from ..io.layouts import PORES, Attr, read_h5, read_packing
 
     layout = PORES.with_attrs(*(Attr(k, "number") for k in PARAMETERS))
 

@@ -13,7 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
-from ..disks import ConfigError, check_bc, check_range
+from ..disks import check_bc, check_range
+from ..errors import ConfigError
 from .metrics import _check_disks
 
 log = logging.getLogger(__name__)

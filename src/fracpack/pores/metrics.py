@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..disks import ConfigError
+from ..errors import ConfigError
 from ..fit import NoRange, PowerLawFit, power_law_fit
 
 log = logging.getLogger(__name__)

@@ -66,7 +66,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
-from ..disks import ConfigError, check_bc, check_range
+from ..disks import check_bc, check_range
+from ..errors import ConfigError
 from .metrics import PoreSet, _check_disks, packing_fraction, pore_set
 
 log = logging.getLogger(__name__)

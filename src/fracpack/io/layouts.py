@@ -1,4 +1,4 @@
-"""HDF5 layouts of packings, curves and pores, GSD export, atomic writes.
+"""HDF5 layouts of packings, curves and pores: their writers and their one validating reader.
 
 These layouts are the project's outward contract (other tools read them):
 
@@ -27,189 +27,28 @@ pores.h5
 Every input is read through one validating reader (:func:`read_h5` with a
 :class:`Layout`, :func:`read_packing`): only the layout's datasets are read, each
 checked for type, shape, values and size before use, and a file that is not what
-the command reads is refused with an :class:`InvalidFile` naming the file, the
-dataset or attribute and what is wrong. Output paths are checked before any work
-(:func:`check_outputs`). The outputs of one command are written as a set
-(:func:`output_set`): temporary names in the target directories first, then the
-renames, so an interrupted or failed run never leaves a half-written result, and
-leftover temporary files of a killed run are removed by the next write.
+the command reads is refused with an :class:`~fracpack.errors.InvalidFile` naming the
+file, the dataset or attribute and what is wrong. Every output is written atomically
+(:mod:`fracpack.io.atomic`); a packing's GSD copy: :mod:`fracpack.io.gsd`.
 """
 
 from __future__ import annotations
 
-import contextlib
-import logging
 import os
-import re
-import stat
-import tempfile
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import h5py
 import numpy as np
 
-from . import __version__
-from .disks import ConfigError
-
-log = logging.getLogger("fracpack")
+from .. import __version__
+from ..errors import ConfigError, InvalidFile
+from ..packing import BOUNDARY_CONDITIONS, Packing, check_packing
+from .atomic import output_set
+from .gsd import write_gsd_frame
 
 PACKING_ATTRS = ("protocol", "bc", "phi", "D", "ratio", "N", "m", "seed", "trial",
                  "fracpack_version")
-
-
-def _umask() -> int:
-    mask = os.umask(0o022)
-    os.umask(mask)
-    return mask
-
-
-#: a temporary file of :func:`output_set` beside ``name``: ``.{name}.{8 random}{suffix}``
-#: (mkstemp's alphabet); older fracpack versions used the same names
-_TEMP_NAME = r"\.{name}\.[a-z0-9_]{{8}}(\.[A-Za-z0-9]+)?"
-
-
-def _temp_pattern(path: Path) -> re.Pattern:
-    return re.compile(_TEMP_NAME.format(name=re.escape(path.name)))
-
-
-def remove_leftovers(path) -> list[Path]:
-    """Remove the temporary files an interrupted write of ``path`` left beside it.
-
-    Run before each new write of ``path``: such a file only ever belongs to a write of
-    the same output, and two commands writing one output at the same time are not
-    supported (the workflow never runs them). Returns the removed paths.
-    """
-    path = Path(path)
-    pattern = _temp_pattern(path)
-    removed = []
-    with contextlib.suppress(FileNotFoundError, NotADirectoryError):
-        for entry in os.scandir(path.parent):
-            if pattern.fullmatch(entry.name) and entry.is_file(follow_symlinks=False):
-                os.unlink(entry.path)
-                removed.append(Path(entry.path))
-                log.info("removed %s, left by an interrupted write of %s", entry.path, path)
-    return removed
-
-
-@contextlib.contextmanager
-def output_set(paths):
-    """Yield one temporary path beside each of ``paths``; rename them all into place on success.
-
-    The outputs of one command are written as a set: if the block raises (or the
-    process is stopped), no new output is renamed into place and every temporary file
-    is removed. A kill -9 leaves its temporary files; the next write of the same
-    output removes them (:func:`remove_leftovers`). The results get the mode an
-    ordinary new file gets (0o666 less the umask: 0644 under 022), not mkstemp's
-    private 0600, so collaborators can read them.
-    """
-    paths = [Path(p) for p in paths]
-    tmps = []
-    try:
-        for path in paths:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            remove_leftovers(path)
-            fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix or ".tmp",
-                                       dir=path.parent)
-            os.close(fd)
-            tmps.append(Path(tmp))
-        yield tmps
-        mode = 0o666 & ~_umask()
-        for tmp in tmps:
-            os.chmod(tmp, mode)
-        for tmp, path in zip(tmps, paths):
-            os.replace(tmp, path)
-    finally:
-        for tmp in tmps:
-            with contextlib.suppress(FileNotFoundError):
-                os.unlink(tmp)
-
-
-class UnsafeOutput(ConfigError):
-    """An output path that would destroy data or cannot be written; names the option."""
-
-
-def _file_kind(mode: int) -> str:
-    for test, name in ((stat.S_ISDIR, "a directory"), (stat.S_ISCHR, "a character device"),
-                       (stat.S_ISBLK, "a block device"), (stat.S_ISFIFO, "a named pipe"),
-                       (stat.S_ISSOCK, "a socket")):
-        if test(mode):
-            return name
-    return "not a regular file"
-
-
-def _identity(path: Path):
-    """(resolved path, (device, inode) or None): what two names of one file share."""
-    try:
-        st = os.stat(path)
-        return path.resolve(), (st.st_dev, st.st_ino)
-    except OSError:
-        return path.resolve(), None
-
-
-def _named(paths: dict) -> list[tuple[str, Path]]:
-    """(option, path) pairs of {option: path, list of paths or None}."""
-    out = []
-    for option, value in paths.items():
-        values = value if isinstance(value, (list, tuple)) else [value]
-        out += [(option, v) for v in values if v is not None]
-    return out
-
-
-def check_outputs(inputs: dict, outputs: dict, *, others: dict | None = None) -> None:
-    """Refuse, before any work, output paths that would destroy data or cannot be written.
-
-    Each output must be a non-empty path that is not an existing directory, device or
-    other non-regular file, whose directory exists or can be made and is writable, and
-    that is none of the command's inputs and none of its other outputs (the same
-    resolved path or the same file by device and inode: symbolic and hard links too).
-
-    Parameters
-    ----------
-    inputs, outputs : dict
-        Option or argument name ("packing", "--out", "--gsd") to a path, a list of
-        paths, or None (not used).
-    others : dict, optional
-        Outputs of the command checked elsewhere, which ``outputs`` must not be.
-
-    Raises
-    ------
-    UnsafeOutput
-        Naming the option and the path.
-    """
-    seen = {}
-    for role, paths in (("input", inputs), ("output", others or {})):
-        for option, path in _named(paths):
-            resolved, inode = _identity(Path(path))
-            seen[resolved] = seen[inode] = f"the {role} {option} {path}"
-    for option, path in _named(outputs):
-        if not str(path).strip():
-            raise UnsafeOutput(f"{option}: an empty path; give a file name")
-        path = Path(path)
-        where = f"{option} {path}"
-        if os.path.lexists(path):
-            try:
-                mode = os.stat(path).st_mode
-            except OSError:
-                mode = stat.S_IFREG   # a dangling symbolic link: the rename replaces the link
-            if not stat.S_ISREG(mode):
-                raise UnsafeOutput(f"{where} is {_file_kind(mode)}; fracpack writes regular "
-                                   f"files only (give a file path)")
-        parent = path.resolve().parent
-        while not parent.exists():
-            parent = parent.parent
-        if not parent.is_dir():
-            raise UnsafeOutput(f"{where}: {parent} is not a directory, so the file cannot be made")
-        if not os.access(parent, os.W_OK | os.X_OK):
-            raise UnsafeOutput(f"{where}: directory {parent} is not writable")
-        resolved, inode = _identity(path)
-        for key in (resolved, inode):
-            if key is not None and key in seen:
-                raise UnsafeOutput(f"{where} is the same file as {seen[key]}; writing it would "
-                                   f"destroy that one (give another path)")
-        seen[resolved] = f"the output {where}"
-        if inode is not None:
-            seen[inode] = seen[resolved]
 
 
 def _attr_value(v):
@@ -232,18 +71,6 @@ def write_h5(path, datasets: dict, attrs: dict) -> None:
     """Write ``datasets`` and ``attrs`` to an HDF5 file atomically."""
     with output_set([path]) as (tmp,):
         _h5_to(tmp, datasets, attrs)
-
-
-class InvalidFile(ConfigError):
-    """An input file that is not what the command reads: the message names the file, the
-    dataset or attribute, and what is wrong."""
-
-    def __init__(self, path, layout: "Layout | None", what: str, problem: str):
-        self.path = Path(path)
-        self.missing = None     # the name of a missing dataset
-        kind = f"{layout.name} file" if layout else "file"
-        super().__init__(f"{kind} {path}: {what} {problem}" if what else
-                         f"{kind} {path} {problem}")
 
 
 @dataclass(frozen=True)
@@ -283,16 +110,9 @@ class Layout:
         return Layout(self.name, self.writer, self.data, self.attrs + attrs)
 
 
-BCS = ("zero", "periodic")
-#: the largest overlap r_i + r_j - d_ij of a packing of hard disks (DT, trim, GAP), in units
-#: of its smallest radius a: rounding only. Soft-disk packings (CP) are held to the bound
-#: they were made with, their attribute ``cp_max_overlap``.
-HARD_OVERLAP = 1e-6
-SOFT_PROTOCOLS = ("cp", "dt+cp")
-
 PACKING = Layout("packing", "fracpack pack, fracpack trim",
                  (Data("positions", ("N", 2)), Data("radii", ("N",), "positive")),
-                 (Attr("bc", "str", BCS), Attr("protocol", "str")))
+                 (Attr("bc", "str", BOUNDARY_CONDITIONS), Attr("protocol", "str")))
 _GRIDS = (Data("qR", ("nq",), "positive"), Data("q", ("nq",), "positive"),
           Data("rR", ("nr",), "positive"), Data("r", ("nr",), "positive"))
 CURVES = Layout("curves", "fracpack structure",
@@ -315,8 +135,11 @@ PORE_SUMMARY = Layout("pore summary", "fracpack pores-summary",
 LAYOUTS = (PACKING, CURVES, CASE_CURVES, PORES, PORE_SUMMARY)
 
 
-def memory_limit() -> int:
-    """Bytes a reader may allocate: half the memory available now (MemAvailable)."""
+def read_budget() -> int:
+    """Bytes a reader may allocate: half the memory available now (MemAvailable).
+
+    Not :func:`fracpack.resources.memory_limit` (what this process may use at all): a
+    file is refused if reading it would take more than half of what is free now."""
     try:
         with open("/proc/meminfo") as f:
             for line in f:
@@ -369,9 +192,9 @@ def _read_data(path, f, spec: Data, layout: Layout, sizes: dict, budget: list) -
             raise fail(f"has shape {shape}; expected {expected} with {want} = "
                        f"{sizes[want][0]}, the size of dataset {sizes[want][1]}")
     budget[0] += int(np.prod(shape, dtype=np.int64)) * 8
-    if budget[0] > memory_limit():
+    if budget[0] > read_budget():
         raise fail(f"declares shape {shape}: reading the file needs {_gb(budget[0])}, more "
-                   f"than the memory limit {_gb(memory_limit())} (half the available memory)")
+                   f"than the memory limit {_gb(read_budget())} (half the available memory)")
     try:
         declared = obj.size * obj.dtype.itemsize
         stored = obj.id.get_storage_size()
@@ -479,7 +302,7 @@ def read_h5(path, layout: Layout | None = None) -> tuple[dict, dict]:
 
     With a layout, only its datasets are read (other datasets and groups are
     ignored), each checked for presence, floating-point type, shape (sizes that
-    agree across datasets), values, and its size against :func:`memory_limit`
+    agree across datasets), values, and its size against :func:`read_budget`
     and what the file holds, before it is read; the layout's attributes are
     checked too. Without one, every top-level dataset is read as it is.
 
@@ -531,37 +354,6 @@ def read_curves(path) -> tuple[dict, dict]:
     return read_h5(path, CURVES)
 
 
-@dataclass
-class Packing:
-    """Disks in the unit square: what every protocol produces.
-
-    Attributes
-    ----------
-    positions : ndarray, shape (N, 2)
-        Centres in [0, 1)^2.
-    radii : ndarray, shape (N,)
-        Radii in box units.
-    attrs : dict
-        ``protocol``, ``bc``, ``phi``, ... (see the module docstring).
-    """
-
-    positions: np.ndarray
-    radii: np.ndarray
-    attrs: dict = field(default_factory=dict)
-
-    @property
-    def bc(self) -> str:
-        return self.attrs["bc"]
-
-    @property
-    def N(self) -> int:
-        return len(self.radii)
-
-    @property
-    def phi(self) -> float:
-        return float(np.pi * np.sum(self.radii**2))
-
-
 def write_packing(path, packing: Packing, gsd=None) -> None:
     """Write a packing in the contract layout and, if ``gsd`` (a path), its GSD copy.
 
@@ -594,7 +386,7 @@ def write_packing(path, packing: Packing, gsd=None) -> None:
     with output_set([path] + ([gsd] if gsd is not None else [])) as tmps:
         _h5_to(tmps[0], datasets, attrs)
         if gsd is not None:
-            _gsd_to(tmps[1], packing)
+            write_gsd_frame(tmps[1], packing)
 
 
 def read_packing(path) -> Packing:
@@ -612,90 +404,6 @@ def read_packing(path) -> Packing:
     except ConfigError as err:
         raise InvalidFile(path, PACKING, "", f"is not valid: {err}") from None
     return packing
-
-
-def check_packing(packing: Packing) -> None:
-    """Refuse a packing that no stage can use: no disks, positions outside [0, 1), N that
-    disagrees with the data, phi > 1, overlaps above the tolerance (:data:`HARD_OVERLAP`,
-    or ``cp_max_overlap`` for CP packings).
-
-    The overlap search is :func:`fracpack.geometry.contact_pairs` (about 4 phi N pair
-    candidates, linear in N).
-
-    Raises
-    ------
-    ConfigError
-        Saying what is wrong.
-    """
-    from .geometry import contact_pairs
-
-    pos, radii, a = packing.positions, packing.radii, packing.attrs
-    if len(radii) == 0:
-        raise ConfigError("has no disks (N = 0)")
-    outside = ~np.all((pos >= 0.0) & (pos < 1.0), axis=1)
-    if outside.any():
-        k = int(np.argmax(outside))
-        raise ConfigError(f"positions: {int(outside.sum())} disk centres lie outside the unit "
-                          f"box [0, 1)^2 (the first, disk {k}, at {tuple(pos[k])})")
-    if "N" in a and a["N"] != len(radii):
-        raise ConfigError(f"attribute N = {a['N']!r} but there are {len(radii)} disks")
-    # a trimmed packing counts its overhanging disks whole in phi (dt-1575 at 0.92: 1.013);
-    # what it covers of the box is phi_square
-    covered, key = ((float(a["phi_square"]), "phi_square") if "phi_square" in a
-                    else (packing.phi, "phi"))
-    if covered > 1.0:
-        raise ConfigError(f"{key} = {covered:.6g} > 1: the disks cover more than the box")
-    i, j, gap = contact_pairs(pos, radii, packing.bc)
-    if len(gap):
-        rmin = float(radii.min())
-        soft = str(a.get("protocol")) in SOFT_PROTOCOLS
-        bound = float(a.get("cp_max_overlap", 1.0)) * (1 + 1e-9) if soft else HARD_OVERLAP
-        why = "the cp_max_overlap it was made with" if soft else "hard disks: rounding only"
-        worst = int(np.argmin(gap))
-        if -gap[worst] > bound * rmin:
-            raise ConfigError(f"disks {i[worst]} and {j[worst]} overlap by "
-                              f"{-gap[worst] / rmin:.3g} a (a = smallest radius); the "
-                              f"tolerance is {bound:.3g} a ({why}); "
-                              f"{int(np.sum(-gap > bound * rmin))} pairs overlap beyond it")
-
-
-def gsd_beside(out) -> Path:
-    """The default GSD copy of a packing file: beside it, suffix ``.gsd``."""
-    return Path(out).with_suffix(".gsd")
-
-
-def write_gsd(path, packing: Packing) -> None:
-    """Write the GSD copy of a packing (:func:`_gsd_to`) atomically."""
-    with output_set([path]) as (tmp,):
-        _gsd_to(tmp, packing)
-
-
-def _gsd_to(tmp, packing: Packing) -> None:
-    """A GSD copy (one frame) that OVITO and HOOMD open with the diameters set.
-
-    The box is the unit square centred on the origin, as GSD requires, with
-    a zero z extent (2-d).
-    """
-    import gsd.hoomd
-
-    frame = gsd.hoomd.Frame()
-    n = packing.N
-    frame.particles.N = n
-    pos = np.zeros((n, 3), dtype=np.float32)
-    pos[:, :2] = packing.positions - 0.5
-    frame.particles.position = pos
-    frame.particles.diameter = (2.0 * packing.radii).astype(np.float32)
-    frame.particles.types = ["A"]
-    frame.particles.typeid = np.zeros(n, dtype=np.uint32)
-    frame.configuration.box = [1.0, 1.0, 0.0, 0.0, 0.0, 0.0]
-    frame.configuration.dimensions = 2
-    with gsd.hoomd.open(name=str(tmp), mode="w") as traj:
-        traj.append(frame)
-
-
-def write_curves(path, datasets: dict, attrs: dict) -> None:
-    """Per-trial or per-case curves (see the module docstring)."""
-    write_h5(path, datasets, attrs)
 
 
 def write_pores(path, centers, radii, attrs: dict) -> None:

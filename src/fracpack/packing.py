@@ -1,0 +1,107 @@
+"""The Packing type every protocol produces, and the physics checks of a packing.
+
+On the ground floor with :mod:`fracpack.errors` and :mod:`fracpack.geometry`: the
+protocols (dt, cp, gap) build a :class:`Packing`, the stages write and read it
+(:mod:`fracpack.io`), and :func:`check_packing` refuses one no stage can use, on
+writing and on reading alike. Also here, once: the boundary conditions and the
+protocol ids (a config case's ``protocol`` and the ``protocol`` attribute it stores).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import ConfigError
+from .geometry import contact_pairs
+
+#: boundary conditions: hard walls of the unit square, or the unit torus
+BOUNDARY_CONDITIONS = ("zero", "periodic")
+
+#: a case's protocol id in the config and the workflow -> the ``protocol`` attribute its
+#: packings store. Both spellings are contracts (config.yaml says ``protocol: dtcp``,
+#: packing.h5 says ``dt+cp``); this is the one mapping between them. A trimmed case keeps
+#: the attributes of the DT packing it trims.
+STORED_PROTOCOL = {"dt": "dt", "trim": "dt", "cp": "cp", "dtcp": "dt+cp", "gap": "gap"}
+#: the stored protocols of soft-disk packings, made by CP in LAMMPS (the labels
+#: ``fracpack pack cp --protocol`` takes); they may overlap up to their ``cp_max_overlap``
+CP_PROTOCOLS = ("cp", "dt+cp")
+#: the largest overlap r_i + r_j - d_ij of a packing of hard disks (DT, trim, GAP), in units
+#: of its smallest radius a: rounding only. Soft-disk packings (CP) are held to the bound
+#: they were made with, their attribute ``cp_max_overlap``.
+HARD_OVERLAP = 1e-6
+
+
+@dataclass
+class Packing:
+    """Disks in the unit square: what every protocol produces.
+
+    Attributes
+    ----------
+    positions : ndarray, shape (N, 2)
+        Centres in [0, 1)^2.
+    radii : ndarray, shape (N,)
+        Radii in box units.
+    attrs : dict
+        ``protocol``, ``bc``, ``phi``, ... (the packing.h5 layout, :mod:`fracpack.io`).
+    """
+
+    positions: np.ndarray
+    radii: np.ndarray
+    attrs: dict = field(default_factory=dict)
+
+    @property
+    def bc(self) -> str:
+        return self.attrs["bc"]
+
+    @property
+    def N(self) -> int:
+        return len(self.radii)
+
+    @property
+    def phi(self) -> float:
+        return float(np.pi * np.sum(self.radii**2))
+
+
+def check_packing(packing: Packing) -> None:
+    """Refuse a packing that no stage can use: no disks, positions outside [0, 1), N that
+    disagrees with the data, phi > 1, overlaps above the tolerance (:data:`HARD_OVERLAP`,
+    or ``cp_max_overlap`` for CP packings).
+
+    The overlap search is :func:`fracpack.geometry.contact_pairs` (about 4 phi N pair
+    candidates, linear in N).
+
+    Raises
+    ------
+    ConfigError
+        Saying what is wrong.
+    """
+    pos, radii, a = packing.positions, packing.radii, packing.attrs
+    if len(radii) == 0:
+        raise ConfigError("has no disks (N = 0)")
+    outside = ~np.all((pos >= 0.0) & (pos < 1.0), axis=1)
+    if outside.any():
+        k = int(np.argmax(outside))
+        raise ConfigError(f"positions: {int(outside.sum())} disk centres lie outside the unit "
+                          f"box [0, 1)^2 (the first, disk {k}, at {tuple(pos[k])})")
+    if "N" in a and a["N"] != len(radii):
+        raise ConfigError(f"attribute N = {a['N']!r} but there are {len(radii)} disks")
+    # a trimmed packing counts its overhanging disks whole in phi (dt-1575 at 0.92: 1.013);
+    # what it covers of the box is phi_square
+    covered, key = ((float(a["phi_square"]), "phi_square") if "phi_square" in a
+                    else (packing.phi, "phi"))
+    if covered > 1.0:
+        raise ConfigError(f"{key} = {covered:.6g} > 1: the disks cover more than the box")
+    i, j, gap = contact_pairs(pos, radii, packing.bc)
+    if len(gap):
+        rmin = float(radii.min())
+        soft = str(a.get("protocol")) in CP_PROTOCOLS
+        bound = float(a.get("cp_max_overlap", 1.0)) * (1 + 1e-9) if soft else HARD_OVERLAP
+        why = "the cp_max_overlap it was made with" if soft else "hard disks: rounding only"
+        worst = int(np.argmin(gap))
+        if -gap[worst] > bound * rmin:
+            raise ConfigError(f"disks {i[worst]} and {j[worst]} overlap by "
+                              f"{-gap[worst] / rmin:.3g} a (a = smallest radius); the "
+                              f"tolerance is {bound:.3g} a ({why}); "
+                              f"{int(np.sum(-gap > bound * rmin))} pairs overlap beyond it")
