@@ -29,8 +29,11 @@ from pathlib import Path
 import numpy as np
 
 from fracpack import dt
-from fracpack.cp import run as cp
+from fracpack.cp.params import CPParams
+from fracpack.cp.render import LOG_NAME
+from fracpack.cp.run import run_cp
 from fracpack.disks import power_law_disks
+from fracpack.errors import CPError
 
 OUT = Path(__file__).parent / "results" / "cp.md"
 RAW = OUT.with_suffix(".json")
@@ -59,7 +62,7 @@ def loop_time(logpath: Path):
 def full_run(work, n, m, phi_start=0.66, seed=1, **params):
     s, ratio = start(n, m, phi_start, seed)
     ld = load()
-    res = cp.run_cp(s, cp.CPParams(**params), Path(work) / f"full-{n}-{m}-{len(os.listdir(work))}")
+    res = run_cp(s, CPParams(**params), Path(work) / f"full-{n}-{m}-{len(os.listdir(work))}")
     a = res.packing.attrs
     t = res.thermo
     near = np.abs(t[:, 2] / a["cp_pressure"] - 1.0) < 0.01
@@ -76,10 +79,10 @@ def step_cost(work, n, m, neighbor, steps=2000, phi=0.85):
     w = Path(work) / f"cost-{n}-{m}-{neighbor}"
     ld = load()
     try:
-        cp.run_cp(s, cp.CPParams(neighbor=neighbor, max_steps=steps, check_every=steps), w)
-    except cp.CPError:
+        run_cp(s, CPParams(neighbor=neighbor, max_steps=steps, check_every=steps), w)
+    except CPError:
         pass  # stopped by the step cap, mid-compression: only the loop time is used
-    sec, nsteps, neigh = loop_time(w / cp.LOG_NAME)
+    sec, nsteps, neigh = loop_time(w / LOG_NAME)
     return {"N": n, "ratio": ratio, "neighbor": neighbor, "us": 1e6 * sec / (n * nsteps),
             "neigh_share": neigh / sec, "load": ld}
 

@@ -19,8 +19,11 @@ from pathlib import Path
 import numpy as np
 
 from fracpack import dt
-from fracpack.cp import run as cp
+from fracpack.cp.params import CPParams
+from fracpack.cp.render import LOG_NAME
+from fracpack.cp.run import run_cp
 from fracpack.disks import power_law_disks
+from fracpack.errors import CPError
 
 OUT = Path(__file__).parent / "results" / "cp-ranks.md"
 CASES = ((19_960, 4), (124_750, 25))
@@ -41,13 +44,13 @@ def main() -> None:
         for ranks in (1, 2):
             with tempfile.TemporaryDirectory() as tmp:
                 load = os.getloadavg()[0]
-                params = cp.CPParams(max_steps=STEPS, check_every=STEPS, restart_every=0,
+                params = CPParams(max_steps=STEPS, check_every=STEPS, restart_every=0,
                                      ranks=ranks)
                 try:
-                    cp.run_cp(start, params, Path(tmp) / "w")
-                except cp.CPError:
+                    run_cp(start, params, Path(tmp) / "w")
+                except CPError:
                     pass    # the step cap: a fixed-length run is what is measured
-                seconds = loop_seconds(Path(tmp) / "w" / cp.LOG_NAME)
+                seconds = loop_seconds(Path(tmp) / "w" / LOG_NAME)
             rates[ranks] = n * STEPS / seconds
             rows.append(f"| {n} | {ds.ratio:.0f} | {ranks} | {seconds:.1f} | "
                         f"{rates[ranks]:.3g} | {rates[ranks] / rates[1]:.2f} | {load:.1f} |")

@@ -19,8 +19,11 @@ from pathlib import Path
 import numpy as np
 
 from fracpack import dt
-from fracpack.cp import run as cp
+from fracpack.cp.params import CPParams
+from fracpack.cp.render import LOG_NAME, RESTART_PREFIX
+from fracpack.cp.run import run_cp
 from fracpack.disks import power_law_disks
+from fracpack.errors import CPError
 
 OUT = Path(__file__).parent / "results" / "cp-restart.md"
 N, M, PHI, STEPS, WRITE_EVERY = 125_000, 25, 0.85, 3000, 1000
@@ -42,19 +45,19 @@ def main() -> None:
     load0 = os.getloadavg()[0]
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp) / "w"
-        params = cp.CPParams(max_steps=STEPS, restart_every=WRITE_EVERY)
+        params = CPParams(max_steps=STEPS, restart_every=WRITE_EVERY)
         t0 = time.perf_counter()
         try:
-            cp.run_cp(start, params, work)
-        except cp.CPError:
+            run_cp(start, params, work)
+        except CPError:
             pass    # the step cap: a fixed-length run is what is measured
         wall = time.perf_counter() - t0
-        loop, output = breakdown(work / cp.LOG_NAME)
-        size = max(p.stat().st_size for p in work.glob(cp.RESTART_PREFIX + "*"))
+        loop, output = breakdown(work / LOG_NAME)
+        size = max(p.stat().st_size for p in work.glob(RESTART_PREFIX + "*"))
     writes = STEPS // WRITE_EVERY
     per_write = output / writes
     per_step = (loop - output) / STEPS
-    default = cp.CPParams().restart_every
+    default = CPParams().restart_every
     overhead = " | ".join(f"{100 * per_write / (per_step * k):.3g}%" for k in INTERVALS)
     lines = [
         "# Restart files in a CP run",

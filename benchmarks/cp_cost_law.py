@@ -66,7 +66,7 @@ def run(spec: str, runs: Path, extra: list[str]) -> None:
 def summarize(out: Path) -> dict:
     import h5py
 
-    from fracpack.cp.run import read_thermo
+    from fracpack.cp.parse import read_thermo
 
     with h5py.File(out / "packing.h5", "r") as f:
         a = {k: (v.item() if hasattr(v, "item") else v) for k, v in f.attrs.items()}
@@ -193,7 +193,7 @@ def stop_criteria(rows) -> list[str]:
     run with a looser threshold is exactly a prefix of the default run: its step and phi
     are read off the default run's table.
     """
-    from fracpack.cp.run import read_thermo
+    from fracpack.cp.parse import read_thermo
 
     lines = ["## Cheaper stop criteria, read off the same runs", "",
              "First thermo row with |P/p_a - 1| < 0.005 and KE per disk below the threshold "

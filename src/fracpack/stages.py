@@ -19,7 +19,7 @@ from .errors import ConfigError, UnsafeOutput
 from .io.atomic import check_outputs
 from .io.gsd import gsd_beside
 from .io import layouts
-from .packing import Packing
+from .packing import CP_PROTOCOLS, Packing
 from .settings import (DTSettings, ErosionSettings, FitSettings, GapSettings, PoreSettings,
                        StructureSettings, TrimSettings)
 
@@ -105,27 +105,47 @@ def pack_dt(settings: DTSettings, out, *, gsd: Path | None = None,
     return packing
 
 
+def cp_workdir(out) -> Path:
+    """The LAMMPS run directory kept beside a CP packing ``out``: ``<out without suffix>.lammps/``."""
+    out = Path(out)
+    return out.with_name(out.stem + ".lammps")
+
+
 def pack_cp(start, out, params, *, protocol: str = "cp", workdir=None, gsd: Path | None = None,
             keep_state: bool = False, progress: bool = False):
     """A CP or DT+CP packing: the start packing compressed in LAMMPS (docs/methods.md section 3).
 
-    ``params`` is a :class:`fracpack.cp.CPParams`; the run and its writing are
-    :func:`fracpack.cp.pack_file`'s.
+    Reads the start packing ``start`` (packing.h5 of a periodic packing, e.g. from
+    ``fracpack pack dt``), runs :func:`fracpack.cp.run.run_cp` in ``workdir`` (default
+    :func:`cp_workdir` of ``out``) and writes the packing to ``out`` and, if ``gsd``, its
+    GSD copy. ``params`` is a :class:`fracpack.cp.params.CPParams`; ``protocol`` one of
+    :data:`fracpack.packing.CP_PROTOCOLS`. ``keep_state`` keeps the LAMMPS data file and
+    final dump (large) after a successful run.
 
     Raises
     ------
-    fracpack.cp.CPError
+    fracpack.errors.CPError
         When the LAMMPS run fails or its final state is unusable.
     """
-    from .cp import run as cp
+    from .cp.render import DATA_NAME, DUMP_NAME
+    from .cp.run import run_cp
 
     _existing(start, "start packing")
-    workdir_path = cp.workdir_for(out) if workdir is None else Path(workdir)
+    workdir_path = cp_workdir(out) if workdir is None else Path(workdir)
     if workdir_path.exists() and not workdir_path.is_dir():
         raise UnsafeOutput(f"--workdir {workdir_path} exists and is not a directory")
     check_outputs({"--from": start}, packing_outputs(out, gsd))
-    result = cp.pack_file(start, out, params.validated(), protocol=protocol, workdir=workdir,
-                          gsd=gsd, progress=progress, keep_state=keep_state)
+    params = params.validated()
+    if protocol not in CP_PROTOCOLS:
+        raise ConfigError(f"protocol = {protocol!r} is not allowed; choose one of {CP_PROTOCOLS}")
+    start_path = Path(start)
+    result = run_cp(layouts.read_packing(start_path), params, workdir_path, protocol=protocol,
+                    progress=progress)
+    result.packing.attrs["start_file"] = str(start_path)
+    layouts.write_packing(out, result.packing, gsd=gsd)
+    if not keep_state:
+        for name in (DATA_NAME, DUMP_NAME):
+            (workdir_path / name).unlink(missing_ok=True)
     a = result.packing.attrs
     log.info("wrote %s: N = %d, phi %.6f -> %.6f, P/p_a = %.5f, %d steps in %.0f s",
              out, result.packing.N, a["phi_start"], result.packing.phi,

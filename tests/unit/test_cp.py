@@ -6,16 +6,20 @@ import math
 import numpy as np
 import pytest
 
-from fracpack.cp import run as cp
+from fracpack import stages
+from fracpack.cp import checks, parse, process, render, restart
+from fracpack.cp.params import CPParams
+from fracpack.cp.run import run_cp
 from fracpack.disks import power_law_disks
-from fracpack.errors import ConfigError
+from fracpack.errors import ConfigError, CPError
+from fracpack.io.gsd import gsd_beside
 from fracpack.io.layouts import read_packing, write_packing
 from fracpack.packing import Packing
 
 # LAMMPS is a pinned dependency (envs/requirements.txt): a missing one fails these tests
 # rather than skipping them.
 N, M, PHI_START = 300, 3, 0.66
-FAST = cp.CPParams(ke_threshold=1e-8)
+FAST = CPParams(ke_threshold=1e-8)
 
 
 def rsa_start(n=N, m=M, phi=PHI_START, seed=0, bc="periodic"):
@@ -55,14 +59,15 @@ def cp_run(tmp_path_factory):
     write_packing(root / "start.h5", start)
     # a coarser kinetic-energy threshold than the default keeps the test short: the
     # rattlers' slow decay below it does not move phi or P (benchmarks/results/cp.md)
-    result = cp.pack_file(root / "start.h5", root / "packing.h5", FAST, keep_state=True)
+    result = stages.pack_cp(root / "start.h5", root / "packing.h5", FAST,
+                            gsd=gsd_beside(root / "packing.h5"), keep_state=True)
     return start, result, root
 
 
 def test_tiny_run_reaches_the_target_pressure(cp_run):
     start, result, root = cp_run
     p = read_packing(root / "packing.h5")
-    pa = cp.CPParams().pressure
+    pa = CPParams().pressure
     # pressure recomputed in Python from the read-back state (independent of LAMMPS's)
     assert abs(p.attrs["cp_P_final"] / pa - 1.0) < 0.01
     # and LAMMPS's own value at the same step agrees with it, up to the damping force
@@ -89,7 +94,7 @@ def test_tiny_run_geometry(cp_run):
 
 def test_masses_read_back_are_disk_masses(cp_run):
     _, result, _ = cp_run
-    _, _, cols = cp.read_dump(result.workdir / cp.DUMP_NAME)
+    _, _, cols = parse.read_dump(result.workdir / render.DUMP_NAME)
     np.testing.assert_allclose(cols["mass"], np.pi * cols["radius"]**2, rtol=1e-12)
     assert cols["radius"].min() == pytest.approx(1.0, rel=1e-12)  # a = 1 in LAMMPS units
 
@@ -100,15 +105,15 @@ def test_attributes_and_files(cp_run):
     for k in ("D", "ratio", "m", "seed", "trial"):
         assert p.attrs[k] == start.attrs[k]
     assert p.attrs["protocol"] == "cp" and p.attrs["bc"] == "periodic"
-    assert p.attrs["cp_pressure"] == cp.CPParams().pressure
+    assert p.attrs["cp_pressure"] == CPParams().pressure
     assert p.attrs["phi_start"] == pytest.approx(PHI_START)
     assert (root / "packing.gsd").is_file()
-    work = cp.workdir_for(root / "packing.h5")
+    work = stages.cp_workdir(root / "packing.h5")
     assert work == result.workdir
-    for name in (cp.INPUT_NAME, cp.LOG_NAME, cp.THERMO_NAME):
+    for name in (render.INPUT_NAME, render.LOG_NAME, render.THERMO_NAME):
         assert (work / name).is_file()
-    assert (work / cp.INPUT_NAME).read_text() == cp.render_input(FAST, start.attrs["ratio"])
-    thermo = cp.read_thermo(work / cp.THERMO_NAME)
+    assert (work / render.INPUT_NAME).read_text() == render.render_input(FAST, start.attrs["ratio"])
+    thermo = parse.read_thermo(work / render.THERMO_NAME)
     assert thermo[-1, 0] == p.attrs["cp_steps"]
     # phi column against the box edge column
     area = math.pi * np.sum((start.radii / start.radii.min())**2)
@@ -116,9 +121,9 @@ def test_attributes_and_files(cp_run):
 
 
 def test_rendered_input_is_deterministic_and_complete():
-    params = cp.CPParams()
-    a = cp.render_input(params, 21.5)
-    assert a == cp.render_input(cp.CPParams(), 21.5)
+    params = CPParams()
+    a = render.render_input(params, 21.5)
+    assert a == render.render_input(CPParams(), 21.5)
     assert "@" not in a
     for line in ("dimension       2", "atom_style      sphere", "boundary        p p p",
                  "set             type 1 density/disc 1.0", "fix             integrate all nve/sphere disc",
@@ -128,10 +133,10 @@ def test_rendered_input_is_deterministic_and_complete():
         assert line in a
     assert f"timestep        {math.pi**1.5 / 25:.10g}" in a
     assert "press/berendsen iso 0.0001 0.0001 5 modulus 1" in a
-    bounds = cp.collection_bounds(21.5, 2.0)
+    bounds = render.collection_bounds(21.5, 2.0)
     assert bounds[-1] > 43.0 and bounds[0] == 4.0 and len(bounds) == 5
     assert f"collection/interval 5 4 8 16 32 {bounds[-1]:.10g}" in a
-    b = cp.render_input(cp.CPParams(pressure=2e-4, neighbor="bin"), 21.5)
+    b = render.render_input(CPParams(pressure=2e-4, neighbor="bin"), 21.5)
     assert b != a and "neighbor        0.5 bin" in b and "collection/interval" not in b
     assert "comm_modify     mode single vel yes" in b
 
@@ -146,44 +151,44 @@ def test_rendered_input_is_deterministic_and_complete():
 def test_invalid_parameters_refused_before_lammps(bad, field, tmp_path, monkeypatch):
     def no_lammps(*args, **kwargs):
         raise AssertionError("LAMMPS must not start")
-    monkeypatch.setattr(cp.subprocess, "Popen", no_lammps)
+    monkeypatch.setattr(process.subprocess, "Popen", no_lammps)
     write_packing(tmp_path / "start.h5", rsa_start(n=60, m=3, phi=0.3))
     with pytest.raises(ConfigError, match=field):
-        cp.pack_file(tmp_path / "start.h5", tmp_path / "p.h5", cp.CPParams(**bad))
+        stages.pack_cp(tmp_path / "start.h5", tmp_path / "p.h5", CPParams(**bad))
     with pytest.raises(ConfigError, match=field):
-        cp.CPParams.from_dict(bad)
+        CPParams.from_dict(bad)
     assert not (tmp_path / "p.lammps").exists()
 
 
 def test_bad_start_refused_before_lammps(tmp_path, monkeypatch):
     def no_lammps(*args, **kwargs):
         raise AssertionError("LAMMPS must not start")
-    monkeypatch.setattr(cp.subprocess, "Popen", no_lammps)
+    monkeypatch.setattr(process.subprocess, "Popen", no_lammps)
     with pytest.raises(ConfigError, match="does not exist"):
-        cp.pack_file(tmp_path / "missing.h5", tmp_path / "p.h5", cp.CPParams())
+        stages.pack_cp(tmp_path / "missing.h5", tmp_path / "p.h5", CPParams())
     write_packing(tmp_path / "zero.h5", rsa_start(n=60, m=3, phi=0.3, bc="zero"))
     with pytest.raises(ConfigError, match="periodic"):
-        cp.pack_file(tmp_path / "zero.h5", tmp_path / "p.h5", cp.CPParams())
+        stages.pack_cp(tmp_path / "zero.h5", tmp_path / "p.h5", CPParams())
     # m = 1 at D = 1.5: the largest disk would exceed a quarter of the box (minimum image)
     write_packing(tmp_path / "big.h5", rsa_start(n=30, m=1, phi=0.3))
     with pytest.raises(ConfigError, match="0.25 of the box"):
-        cp.pack_file(tmp_path / "big.h5", tmp_path / "p.h5", cp.CPParams())
+        stages.pack_cp(tmp_path / "big.h5", tmp_path / "p.h5", CPParams())
     with pytest.raises(ConfigError, match="unknown cp parameters"):
-        cp.CPParams.from_dict({"presure": 1e-4})
+        CPParams.from_dict({"presure": 1e-4})
     with pytest.raises(ConfigError, match="protocol"):
-        cp.pack_file(tmp_path / "zero.h5", tmp_path / "p.h5", cp.CPParams(), protocol="dtcp")
+        stages.pack_cp(tmp_path / "zero.h5", tmp_path / "p.h5", CPParams(), protocol="dtcp")
 
 
 def test_lammps_failure_names_its_log(tmp_path, monkeypatch):
-    broken = cp._template().replace("pair_coeff      * *", "pair_coeff      * * nonsense")
-    monkeypatch.setattr(cp, "_template", lambda: broken)
-    with pytest.raises(cp.CPError, match=r"log\.lammps.*ERROR"):
-        cp.run_cp(rsa_start(n=60, m=3, phi=0.3), cp.CPParams(), tmp_path / "w")
+    broken = render._template().replace("pair_coeff      * *", "pair_coeff      * * nonsense")
+    monkeypatch.setattr(render, "_template", lambda: broken)
+    with pytest.raises(CPError, match=r"log\.lammps.*ERROR"):
+        run_cp(rsa_start(n=60, m=3, phi=0.3), CPParams(), tmp_path / "w")
 
 
 def test_step_cap_is_an_error(tmp_path):
-    with pytest.raises(cp.CPError, match="max_steps = 2000.*log.lammps"):
-        cp.run_cp(rsa_start(n=60, m=3, phi=0.3), cp.CPParams(max_steps=2000), tmp_path / "w")
+    with pytest.raises(CPError, match="max_steps = 2000.*log.lammps"):
+        run_cp(rsa_start(n=60, m=3, phi=0.3), CPParams(max_steps=2000), tmp_path / "w")
 
 
 def _fake_dump(path, radius, mass, xy, box=10.0, ids=None):
@@ -202,8 +207,8 @@ def test_read_back_checks(tmp_path):
     log = tmp_path / "log.lammps"
     ok = np.array([[1.0, 1.0], [3.0, 1.0], [5.0, 5.0]])  # disks 1 and 2 just touch
     _fake_dump(tmp_path / "d", r, m, ok)
-    packing, checks = cp._read_back(tmp_path / "d", r, cp.CPParams(), log)
-    assert checks["attrs"]["cp_max_overlap_a"] == pytest.approx(0.0, abs=1e-12)
+    packing, found = checks.read_final_state(tmp_path / "d", r, CPParams(), log)
+    assert found["attrs"]["cp_max_overlap_a"] == pytest.approx(0.0, abs=1e-12)
     np.testing.assert_allclose(packing.positions, ok / 10.0)
     cases = {
         "overlap of 0.1 a": ok - np.array([[0.0, 0.0], [0.1, 0.0], [0.0, 0.0]]),
@@ -211,12 +216,12 @@ def test_read_back_checks(tmp_path):
     }
     for message, xy in cases.items():
         _fake_dump(tmp_path / "d", r, m, xy)
-        with pytest.raises(cp.CPError, match=f"{message}.*log.lammps"):
-            cp._read_back(tmp_path / "d", r, cp.CPParams(), log)
+        with pytest.raises(CPError, match=f"{message}.*log.lammps"):
+            checks.read_final_state(tmp_path / "d", r, CPParams(), log)
     _fake_dump(tmp_path / "d", r[:2], m[:2], ok[:2])
-    with pytest.raises(cp.CPError,
+    with pytest.raises(CPError,
                        match=r"2 disk rows for 3 disks: 1 ids missing \(lost atoms\).*log.lammps"):
-        cp._read_back(tmp_path / "d", r, cp.CPParams(), log)
+        checks.read_final_state(tmp_path / "d", r, CPParams(), log)
 
 
 def test_granular_pressure_two_disks():
@@ -226,17 +231,17 @@ def test_granular_pressure_two_disks():
     pos = np.array([[0.5, 5.0], [10.0 - (1.5 - delta), 5.0]])
     r = np.array([1.0, 1.0])
     d = 2.0 - delta
-    assert cp.granular_pressure(pos, r, L) == pytest.approx(d * delta / (2 * L * L), rel=1e-12)
+    assert checks.granular_pressure(pos, r, L) == pytest.approx(d * delta / (2 * L * L), rel=1e-12)
     # approaching at relative normal speed u: F = kn delta + Meff gn u, plus 2 KE
     u = 1e-3
     v = np.array([[-u / 2, 0.0], [u / 2, 0.0]])
     meff = np.pi / 2
     force = delta + meff * 0.5 * u
     ke = np.pi * (u / 2) ** 2
-    assert cp.granular_pressure(pos, r, L, v) == pytest.approx(
+    assert checks.granular_pressure(pos, r, L, v) == pytest.approx(
         (2 * ke + d * force) / (2 * L * L), rel=1e-12)
     # separating fast enough: the damped force is clipped at zero (limit_damping)
-    assert cp.granular_pressure(pos, r, L, -100 * v) == pytest.approx(
+    assert checks.granular_pressure(pos, r, L, -100 * v) == pytest.approx(
         2 * np.pi * (50 * u) ** 2 / (2 * L * L), rel=1e-12)
 
 
@@ -251,11 +256,11 @@ def test_cli_pack_cp(tmp_path, monkeypatch):
     p = read_packing(tmp_path / "p.h5")
     assert p.attrs["protocol"] == "dt+cp" and p.attrs["cp_ke_threshold"] == 1e-8
     assert abs(p.attrs["cp_P_final"] / 1e-4 - 1) < 0.01
-    assert (tmp_path / "run" / cp.LOG_NAME).is_file() and not (tmp_path / "p.gsd").exists()
+    assert (tmp_path / "run" / render.LOG_NAME).is_file() and not (tmp_path / "p.gsd").exists()
 
     def no_lammps(*args, **kwargs):
         raise AssertionError("LAMMPS must not start")
-    monkeypatch.setattr(cp.subprocess, "Popen", no_lammps)
+    monkeypatch.setattr(process.subprocess, "Popen", no_lammps)
     for bad in (["--pressure", "-1"], ["--dt-fraction", "0.3"], ["--stop-on", "x"]):
         with pytest.raises(SystemExit) as exc:
             cli.main(["pack", "cp", "--from", str(tmp_path / "start.h5"), "--out",
@@ -265,7 +270,7 @@ def test_cli_pack_cp(tmp_path, monkeypatch):
 
 def test_same_start_same_bits(tmp_path):
     start = rsa_start(n=60, m=3, phi=0.5)
-    runs = [cp.run_cp(start, FAST, tmp_path / f"w{k}") for k in range(2)]
+    runs = [run_cp(start, FAST, tmp_path / f"w{k}") for k in range(2)]
     np.testing.assert_array_equal(runs[0].packing.positions, runs[1].packing.positions)
     assert runs[0].packing.attrs["cp_steps"] == runs[1].packing.attrs["cp_steps"]
 
@@ -309,7 +314,7 @@ def _interrupted_run(tmp_path, kill_after_step, params, signum=9):
     proc = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.time() + 120
     while time.time() < deadline:
-        rows = cp.read_thermo(work / cp.THERMO_NAME) if work.exists() else np.zeros((0, 7))
+        rows = parse.read_thermo(work / render.THERMO_NAME) if work.exists() else np.zeros((0, 7))
         if len(rows) and rows[-1, 0] >= kill_after_step:
             break
         assert proc.poll() is None, "the run ended before it could be interrupted"
@@ -329,7 +334,7 @@ def _no_lammps_left(work, seconds=5.0):
     return not _lammps_in(work)
 
 
-RESUMABLE = cp.CPParams(ke_threshold=1e-8, restart_every=5000)
+RESUMABLE = CPParams(ke_threshold=1e-8, restart_every=5000)
 
 
 @pytest.mark.parametrize("signum", [9, 15])
@@ -338,11 +343,11 @@ def test_killed_run_leaves_no_lammps_and_resumes(tmp_path, caplog, signum):
     kill_at = int(rng.integers(20, 100)) * 1000
     start, out, work = _interrupted_run(tmp_path, kill_at, RESUMABLE, signum)
     assert _no_lammps_left(work), "LAMMPS outlived the killed fracpack"
-    restarts = cp.restart_files(work)
+    restarts = restart.restart_files(work)
     assert restarts and restarts[0][0] >= kill_at - RESUMABLE.restart_every
     newest = restarts[0][0]
     with caplog.at_level("INFO", logger="fracpack.cp"):
-        result = cp.pack_file(start, out, RESUMABLE)
+        result = stages.pack_cp(start, out, RESUMABLE)
     assert f"resuming from {work / f'restart.{newest}'} (step {newest})" in caplog.text
     p = read_packing(out)
     assert p.attrs["cp_resumed_from_step"] == newest
@@ -354,39 +359,39 @@ def test_killed_run_leaves_no_lammps_and_resumes(tmp_path, caplog, signum):
     assert abs(p.attrs["cp_P_final"] / RESUMABLE.pressure - 1) < RESUMABLE.pressure_tol * 1.01
     assert brute_overlap(p.positions, p.radii) / p.radii.min() < RESUMABLE.max_overlap
     assert p.phi > 0.85
-    assert cp.restart_files(work) == [] and not (work / cp.FINGERPRINT_NAME).exists()
+    assert restart.restart_files(work) == [] and not (work / restart.FINGERPRINT_NAME).exists()
 
 
 def test_corrupt_newest_restart_falls_back_to_the_previous(tmp_path, caplog):
     start, out, work = _interrupted_run(tmp_path, 60000, RESUMABLE)
-    (newest, path), (previous, _) = cp.restart_files(work)[:2]
+    (newest, path), (previous, _) = restart.restart_files(work)[:2]
     # cut short, as by a kill while LAMMPS writes it
     path.write_bytes(path.read_bytes()[: path.stat().st_size // 2])
-    assert cp.restart_files(work)[0][0] == previous
+    assert restart.restart_files(work)[0][0] == previous
     with caplog.at_level("INFO", logger="fracpack.cp"):
-        cp.pack_file(start, out, RESUMABLE)
+        stages.pack_cp(start, out, RESUMABLE)
     assert f"(step {previous})" in caplog.text and f"(step {newest})" not in caplog.text
     assert read_packing(out).attrs["cp_resumed_from_step"] == previous
 
 
 def test_restart_with_a_garbled_body_is_skipped(tmp_path, caplog):
     start, out, work = _interrupted_run(tmp_path, 60000, RESUMABLE)
-    (newest, path), (previous, _) = cp.restart_files(work)[:2]
+    (newest, path), (previous, _) = restart.restart_files(work)[:2]
     data = bytearray(path.read_bytes())
     data[24:400] = b"\xff" * 376      # complete (magic at both ends) but unreadable
     path.write_bytes(bytes(data))
     with caplog.at_level("INFO", logger="fracpack.cp"):
-        cp.pack_file(start, out, RESUMABLE)
+        stages.pack_cp(start, out, RESUMABLE)
     assert "could not read restart." + str(newest) in caplog.text
     assert read_packing(out).attrs["cp_resumed_from_step"] == previous
 
 
 def test_restarts_of_another_run_are_not_resumed(tmp_path, caplog):
     start, out, work = _interrupted_run(tmp_path, 30000, RESUMABLE)
-    assert cp.restart_files(work)
+    assert restart.restart_files(work)
     other = dataclasses.replace(RESUMABLE, pressure=2e-4)
     with caplog.at_level("INFO", logger="fracpack.cp"):
-        cp.pack_file(start, out, other)
+        stages.pack_cp(start, out, other)
     assert "resuming" not in caplog.text
     p = read_packing(out)
     assert p.attrs["cp_resumed_from_step"] == 0 and p.attrs["cp_pressure"] == 2e-4
@@ -394,15 +399,15 @@ def test_restarts_of_another_run_are_not_resumed(tmp_path, caplog):
 
 def test_restart_every_must_divide_into_checks():
     with pytest.raises(ConfigError, match="cp.restart_every = 1500 must be 0 or a multiple"):
-        cp.CPParams(restart_every=1500).validated()
+        CPParams(restart_every=1500).validated()
 
 
 def test_two_mpi_ranks_give_a_valid_packing(tmp_path):
     start = rsa_start()
-    result = cp.run_cp(start, dataclasses.replace(FAST, ranks=2), tmp_path / "w")
+    result = run_cp(start, dataclasses.replace(FAST, ranks=2), tmp_path / "w")
     p = result.packing
-    assert "mpiexec" in cp.lammps_command(dataclasses.replace(FAST, ranks=2))[0][0]
-    assert "2 by 1 by 1 MPI processor grid" in (tmp_path / "w" / cp.LOG_NAME).read_text()
+    assert "mpiexec" in process.lammps_command(dataclasses.replace(FAST, ranks=2))[0][0]
+    assert "2 by 1 by 1 MPI processor grid" in (tmp_path / "w" / render.LOG_NAME).read_text()
     assert abs(p.attrs["cp_P_final"] / FAST.pressure - 1) < 0.01
     assert brute_overlap(p.positions, p.radii) / p.radii.min() < FAST.max_overlap
     assert p.N == start.N and p.phi > 0.85
@@ -412,17 +417,17 @@ def test_two_mpi_ranks_give_a_valid_packing(tmp_path):
 
 
 def test_barostat_blow_up_is_explained(tmp_path):
-    with pytest.raises(cp.CPError, match=r"barostat diverged after step 0.*raise cp.pdamp"):
-        cp.run_cp(rsa_start(n=60, m=3, phi=0.3), cp.CPParams(pdamp=1e-5), tmp_path / "w")
+    with pytest.raises(CPError, match=r"barostat diverged after step 0.*raise cp.pdamp"):
+        run_cp(rsa_start(n=60, m=3, phi=0.3), CPParams(pdamp=1e-5), tmp_path / "w")
 
 
 def test_repeated_and_missing_ids_are_counted(tmp_path):
     r = np.ones(3)
     xy = np.array([[1.0, 1.0], [3.0, 1.0], [5.0, 5.0]])
     _fake_dump(tmp_path / "d", r, np.pi * r**2, xy, ids=np.array([1, 1, 3]))
-    with pytest.raises(cp.CPError, match="3 disk rows for 3 disks: 1 ids missing "
+    with pytest.raises(CPError, match="3 disk rows for 3 disks: 1 ids missing "
                                          r"\(lost atoms\), 1 repeated, 0 outside"):
-        cp._read_back(tmp_path / "d", r, cp.CPParams(), tmp_path / "log.lammps")
+        checks.read_final_state(tmp_path / "d", r, CPParams(), tmp_path / "log.lammps")
 
 
 def test_cut_short_dump_is_an_error_not_a_traceback(tmp_path):
@@ -432,8 +437,8 @@ def test_cut_short_dump_is_an_error_not_a_traceback(tmp_path):
     text = (tmp_path / "d").read_text()
     for cut in (len(text) - 12, text.index("ITEM: ATOMS"), 20):
         (tmp_path / "d").write_text(text[:cut])
-        with pytest.raises(cp.CPError, match="final dump .* is incomplete"):
-            cp._read_back(tmp_path / "d", r, cp.CPParams(), tmp_path / "log.lammps")
+        with pytest.raises(CPError, match="final dump .* is incomplete"):
+            checks.read_final_state(tmp_path / "d", r, CPParams(), tmp_path / "log.lammps")
 
 
 @pytest.mark.parametrize("env, launcher, message", [
@@ -453,14 +458,14 @@ def test_bad_lammps_command_refused_before_the_workdir(tmp_path, monkeypatch, en
     else:
         monkeypatch.setenv("FRACPACK_LMP", env)
     with pytest.raises(ConfigError, match=message):
-        cp.run_cp(rsa_start(n=60, m=3, phi=0.3), cp.CPParams(launcher=launcher), tmp_path / "w")
+        run_cp(rsa_start(n=60, m=3, phi=0.3), CPParams(launcher=launcher), tmp_path / "w")
     assert not (tmp_path / "w").exists()
 
 
 @pytest.mark.parametrize("signum", [9, 15])
 def test_killed_fracpack_leaves_no_lammps_in_a_long_run(tmp_path, signum):
     # a threshold no run reaches: LAMMPS would go on for minutes if it outlived fracpack
-    endless = cp.CPParams(ke_threshold=1e-30, restart_every=5000)
+    endless = CPParams(ke_threshold=1e-30, restart_every=5000)
     _, _, work = _interrupted_run(tmp_path, 20000, endless, signum)
     assert _no_lammps_left(work, seconds=3.0), "LAMMPS outlived the killed fracpack"
 
@@ -469,6 +474,6 @@ def test_read_thermo_leaves_out_the_line_a_killed_run_was_writing(tmp_path):
     row = "1000 0.5 1e-9 0.91 1.0 2.0 3.0\n"
     path = tmp_path / "thermo.txt"
     path.write_text("# title\nstep ke press phi lx ly vol\n" + row * 2 + "2000 0.4 9.14652122215e-")
-    assert cp.read_thermo(path).shape == (2, 7)
+    assert parse.read_thermo(path).shape == (2, 7)
     path.write_text("# title\n" + row * 2)
-    assert cp.read_thermo(path).tolist() == [[float(v) for v in row.split()]] * 2
+    assert parse.read_thermo(path).tolist() == [[float(v) for v in row.split()]] * 2

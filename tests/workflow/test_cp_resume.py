@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from fracpack.cp import run as cp
+from fracpack.cp import parse, render, restart
 from fracpack.io.layouts import read_packing
 
 REPO = Path(__file__).resolve().parents[2]
@@ -40,12 +40,12 @@ def test_killed_snakemake_run_resumes_the_cp_job(tmp_path):
     # job's shell, fracpack and LAMMPS
     proc = _snakemake(tmp_path, start_new_session=True)
     deadline = time.time() + 300
-    while time.time() < deadline and not cp.restart_files(work):
+    while time.time() < deadline and not restart.restart_files(work):
         assert proc.poll() is None, proc.stderr.read()[-2000:]
         time.sleep(0.05)
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
-    newest = cp.restart_files(work)[0][0]
+    newest = restart.restart_files(work)[0][0]
     assert not (tmp_path / PACKING).exists()
     # a killed Snakemake leaves its lock: `snakemake --unlock`, then the plain rerun (the
     # output is missing, the work directory with its restart files is kept)
@@ -58,5 +58,5 @@ def test_killed_snakemake_run_resumes_the_cp_job(tmp_path):
     assert p.attrs["cp_resumed_from_step"] >= newest
     log = (tmp_path / "results/logs/cp/resume-cp/trial-0.log").read_text()
     assert "CP: resuming from results/resume-cp/trial-0/packing.lammps/restart." in log
-    steps = cp.read_thermo(work / cp.THERMO_NAME)[:, 0]
+    steps = parse.read_thermo(work / render.THERMO_NAME)[:, 0]
     np.testing.assert_array_equal(steps, np.arange(0, p.attrs["cp_steps"] + 1, 1000))

@@ -1,0 +1,125 @@
+"""Checks of a CP run's start and final state, and the pressure of a final state.
+
+The start must be a periodic packing whose largest disk stays below a quarter of the box
+up to phi = 1; the final state must hold every disk, finite, with masses pi r^2 and
+overlaps below ``cp.max_overlap`` (:mod:`fracpack.cp`, "Choices").
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import ConfigError, CPError
+from ..geometry import contact_pairs
+from ..packing import Packing
+from .params import CPParams
+from .parse import read_dump
+from .render import GAMMA_N, KN
+
+
+def check_start(start: Packing) -> None:
+    """Refuse a start packing the CP run cannot use (before LAMMPS starts)."""
+    if start.attrs.get("bc") != "periodic":
+        raise ConfigError(f"the CP start packing must have bc = 'periodic', got "
+                          f"{start.attrs.get('bc')!r}")
+    pos = np.asarray(start.positions)
+    rad = np.asarray(start.radii)
+    if pos.shape != (len(rad), 2) or len(rad) < 2:
+        raise ConfigError(f"start packing: positions {pos.shape} and radii {rad.shape} "
+                          "must be (N, 2) and (N,), N >= 2")
+    if not (np.all(np.isfinite(pos)) and np.all(np.isfinite(rad)) and np.all(rad > 0)):
+        raise ConfigError("start packing: positions and radii must be finite, radii > 0")
+    # minimum-image checks need R < box/4 until the end: at phi -> 1 the box edge is
+    # sqrt(phi_start) times the start edge
+    r_end = rad.max() / math.sqrt(start.phi)
+    if r_end >= 0.25:
+        raise ConfigError(f"start packing: largest radius {rad.max():.4g} would reach "
+                          f"{r_end:.4g} >= 0.25 of the box when compressed to phi = 1; "
+                          "use more disks for this size ratio")
+
+
+def read_final_state(dump: Path, rad_a: np.ndarray, params: CPParams, logpath: Path):
+    """Read the final dump, check it, rescale to the unit square."""
+    try:
+        step, box, cols = read_dump(dump)
+    except (ValueError, IndexError, KeyError, StopIteration) as err:
+        raise CPError(f"the final dump {dump} is incomplete or not a LAMMPS dump of this run "
+                      f"({type(err).__name__}: {err}); see its log {logpath}") from None
+    n = len(rad_a)
+    ids = cols["id"]
+    if not np.array_equal(ids, np.arange(1, n + 1)):
+        unique = np.unique(ids)
+        inside = unique[(unique >= 1) & (unique <= n)]
+        raise CPError(f"final state has {len(ids)} disk rows for {n} disks: "
+                      f"{n - len(inside)} ids missing (lost atoms), "
+                      f"{len(ids) - len(unique)} repeated, {len(unique) - len(inside)} "
+                      f"outside 1..{n}; see its log {logpath}")
+    arrays = np.stack([cols[k] for k in ("radius", "mass", "x", "y", "vx", "vy")])
+    if not np.all(np.isfinite(arrays)) or not np.all(np.isfinite(box)):
+        raise CPError(f"final state contains NaN or inf; see its log {logpath}")
+    if not np.allclose(cols["radius"], rad_a, rtol=1e-12, atol=0.0):
+        raise CPError(f"radii read back differ from the start radii; see its log {logpath}")
+    lx, ly = box[0, 1] - box[0, 0], box[1, 1] - box[1, 0]
+    if abs(lx / ly - 1.0) > 1e-9:
+        raise CPError(f"final box is not square ({lx} x {ly}); see its log {logpath}")
+    pos = np.stack([np.mod(cols["x"] - box[0, 0], lx), np.mod(cols["y"] - box[1, 0], lx)], 1)
+    vel = np.stack([cols["vx"], cols["vy"]], axis=1)
+    p_final = granular_pressure(pos, rad_a, lx, vel, cols["mass"])
+    unit_pos = np.mod(pos / lx, 1.0)
+    unit_rad = rad_a / lx
+    _, _, gap = contact_pairs(unit_pos, unit_rad, "periodic")
+    overlap = float(max(0.0, -gap.min()) * lx) if len(gap) else 0.0
+    if overlap > params.max_overlap:
+        raise CPError(f"final state has an overlap of {overlap:.4g} a, above the bound "
+                      f"cp.max_overlap = {params.max_overlap} a; see its log {logpath}")
+    mass_dev = float(np.max(np.abs(cols["mass"] / (np.pi * rad_a**2) - 1.0)))
+    if mass_dev > 1e-9:
+        raise CPError(f"masses read back are not pi r^2 (relative deviation {mass_dev:.3g}); "
+                      f"see its log {logpath}")
+    checks = {"step": step, "attrs": {
+        "cp_P_final": p_final, "cp_max_overlap_a": overlap, "cp_box_a": float(lx),
+        "cp_mass_rel_dev": mass_dev}}
+    return Packing(positions=unit_pos, radii=unit_rad, attrs={}), checks
+
+
+def granular_pressure(positions, radii, box: float, velocities=None, masses=None) -> float:
+    """Pressure of frictionless damped Hookean disks in a periodic square, LAMMPS units.
+
+    P = (2 KE + sum_pairs d_ij F_ij) / (2 A), with F_ij = kn delta - Meff gn v_n
+    clipped at zero (``limit_damping``): the 2-d virial pressure LAMMPS reports.
+
+    Parameters
+    ----------
+    positions : ndarray, shape (N, 2)
+        Centres in [0, box)^2.
+    radii : ndarray, shape (N,)
+    box : float
+        Edge of the square.
+    velocities : ndarray, shape (N, 2), optional
+        Zero if not given.
+    masses : ndarray, shape (N,), optional
+        Default pi r^2.
+
+    Returns
+    -------
+    float
+        Pressure in kn/a.
+    """
+    positions = np.asarray(positions, dtype=np.float64)
+    radii = np.asarray(radii, dtype=np.float64)
+    masses = np.pi * radii**2 if masses is None else np.asarray(masses, dtype=np.float64)
+    vel = np.zeros_like(positions) if velocities is None else np.asarray(velocities, np.float64)
+    i, j, gap = contact_pairs(positions / box, radii / box, "periodic")
+    over = gap < 0
+    i, j, gap = i[over], j[over], gap[over] * box
+    delta = positions[i] - positions[j]
+    delta -= box * np.round(delta / box)
+    dist = np.hypot(delta[:, 0], delta[:, 1])
+    vn = np.einsum("ij,ij->i", vel[i] - vel[j], delta) / dist
+    meff = masses[i] * masses[j] / (masses[i] + masses[j])
+    force = np.maximum(KN * (-gap) - meff * GAMMA_N * vn, 0.0)
+    kinetic = 0.5 * np.sum(masses * np.sum(vel**2, axis=1))
+    return float((2.0 * kinetic + np.sum(dist * force)) / (2.0 * box * box))

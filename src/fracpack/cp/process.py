@@ -1,0 +1,184 @@
+"""The LAMMPS process of a CP run: its command, environment and life.
+
+LAMMPS runs as a child process in a session of its own, killed whole when fracpack
+leaves by an exception, Ctrl-C or SIGTERM, and sent SIGKILL by the kernel when
+fracpack dies otherwise (:mod:`fracpack.cp`, "Running LAMMPS").
+"""
+
+from __future__ import annotations
+
+import ctypes
+import os
+import shlex
+import shutil
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+from tqdm import tqdm
+
+from ..errors import ConfigError, CPError, CPInterrupted
+from .params import CPParams
+from .parse import read_thermo
+from .render import INPUT_NAME, LOG_NAME, THERMO_NAME
+from .restart import prune_restarts
+
+PR_SET_PDEATHSIG = 1   # prctl option (linux/prctl.h)
+
+
+def lammps_command(params: CPParams) -> tuple[list[str], dict]:
+    """argv and environment of the LAMMPS run.
+
+    The executable is ``$FRACPACK_LMP`` if set, else the console of the PyPI ``lammps``
+    package, started directly (not through its Python wrapper) so that it is a child of
+    fracpack and dies with it; the environment gets what that wrapper would add: the mpich
+    package's ``libmpi`` on ``LD_LIBRARY_PATH`` and the LAMMPS plugin path. More than one
+    rank runs it under ``params.launcher`` (``{ranks}`` replaced), by default the ``mpiexec``
+    beside the Python interpreter (the mpich package's).
+    """
+    env = dict(os.environ)
+    exe = os.environ.get("FRACPACK_LMP")
+    if exe:
+        cmd = _split_command("FRACPACK_LMP", exe)
+    else:
+        cmd = [str(_console_path())]
+        env.update(_console_environment())
+    if params.threads > 1:
+        cmd += ["-sf", "omp", "-pk", "omp", str(int(params.threads))]
+    launcher = params.launcher
+    if not launcher and params.ranks > 1:
+        mpiexec = Path(sys.executable).with_name("mpiexec")
+        # fork: the ranks run on this node, also inside a Slurm job (hydra would otherwise
+        # start them through srun as a job step the allocation may not allow)
+        launcher = (f"{shlex.quote(str(mpiexec)) if mpiexec.exists() else 'mpiexec'} "
+                    "-launcher fork -n {ranks}")
+    prefix = _split_command("cp.launcher", launcher.replace("{ranks}", str(int(params.ranks))))
+    return prefix + cmd, env
+
+
+def _split_command(name: str, text: str) -> list[str]:
+    """Split a command prefix and check that its program exists and is executable."""
+    try:
+        argv = shlex.split(text)
+    except ValueError as err:
+        raise ConfigError(f"{name} = {text!r} cannot be split into words: {err}") from None
+    if argv and shutil.which(argv[0]) is None:
+        raise ConfigError(f"{name} = {text!r}: {argv[0]!r} is not an executable program "
+                          "(not found, or not executable)")
+    return argv
+
+
+def _console_path() -> Path:
+    from importlib.util import find_spec
+
+    spec = find_spec("lammps")
+    if spec is None or spec.origin is None:
+        raise ConfigError("LAMMPS is not installed: pip install 'fracpack[cp]' (PyPI lammps "
+                          "and mpich), or set FRACPACK_LMP to a LAMMPS executable")
+    return Path(spec.origin).with_name("lmp")
+
+
+def _console_environment() -> dict:
+    """LD_LIBRARY_PATH and LAMMPS_PLUGIN_PATH as ``lammps.executable`` sets them."""
+    from importlib import metadata
+
+    env = {}
+    try:
+        libmpi = next(p for p in metadata.files("mpich") if "libmpi.so" in str(p))
+        mpi_dir = str(libmpi.locate().parent)
+        old = os.environ.get("LD_LIBRARY_PATH", "")
+        env["LD_LIBRARY_PATH"] = f"{old}:{mpi_dir}" if old else mpi_dir
+    except (metadata.PackageNotFoundError, StopIteration, TypeError):
+        pass    # a LAMMPS build without the mpich package runs serially
+    plugins = [ep.load()() for ep in metadata.entry_points(group="lammps.plugins")]
+    if plugins:
+        old = os.environ.get("LAMMPS_PLUGIN_PATH", "")
+        env["LAMMPS_PLUGIN_PATH"] = ":".join(plugins + ([old] if old else []))
+    return env
+
+
+def _die_with_parent(parent: int):
+    """preexec_fn of the LAMMPS process: SIGKILL when fracpack dies, however it dies."""
+    def setup():
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+        if os.getppid() != parent:     # fracpack died before prctl took effect
+            os._exit(1)
+    return setup
+
+
+def _raise_interrupted(signum, frame):
+    raise CPInterrupted(f"CP interrupted by signal {signum}; LAMMPS stopped. Run the same "
+                        "command again to resume from the newest restart file")
+
+
+def run_lammps(cmd, env, workdir: Path, max_steps: int, progress: bool,
+                first_step: int = 0) -> float:
+    """Run LAMMPS in ``workdir``, showing progress from the thermo table; return wall seconds.
+
+    LAMMPS runs in a session of its own, killed whole when this function leaves by an
+    exception (Ctrl-C, SIGTERM) and sent SIGKILL by the kernel if fracpack dies (SIGKILL,
+    the OOM killer), so no LAMMPS outlives a killed ``fracpack pack cp``.
+    """
+    logpath = workdir / LOG_NAME
+    t0 = time.perf_counter()
+    in_main = threading.current_thread() is threading.main_thread()
+    old_handler = signal.signal(signal.SIGTERM, _raise_interrupted) if in_main else None
+    try:
+        with open(workdir / "screen.txt", "w") as screen:
+            proc = subprocess.Popen(cmd + ["-in", INPUT_NAME, "-log", LOG_NAME, "-screen", "none",
+                                           "-nocite"], cwd=workdir, stdout=screen, env=env,
+                                    stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+                                    start_new_session=True,
+                                    preexec_fn=_die_with_parent(os.getpid()))
+            bar = tqdm(total=max_steps, initial=first_step, disable=not progress, unit="step",
+                       desc="CP (LAMMPS)")
+            try:
+                while True:
+                    try:
+                        rc = proc.wait(timeout=2.0)
+                        break
+                    except subprocess.TimeoutExpired:
+                        prune_restarts(workdir)
+                        rows = read_thermo(workdir / THERMO_NAME)
+                        if len(rows):
+                            bar.n = int(rows[-1, 0])
+                            bar.set_postfix(phi=f"{rows[-1, 1]:.4f}", P=f"{rows[-1, 2]:.3g}")
+                            bar.refresh()
+            finally:
+                if proc.poll() is None:
+                    os.killpg(proc.pid, signal.SIGKILL)
+                    proc.wait()
+                bar.close()
+    finally:
+        if in_main:
+            signal.signal(signal.SIGTERM, old_handler)
+    wall = time.perf_counter() - t0
+    if rc != 0:
+        tail = _error_lines(logpath) or _error_lines(workdir / "screen.txt")
+        raise CPError(f"LAMMPS exited with status {rc}{_explain(tail, workdir)}; see its log "
+                      f"{logpath}: {tail}")
+    return wall
+
+
+def _explain(errors: str, workdir: Path) -> str:
+    """The known LAMMPS failures of this input, in words."""
+    if "Non-numeric variable value" in errors:
+        rows = read_thermo(workdir / THERMO_NAME)
+        last = f" after step {int(rows[-1, 0])}" if len(rows) else ""
+        return (f": the barostat diverged{last} (box or pressure no longer a number); raise "
+                "cp.pdamp * cp.modulus (a slower compression) or lower cp.dt_fraction")
+    if "Lost atoms" in errors:
+        return (": disks were lost (moved too far in one step); lower cp.dt_fraction or raise "
+                "cp.pdamp * cp.modulus")
+    return ""
+
+
+def _error_lines(path: Path) -> str:
+    if not path.exists():
+        return ""
+    lines = [s for s in path.read_text(errors="replace").splitlines() if "ERROR" in s]
+    return " | ".join(lines[-3:])
