@@ -28,11 +28,11 @@ from pathlib import Path
 
 import numpy as np
 
-from fracpack import dt
 from fracpack.cp.params import CPParams
 from fracpack.cp.render import LOG_NAME
 from fracpack.cp.run import run_cp
 from fracpack.disks import power_law_disks
+from fracpack.dt import place
 from fracpack.errors import CPError
 
 OUT = Path(__file__).parent / "results" / "cp.md"
@@ -46,7 +46,7 @@ def load() -> str:
 
 def start(n, m, phi, seed=1):
     ds = power_law_disks(D, n, phi, m=m)
-    p, _ = dt.pack(ds.radii, "periodic", np.random.default_rng(seed))
+    p, _ = place.pack(ds.radii, "periodic", np.random.default_rng(seed))
     p.attrs.update(ds.attrs(), seed=seed, trial=0)
     return p, ds.ratio
 

@@ -18,11 +18,11 @@ from pathlib import Path
 
 import numpy as np
 
-from fracpack import dt
 from fracpack.cp.params import CPParams
 from fracpack.cp.render import LOG_NAME
 from fracpack.cp.run import run_cp
 from fracpack.disks import power_law_disks
+from fracpack.dt import place
 from fracpack.errors import CPError
 
 OUT = Path(__file__).parent / "results" / "cp-ranks.md"
@@ -38,7 +38,7 @@ def main() -> None:
     rows = []
     for n, m in CASES:
         ds = power_law_disks(1.5, n, 0.85, m=m)
-        start, _ = dt.pack(ds.radii, "periodic", np.random.default_rng(1))
+        start, _ = place.pack(ds.radii, "periodic", np.random.default_rng(1))
         start.attrs.update(ds.attrs(), seed=1, trial=0)
         rates = {}
         for ranks in (1, 2):

@@ -18,11 +18,11 @@ from pathlib import Path
 
 import numpy as np
 
-from fracpack import dt
 from fracpack.cp.params import CPParams
 from fracpack.cp.render import LOG_NAME, RESTART_PREFIX
 from fracpack.cp.run import run_cp
 from fracpack.disks import power_law_disks
+from fracpack.dt import place
 from fracpack.errors import CPError
 
 OUT = Path(__file__).parent / "results" / "cp-restart.md"
@@ -40,7 +40,7 @@ def breakdown(log: Path) -> tuple[float, float]:
 
 def main() -> None:
     ds = power_law_disks(1.5, N, PHI, m=M)
-    start, _ = dt.pack(ds.radii, "periodic", np.random.default_rng(1))
+    start, _ = place.pack(ds.radii, "periodic", np.random.default_rng(1))
     start.attrs.update(ds.attrs(), seed=1, trial=0)
     load0 = os.getloadavg()[0]
     with tempfile.TemporaryDirectory() as tmp:

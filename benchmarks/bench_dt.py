@@ -68,8 +68,9 @@ def run_one(spec: dict) -> dict:
     """Run one configuration in this process (a child)."""
     from scipy.spatial import Delaunay
 
-    from fracpack import dt
     from fracpack.disks import power_law_disks
+    from fracpack.dt import place
+    from fracpack.errors import PackingFailed
 
     try:
         os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
@@ -80,20 +81,20 @@ def run_one(spec: dict) -> dict:
     out = dict(spec, R_over_a=round(ds.ratio, 1), m=ds.m)
     # warm the numba cache outside the timing
     small = power_law_disks(1.5, 500, 0.7, m=1)
-    dt.pack(small.radii, spec["bc"], np.random.default_rng(0))
+    place.pack(small.radii, spec["bc"], np.random.default_rng(0))
     pts = np.random.default_rng(1).random((spec["N"], 2))
     t0 = time.perf_counter()
     Delaunay(pts)
     out["delaunay_s"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     try:
-        packing, stats = dt.pack(ds.radii, spec["bc"], np.random.default_rng(spec.get("seed", 1)),
+        packing, stats = place.pack(ds.radii, spec["bc"], np.random.default_rng(spec.get("seed", 1)),
                                  triangulation=spec.get("triangulation", "power"),
                                  placement=spec.get("placement", "uniform"))
         out.update(dt_s=time.perf_counter() - t0, phi=packing.phi, placed=ds.N,
                    triangulations=stats.triangulations, tri_s=stats.triangulation_seconds,
                    candidates_per_disk=stats.attempts / ds.N)
-    except dt.PackingFailed as err:
+    except PackingFailed as err:
         out.update(dt_s=time.perf_counter() - t0, phi=float("nan"), placed=err.placed)
     if spec.get("brute_force"):
         _brute_force_rsa(small.radii[:10], spec["bc"] == "periodic", 0, 10)

@@ -2,7 +2,7 @@
 
 For each case, in the same process: the old search (pack at phi, phi - step, ... from
 scratch until every disk fits, as fracpack did before) and the new one
-(:func:`fracpack.dt.pack_power_law`: a guess by continuing the failed packing,
+(:func:`fracpack.dt.highest.pack_power_law`: a guess by continuing the failed packing,
 galloped and bisected over the steps, confirmed from scratch). Reported: the reached
 phi of both, whether the packings are bit-identical, the packings each made, the
 times and their ratio (new / old).
@@ -22,8 +22,9 @@ from pathlib import Path
 
 import numpy as np
 
-from fracpack import dt
 from fracpack.disks import power_law_disks, trial_rng
+from fracpack.dt import highest, place
+from fracpack.errors import PackingFailed
 
 HERE = Path(__file__).resolve().parent
 
@@ -42,22 +43,22 @@ CASES = [
 def old_highest(disks, bc, make_rng, phi_step):
     """The search as it was: step phi down one phi_step at a time, from scratch each time."""
     packings = 0
-    for phi in dt.phi_steps(disks.phi, phi_step):
+    for phi in highest.phi_steps(disks.phi, phi_step):
         packings += 1
         try:
-            packing, _ = dt.pack(disks.radii * np.sqrt(phi / disks.phi), bc, make_rng())
+            packing, _ = place.pack(disks.radii * np.sqrt(phi / disks.phi), bc, make_rng())
             return packing, phi, packings
-        except dt.PackingFailed:
+        except PackingFailed:
             continue
     raise RuntimeError("no phi reached")
 
 
 class Counter:
-    """Candidates drawn by every placement batch (dt._place), failed packings included."""
+    """Candidates drawn by every placement batch (place._place), failed packings included."""
 
     def __init__(self):
         self.candidates = 0
-        self._place = dt._place
+        self._place = place._place
 
     def __enter__(self):
         def counting(*args):
@@ -65,11 +66,11 @@ class Counter:
             self.candidates += int(attempts)
             return status, placed, attempts
 
-        dt._place = counting
+        place._place = counting
         return self
 
     def __exit__(self, *exc):
-        dt._place = self._place
+        place._place = self._place
 
 
 def run(case):
@@ -82,19 +83,19 @@ def run(case):
         with Counter() as c_old:
             old, old_phi, old_n = old_highest(disks, bc, make, step)
         t1 = time.perf_counter()
-        fresh = []  # per dt.pack call: from scratch (True) or a continuation
-        pack = dt.pack
+        fresh = []  # per place.pack call: from scratch (True) or a continuation
+        pack = place.pack
 
         def counting(*a, **k):
             fresh.append(k.get("placed_positions") is None)
             return pack(*a, **k)
 
-        dt.pack = counting
+        place.pack = counting
         try:
             with Counter() as c_new:
-                new = dt.pack_power_law(disks, bc, make, policy="highest", phi_step=step)
+                new = highest.pack_power_law(disks, bc, make, policy="highest", phi_step=step)
         finally:
-            dt.pack = pack
+            place.pack = pack
         t2 = time.perf_counter()
         same = (old.positions.tobytes() == new.positions.tobytes()
                 and old.radii.tobytes() == new.radii.tobytes())

@@ -27,8 +27,9 @@ import numpy as np
 from numba import njit, prange
 from scipy.special import j0 as sj0
 
-from fracpack import dt, structure
+from fracpack import structure
 from fracpack.disks import power_law_disks, trial_rng
+from fracpack.dt import highest
 
 FIT_QR = (5.0, 300.0)
 NOTES: list[str] = []
@@ -36,7 +37,7 @@ NOTES: list[str] = []
 
 def packing(D, N, m, bc, phi, seed=1):
     disks = power_law_disks(D, N, phi, m=m)
-    p = dt.pack_power_law(disks, bc, lambda: trial_rng(seed, 0), progress=False,
+    p = highest.pack_power_law(disks, bc, lambda: trial_rng(seed, 0), progress=False,
                           policy="highest", phi_step=0.005,
                           attrs=dict(disks.attrs(), seed=seed, trial=0))
     NOTES.append(f"{'DT'} D = {D}, N = {N}, m = {m}, R/a = {disks.ratio:.0f}, {bc} BC: "

@@ -138,7 +138,8 @@ def power_law_disks(D: float, N: int, phi: float, m: int | None = None,
     N : int
         Number of disks.
     phi : float
-        Target packing fraction in the unit square, 0 < phi < 1.
+        Target packing fraction in the unit square, 0 < phi < 1 (checked where it is set:
+        :class:`fracpack.settings.DTSettings`).
     m : int, optional
         Repeats of each distinct radius (N must be a multiple).
     ratio : float, optional
@@ -149,7 +150,7 @@ def power_law_disks(D: float, N: int, phi: float, m: int | None = None,
     -------
     DiskSet
     """
-    phi = check_range("phi", phi, 0.0, 1.0)
+    phi = float(phi)
     m, N0, derived = resolve_counts(D, N, m, ratio)
     D = float(D)
     base = np.arange(1, N0 + 1, dtype=np.float64) ** (-1.0 / D)

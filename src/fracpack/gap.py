@@ -442,7 +442,7 @@ def measured_dimension(r, ratio: float) -> float | None:
 
 def gap_packing(ratio: float, n1: int = 0, n2: int = 0, window: Window | None = None,
                 *, progress: bool = False) -> Packing:
-    """The windowed bearing as a :class:`fracpack.io.Packing` (zero BC).
+    """The windowed bearing as a :class:`fracpack.packing.Packing` (zero BC).
 
     Parameters
     ----------

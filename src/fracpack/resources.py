@@ -3,7 +3,7 @@
 The stages estimate the memory a job needs from its sizes (numbers of disks, grid points,
 wavevectors, histogram bins) before they allocate it, and :func:`check_memory` refuses an
 estimate above the memory this process may use (:func:`memory_limit`) with a
-:class:`~fracpack.disks.ConfigError` that states the estimate, the limit and the field
+:class:`~fracpack.errors.ConfigError` that states the estimate, the limit and the field
 to change. The per-item costs are measured peaks with a margin, not exact counts: the
 guard is meant to turn a request that would die (a MemoryError traceback, the OOM
 killer, a swapping machine) into a sentence, not to budget a job to the byte.

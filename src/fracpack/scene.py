@@ -1,7 +1,7 @@
 """A workflow scene: one config, checked whole before any job, and the settings of its jobs.
 
 :func:`read_scene` refuses every mistake it can see at parse time (a snakemake dry run
-included) with a :class:`~fracpack.disks.ConfigError` that names the case and the key:
+included) with a :class:`~fracpack.errors.ConfigError` that names the case and the key:
 unknown keys at every level, values out of range (by the settings classes' own rules),
 an N that is not a multiple of the m that R/a needs, fit ranges outside the grids, and
 the protocol and boundary-condition rules. The rules read :attr:`Scene.cases` and pass

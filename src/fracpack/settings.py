@@ -4,7 +4,7 @@ A settings class declares its fields with :func:`setting` (default, help text an
 rule the value must obey) and inherits from :class:`Settings`:
 
 * ``validated()`` checks every field by its declared rule, then the class's rules that
-  tie fields together (``_check``), and raises :class:`~fracpack.disks.ConfigError`
+  tie fields together (``_check``), and raises :class:`~fracpack.errors.ConfigError`
   naming the field and the allowed range;
 * ``from_dict()`` builds one from a config block, refusing unknown keys by name;
 * ``attrs()`` gives the fields as HDF5 attributes;

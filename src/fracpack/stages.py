@@ -81,32 +81,36 @@ def pack_dt(settings: DTSettings, out, *, gsd: Path | None = None,
 
     Raises
     ------
-    fracpack.dt.PackingFailed
+    fracpack.errors.PackingFailed
         When the target phi is not reached (``phi_policy: target``).
     """
-    from . import dt
     from .disks import power_law_disks, trial_rng
+    from .dt.highest import pack_power_law
+    from .dt.place import check_memory
+    from .dt.trim import trim as trim_packing
 
-    s = settings
-    if trim is not None and s.bc != "zero":
-        raise ConfigError("trim applies to bc = zero only")
+    s = settings.validated()
+    if trim is not None:
+        trim.validated()
+        if s.bc != "zero":
+            raise ConfigError("trim applies to bc = zero only")
     check_outputs({}, packing_outputs(out, gsd))
-    dt.check_memory(s.N)  # before the disk set itself is allocated
+    check_memory(s.N)  # before the disk set itself is allocated
     disks = power_law_disks(s.D, s.N, s.phi, m=s.m, ratio=s.ratio)
-    dt.check_memory(s.N, disks.R, disks.a)
+    check_memory(s.N, disks.R, disks.a)
     attrs = dict(disks.attrs(), seed=s.seed, trial=s.trial, phi_target=s.phi)
-    packing = dt.pack_power_law(
+    packing = pack_power_law(
         disks, s.bc, lambda: trial_rng(s.seed, s.trial), policy=s.phi_policy,
         phi_step=s.phi_step, progress=progress, attrs=attrs, rebuild_fraction=s.rebuild_fraction,
         max_failures=s.max_failures, triangulation=s.triangulation, placement=s.placement)
     if trim is not None:
-        packing = dt.trim(packing, trim.trim)
+        packing = trim_packing(packing, trim.trim)
     write_packing(packing, out, gsd)
     return packing
 
 
 def cp_workdir(out) -> Path:
-    """The LAMMPS run directory kept beside a CP packing ``out``: ``<out without suffix>.lammps/``."""
+    """The LAMMPS run directory kept beside a CP packing: ``<out without suffix>.lammps/``."""
     out = Path(out)
     return out.with_name(out.stem + ".lammps")
 
@@ -167,11 +171,11 @@ def pack_gap(settings: GapSettings, out, *, gsd: Path | None = None,
 
 def trim(packing_path, out, settings: TrimSettings, *, gsd: Path | None = None) -> Packing:
     """The boundary-trimmed copy of a zero-BC packing (docs/methods.md section 2)."""
-    from . import dt
+    from .dt.trim import trim as trim_packing
 
     settings.validated()
     check_outputs({"packing": packing_path}, packing_outputs(out, gsd))
-    packing = dt.trim(layouts.read_packing(packing_path), settings.trim)
+    packing = trim_packing(layouts.read_packing(packing_path), settings.trim)
     write_packing(packing, out, gsd)
     return packing
 

@@ -38,8 +38,6 @@ def test_radii_follow_the_power_law_and_phi():
 @pytest.mark.parametrize("kwargs,field", [
     (dict(D=2.0, N=100, phi=0.5, m=1), "D"),
     (dict(D=0.0, N=100, phi=0.5, m=1), "D"),
-    (dict(D=1.5, N=100, phi=1.0, m=1), "phi"),
-    (dict(D=1.5, N=100, phi=-0.1, m=1), "phi"),
     (dict(D=1.5, N=100, phi=0.5, m=3), "multiple of m"),
     (dict(D=1.5, N=0, phi=0.5, m=1), "N"),
     (dict(D=1.5, N=2000, phi=0.5, m=2, ratio=50), "ratio"),

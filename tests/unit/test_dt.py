@@ -2,10 +2,13 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from fracpack import dt
+from fracpack import stages
 from fracpack.disks import power_law_disks, trial_rng
-from fracpack.errors import ConfigError
+from fracpack.dt import highest, place
+from fracpack.dt.trim import trim
+from fracpack.errors import ConfigError, PackingFailed
 from fracpack.geometry import contact_pairs
+from fracpack.settings import DTSettings
 
 
 def _rng(seed=0):
@@ -16,7 +19,7 @@ def _rng(seed=0):
 @pytest.mark.parametrize("triangulation", ["power", "delaunay"])
 def test_packing_is_valid_and_reaches_phi(bc, triangulation, valid_packing):
     ds = power_law_disks(1.5, 3000, 0.9, m=10)  # R/a = 44.8
-    packing, st = dt.pack(ds.radii, bc, _rng(1), triangulation=triangulation)
+    packing, st = place.pack(ds.radii, bc, _rng(1), triangulation=triangulation)
     valid_packing(packing.positions, packing.radii, bc)
     assert packing.phi == pytest.approx(0.9, rel=1e-12)
     assert packing.phi == pytest.approx(np.pi * np.sum(packing.radii**2), rel=1e-15)
@@ -26,7 +29,7 @@ def test_packing_is_valid_and_reaches_phi(bc, triangulation, valid_packing):
 
 def test_periodic_packing_uses_the_seam(valid_packing):
     ds = power_law_disks(1.5, 2000, 0.85, ratio=100)
-    packing, _ = dt.pack(ds.radii, "periodic", _rng(3))
+    packing, _ = place.pack(ds.radii, "periodic", _rng(3))
     p, r = packing.positions, packing.radii
     crossing = np.any((p - r[:, None] < 0) | (p + r[:, None] > 1), axis=1)
     assert crossing.sum() > 10  # disks do wrap around the seam
@@ -44,7 +47,7 @@ def _touching_earlier(packing, bc):
 @pytest.mark.parametrize("bc", ["zero", "periodic"])
 def test_contact_placement_touches_two_earlier_disks(bc, valid_packing):
     ds = power_law_disks(1.5, 3000, 0.9, m=10)
-    contact, _ = dt.pack(ds.radii, bc, _rng(4), placement="contact")
+    contact, _ = place.pack(ds.radii, bc, _rng(4), placement="contact")
     valid_packing(contact.positions, contact.radii, bc)
     assert contact.attrs["placement"] == "contact"
     # after the first batch (placed before any disk is triangulated): every disk
@@ -52,9 +55,9 @@ def test_contact_placement_touches_two_earlier_disks(bc, valid_packing):
     touching = _touching_earlier(contact, bc)[64:]
     assert np.mean(touching >= 1) > 0.95
     assert np.mean(touching >= 2) > 0.75
-    uniform, _ = dt.pack(ds.radii, bc, _rng(4))
+    uniform, _ = place.pack(ds.radii, bc, _rng(4))
     assert np.mean(_touching_earlier(uniform, bc) >= 1) < 0.01
-    again, _ = dt.pack(ds.radii, bc, _rng(4), placement="contact")
+    again, _ = place.pack(ds.radii, bc, _rng(4), placement="contact")
     assert again.positions.tobytes() == contact.positions.tobytes()
 
 
@@ -83,7 +86,7 @@ def test_triangle_bound_is_an_upper_bound():
     gaps = []
     for _ in range(300):
         c, r = _random_triangle_disks(rng)
-        g = dt._triangle_bounds(c.reshape(1, 6), r.reshape(1, 3), False)[0]
+        g = place._triangle_bounds(c.reshape(1, 6), r.reshape(1, 3), False)[0]
         _, clear = _free_points(c, r, 0.0, 20000, rng)
         assert clear.max() <= g
         gaps.append(g - clear.max())
@@ -98,7 +101,7 @@ def test_tangent_circle_is_solved_exactly():
             continue  # p must lie inside the triangle of centres
         r = 0.05 + 0.2 * rng.random(3)
         c = p + (r + t)[:, None] * np.stack([np.cos(ang), np.sin(ang)], axis=1)
-        got = dt._tangent_clearance(*np.column_stack([c, r]).ravel())
+        got = place._tangent_clearance(*np.column_stack([c, r]).ravel())
         assert got == pytest.approx(t, rel=1e-9)
 
 
@@ -108,9 +111,9 @@ def test_free_box_contains_every_free_point():
     for _ in range(300):
         c, r = _random_triangle_disks(rng)
         txy, tr = c.reshape(1, 6), r.reshape(1, 3)
-        g = dt._triangle_bounds(txy, tr, False)[0]
+        g = place._triangle_bounds(txy, tr, False)[0]
         rho = rng.random() * max(g, 1e-6)
-        box = dt._free_boxes(txy, tr, 1, rho, False)[0]
+        box = place._free_boxes(txy, tr, 1, rho, False)[0]
         p, clear = _free_points(c, r, rho, 20000, rng)
         free = p[(clear >= rho) & np.all((p >= 0) & (p <= 1), axis=1)]
         if len(free):
@@ -158,7 +161,7 @@ def test_dt_has_the_statistics_of_brute_force_rsa(bc):
     for trial in range(150):
         rng = trial_rng(11, trial)
         p_ref = brute_force_rsa(ds.radii, bc, rng)
-        p_dt = dt.pack(ds.radii, bc, rng, rebuild_fraction=0.5)[0].positions
+        p_dt = place.pack(ds.radii, bc, rng, rebuild_fraction=0.5)[0].positions
         for p, gaps, walls in ((p_ref, ref_gap, ref_wall), (p_dt, dt_gap, dt_wall)):
             g, w = _observables(p, ds.radii, bc)
             gaps.append(g)
@@ -170,20 +173,20 @@ def test_dt_has_the_statistics_of_brute_force_rsa(bc):
 
 def test_same_seed_same_bits_and_trials_differ():
     ds = power_law_disks(1.5, 1000, 0.85, ratio=100)
-    a = dt.pack(ds.radii, "zero", trial_rng(4, 0))[0].positions
-    b = dt.pack(ds.radii, "zero", trial_rng(4, 0))[0].positions
-    c = dt.pack(ds.radii, "zero", trial_rng(4, 1))[0].positions
+    a = place.pack(ds.radii, "zero", trial_rng(4, 0))[0].positions
+    b = place.pack(ds.radii, "zero", trial_rng(4, 0))[0].positions
+    c = place.pack(ds.radii, "zero", trial_rng(4, 1))[0].positions
     assert a.tobytes() == b.tobytes()
     assert not np.array_equal(a, c)
 
 
 def test_unreachable_target_reports_and_highest_policy_lowers_phi():
     ds = power_law_disks(1.5, 1000, 0.97, m=25)  # R/a = 11.7: far too dense for RSA
-    with pytest.raises(dt.PackingFailed) as err:
-        dt.pack(ds.radii, "zero", _rng(0), max_failures=2000)
+    with pytest.raises(PackingFailed) as err:
+        place.pack(ds.radii, "zero", _rng(0), max_failures=2000)
     assert "placed" in str(err.value) and "radius" in str(err.value)
     assert 0 < err.value.placed < 1000
-    packing = dt.pack_power_law(ds, "zero", lambda: _rng(0), policy="highest", phi_step=0.1,
+    packing = highest.pack_power_law(ds, "zero", lambda: _rng(0), policy="highest", phi_step=0.1,
                                 max_failures=2000)
     assert packing.phi < 0.97 and packing.N == 1000
     assert packing.attrs["phi_policy"] == "highest"
@@ -196,20 +199,20 @@ def test_unreachable_target_reports_and_highest_policy_lowers_phi():
     (dict(triangulation="voronoi"), "triangulation"),
     (dict(placement="tangent"), "placement"),
 ])
-def test_bad_options_name_the_field(kwargs, field):
-    ds = power_law_disks(1.5, 100, 0.5, m=1)
-    args = dict(bc="zero")
-    args.update(kwargs)
-    bc = args.pop("bc")
+def test_bad_options_name_the_field(kwargs, field, tmp_path):
+    # the options' ranges are checked once, by the settings the DT stage is given
+    # (fracpack.dt takes them as they are)
+    options = {"bc": "zero", **kwargs}
     with pytest.raises(ConfigError, match=field):
-        dt.pack(ds.radii, bc, _rng(), **args)
+        stages.pack_dt(DTSettings(D=1.5, N=100, m=1, phi=0.5, **options), tmp_path / "p.h5")
+    assert not (tmp_path / "p.h5").exists()
 
 
 def test_trim_keeps_the_centred_square_and_rescales(valid_packing):
     ds = power_law_disks(1.5, 2000, 0.85, ratio=100)
-    packing, _ = dt.pack(ds.radii, "zero", _rng(2))
+    packing, _ = place.pack(ds.radii, "zero", _rng(2))
     packing.attrs.update(ds.attrs())
-    t = dt.trim(packing, 0.92)
+    t = trim(packing, 0.92)
     inside = np.all((packing.positions >= 0.04) & (packing.positions < 0.96), axis=1)
     assert t.N == inside.sum() < packing.N
     np.testing.assert_allclose(t.positions * 0.92 + 0.04, packing.positions[inside])
@@ -237,9 +240,9 @@ def test_trim_keeps_the_centred_square_and_rescales(valid_packing):
 
 def test_trim_refuses_a_periodic_packing():
     ds = power_law_disks(1.5, 500, 0.8, m=5)
-    packing, _ = dt.pack(ds.radii, "periodic", _rng(3))
+    packing, _ = place.pack(ds.radii, "periodic", _rng(3))
     with pytest.raises(ConfigError, match="bc = zero only"):
-        dt.trim(packing, 0.92)
+        trim(packing, 0.92)
 
 
 def test_highest_policy_finds_the_phi_of_stepping_down_in_fewer_packings(monkeypatch):
@@ -248,18 +251,18 @@ def test_highest_policy_finds_the_phi_of_stepping_down_in_fewer_packings(monkeyp
     ds = power_law_disks(1.5, 1000, 0.97, m=25)
     step, opts = 0.01, {"max_failures": 2000}
     # the reference: step down one phi_step at a time, from scratch, as fracpack did before
-    for k, phi in enumerate(dt.phi_steps(ds.phi, step)):
+    for k, phi in enumerate(highest.phi_steps(ds.phi, step)):
         try:
-            ref, _ = dt.pack(ds.radii * np.sqrt(phi / ds.phi), "zero", _rng(3), **opts)
+            ref, _ = place.pack(ds.radii * np.sqrt(phi / ds.phi), "zero", _rng(3), **opts)
             break
-        except dt.PackingFailed:
+        except PackingFailed:
             continue
     assert k >= 4, "the case must need several steps down"
     fresh = []  # packings from scratch (not continuations of a failed one)
-    pack = dt.pack
-    monkeypatch.setattr(dt, "pack", lambda *a, **kw: fresh.append(
+    pack = place.pack
+    monkeypatch.setattr(highest, "pack", lambda *a, **kw: fresh.append(
         kw.get("placed_positions") is None) or pack(*a, **kw))
-    got = dt.pack_power_law(ds, "zero", lambda: _rng(3), policy="highest", phi_step=step,
+    got = highest.pack_power_law(ds, "zero", lambda: _rng(3), policy="highest", phi_step=step,
                             **opts)
     assert got.phi == ref.phi
     assert got.positions.tobytes() == ref.positions.tobytes()
@@ -283,18 +286,18 @@ def test_the_continued_guess_gallops_then_bisects(monkeypatch, n, threshold, tri
         k = min(range(n), key=lambda j: abs(steps[j] - np.pi * np.sum(radii**2)))  # its phi
         seen.append(k)
         if k < threshold:
-            raise dt.PackingFailed("stuck", placed=len(placed_positions), radius=0.0,
+            raise PackingFailed("stuck", placed=len(placed_positions), radius=0.0,
                                    positions=placed_positions)
         return None, None
 
-    monkeypatch.setattr(dt, "pack", fake_pack)
-    failure = dt.PackingFailed("stuck", placed=1, radius=0.0, positions=np.zeros((1, 2)))
-    got = dt._continued_step(ds, "zero", steps, failure, _rng(0), {})
+    monkeypatch.setattr(highest, "pack", fake_pack)
+    failure = PackingFailed("stuck", placed=1, radius=0.0, positions=np.zeros((1, 2)))
+    got = highest._continued_step(ds, "zero", steps, failure, _rng(0), {})
     assert seen == tried and got == guess
 
 
 def test_phi_steps_are_the_rounded_decrements():
-    assert dt.phi_steps(0.955, 0.005)[:9] == [0.955, 0.95, 0.945, 0.94, 0.935, 0.93, 0.925,
+    assert highest.phi_steps(0.955, 0.005)[:9] == [0.955, 0.95, 0.945, 0.94, 0.935, 0.93, 0.925,
                                               0.92, 0.915]
-    steps = dt.phi_steps(0.05, 0.02)
+    steps = highest.phi_steps(0.05, 0.02)
     assert steps == [0.05, 0.03, 0.01]

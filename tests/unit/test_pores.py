@@ -337,9 +337,9 @@ def generator_distance(x, gen, pos, r):
 
 @pytest.fixture(scope="module")
 def zero_packing():
-    from fracpack import dt
+    from fracpack.dt import place
     ds = disks.power_law_disks(1.5, 300, 0.7, m=3)
-    pk, _ = dt.pack(ds.radii, "zero", np.random.default_rng(5))
+    pk, _ = place.pack(ds.radii, "zero", np.random.default_rng(5))
     return pk.positions, pk.radii
 
 
@@ -482,9 +482,9 @@ def brute_force_tangent_circles(pos, r):
 
 def small_packing(bc, N, phi, m, seed, brute_force):
     """A small DT packing and its brute-force tangent circles: (positions, radii, circles)."""
-    from fracpack import dt
+    from fracpack.dt import place
     ds = disks.power_law_disks(1.5, N, phi, m=m)
-    pk, _ = dt.pack(ds.radii, bc, np.random.default_rng(seed))
+    pk, _ = place.pack(ds.radii, bc, np.random.default_rng(seed))
     return pk.positions, pk.radii, brute_force(pk.positions, pk.radii)
 
 
@@ -612,10 +612,10 @@ def test_exact_and_pixel_radii_agree_for_small_wall_gaps():
 def test_exact_zero_bc_trimmed_packing_has_no_count_rule(zero_packing):
     # trimming rescales the kept disks onto the square, so some cross a wall:
     # the circles stay exact and empty, but no vertex count applies
-    from fracpack import dt
+    from fracpack.dt.trim import trim
     from fracpack.packing import Packing
     pos, r = zero_packing
-    tp = dt.trim(Packing(positions=pos, radii=r, attrs={"bc": "zero"}), 0.9)
+    tp = trim(Packing(positions=pos, radii=r, attrs={"bc": "zero"}), 0.9)
     ex = pores.exact_pores(tp.positions, tp.radii, "zero")
     assert not ex.inside and ex.expected is None and not ex.complete
     pos, r = tp.positions, tp.radii

@@ -307,11 +307,11 @@ def test_periodic_curves_are_the_same_bits_with_two_threads():
     # finufft with two threads added its sub-grids in a varying order: S of a default-scene
     # periodic packing differed by up to 9e-16 in 3 of 3 reruns (timing-dependent, so this
     # repeated comparison catches it only when the threads' order changes)
-    from fracpack import dt
     from fracpack.disks import power_law_disks
+    from fracpack.dt import place
 
     disks = power_law_disks(1.5, 20000, 0.95, ratio=100)
-    packing, _ = dt.pack(disks.radii, "periodic", np.random.default_rng(1))
+    packing, _ = place.pack(disks.radii, "periodic", np.random.default_rng(1))
     q = st.log_grid(0.1, 3000.0, 300) / packing.radii.max()
     runs = [st.structure_factor(packing.positions, q, "periodic")[0] for _ in range(4)]
     for other in runs[1:]:

@@ -41,11 +41,11 @@ def _fit_range(rng, name):
 
 def analyse_packing(packing, *, pixels: int = 2048, neighbourhood: int = 8,
                     count: str = "pixels", p_range=None, c_range=None, exact: bool = False):
-    """Pores and parameters of a :class:`fracpack.io.Packing`.
+    """Pores and parameters of a :class:`fracpack.packing.Packing`.
 
     Parameters
     ----------
-    packing : fracpack.io.Packing
+    packing : fracpack.packing.Packing
     pixels, neighbourhood, count
         See :func:`find_pores`; ignored when ``exact``.
     p_range, c_range : (float, float or None), optional

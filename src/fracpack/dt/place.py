@@ -1,45 +1,6 @@
-"""DT protocol: random sequential addition with a triangulation gap finder.
+"""The DT placement: random sequential addition with a triangulation gap finder, :func:`pack`.
 
-Disks are placed one at a time, largest first, each at a uniformly random
-position among those where it overlaps nothing (random sequential addition,
-RSA; docs/methods.md section 2). Box: the unit square, radii and positions in box
-units. ``bc = "zero"``: every disk lies wholly inside the square;
-``bc = "periodic"``: the unit torus.
-
-How the gaps are found (the spec's "choice", kept exact):
-
-* Every so often the placed centres are triangulated: a power (weighted
-  Delaunay) triangulation by default, the plain Delaunay one as an option,
-  with image disks beyond the walls (periodic: translated copies; zero BC:
-  mirror images, which are never closer to an inside point than the wall)
-  and four far corner points so that the square is covered.
-* For each triangle T an upper bound g_T of max_{p in T} min_i(|p-c_i|-r_i)
-  over its three vertex disks: the maximum lies on an edge, where it is at
-  most (d_ij - r_i - r_j)/2, or at the interior point tangent to all three
-  disks, which is solved for exactly; for zero BC also the largest wall
-  distance in T.
-* For the smallest radius rho of the coming batch, each triangle with
-  g_T >= rho gets the exact bounding box of its free region (the part of T
-  at least r_i + rho from each vertex centre).
-* Disk k draws a triangle with g_T >= r_k with probability proportional to
-  its box area and a uniform point in the box; it accepts the point if it
-  lies in T and the disk there overlaps no placed disk (an exact test on a
-  multi-level cell grid that holds every disk, including those placed since
-  the last triangulation).
-
-Because g_T and the boxes bound the admissible region from outside and every
-box is sampled with the same density, accepted points are uniform over the
-admissible region: the statistics are those of RSA. The triangulation is
-rebuilt when the number of disks has grown by a fixed fraction (O(log N)
-rebuilds, O(N log N) in all) or when the sampler keeps failing.
-
-That is ``placement="uniform"``, the default. The study's own rule is
-unpublished; ``placement="contact"`` is the other common reading of "put the
-disk into a Delaunay gap": the disk touches two vertex disks of the drawn
-triangle (sequential contact addition, as in geometric packing generators).
-It makes contacts where RSA leaves gaps of order a between small disks,
-which raises M(r) at r of a few a. It is not RSA: the statistics are those
-of the rule.
+The method, and what it guarantees: :mod:`fracpack.dt`.
 """
 
 from __future__ import annotations
@@ -53,15 +14,13 @@ from numba import njit
 from scipy.spatial import ConvexHull, Delaunay
 from tqdm.auto import tqdm
 
-from .disks import check_bc
-from .errors import ConfigError
-from .geometry import disk_square_overlap
-from .packing import Packing
-from .resources import check_memory as _check_memory
-from .resources import memory_limit, size_text
-from .settings import PLACEMENTS, TRIANGULATIONS, DTSettings, TrimSettings  # noqa: F401 (re-exported)
+from ..errors import ConfigError, PackingFailed
+from ..packing import Packing
+from ..resources import check_memory as _check_memory
+from ..resources import memory_limit, size_text
 
-log = logging.getLogger(__name__)
+#: the package's logger (its messages read "fracpack.dt" as they did before the split)
+log = logging.getLogger("fracpack.dt")
 
 #: relative slack of the contact distances of ``placement="contact"``
 CONTACT_SLACK = 1e-10
@@ -72,27 +31,13 @@ _BATCH_DONE, _STUCK, _NO_GAP = 0, 1, 2
 MAX_LEVEL = 60
 #: cells per side of one level of the cell grid, at most
 MAX_CELLS = 1 << 14
-#: max_failures of the continued packings that guess phi_policy highest's phi, as a
-#: fraction of the packing's: a failure burns max_failures candidates (twice, on a stale
-#: and a fresh triangulation), which dominated the guess's cost
-CONTINUED_FAILURES = 0.1
-#: fewest disks a trimmed packing may keep without a warning
-MIN_TRIMMED = 100
+#: consecutive rejected candidates for one disk before the triangulation is rebuilt, and on
+#: a fresh one before the target is declared unreachable (the default of :func:`pack`)
+MAX_FAILURES = 200_000
 #: peak bytes per disk of :func:`pack` besides its cell grid: positions, radii, grid links
 #: and the triangulation of the placed disks with their images (measured: 1.2 kB at
 #: N = 1e5, zero BC, R/a = 100; with a margin)
 BYTES_PER_DISK = 1600
-
-
-class PackingFailed(RuntimeError):
-    """The target packing fraction is not reachable: not every disk found a place."""
-
-    def __init__(self, message, placed, radius, positions=None):
-        super().__init__(message)
-        self.placed = placed
-        self.radius = radius
-        #: centres of the disks placed before the failure, shape (placed, 2)
-        self.positions = positions
 
 
 @dataclass
@@ -617,17 +562,7 @@ def check_memory(N, R=None, a=None) -> None:
                   f"N must be at most about {largest:.3g} here")
 
 
-def validate_options(bc, rebuild_fraction, max_failures, triangulation, placement="uniform"):
-    """Raise :class:`ConfigError` naming the first DT option out of its range.
-
-    The rules are those of :class:`fracpack.settings.DTSettings`.
-    """
-    check_bc(bc)
-    DTSettings.check_fields(rebuild_fraction=rebuild_fraction, max_failures=max_failures,
-                            triangulation=triangulation, placement=placement)
-
-
-def pack(radii, bc, rng, *, rebuild_fraction=0.5, max_failures=200_000,
+def pack(radii, bc, rng, *, rebuild_fraction=0.5, max_failures=MAX_FAILURES,
          triangulation="power", placement="uniform", progress=False, attrs=None,
          placed_positions=None):
     """Pack disks one at a time, largest first: RSA, or contact addition.
@@ -654,7 +589,7 @@ def pack(radii, bc, rng, *, rebuild_fraction=0.5, max_failures=200_000,
         Where in a drawn gap the disk goes: ``uniform``, a uniform admissible
         point (RSA, the default); ``contact``, touching two disks of the
         drawn triangle (sequential contact addition: denser locally, not RSA
-        statistics; see the module docstring).
+        statistics; see :mod:`fracpack.dt`).
     progress : bool
         Show a tqdm progress bar.
     attrs : dict, optional
@@ -677,7 +612,9 @@ def pack(radii, bc, rng, *, rebuild_fraction=0.5, max_failures=200_000,
         and which radius failed).
     """
     rad = np.ascontiguousarray(radii, dtype=np.float64)
-    validate_options(bc, rebuild_fraction, max_failures, triangulation, placement)
+    # the options' ranges are checked where they are set (fracpack.settings.DTSettings)
+    assert bc in ("zero", "periodic") and triangulation in ("power", "delaunay") and \
+        placement in ("uniform", "contact"), (bc, triangulation, placement)
     if rad.ndim != 1 or len(rad) == 0 or np.any(rad <= 0):
         raise ConfigError("radii must be a non-empty 1-d array of positive numbers")
     if np.any(np.diff(rad) > 0):
@@ -741,209 +678,3 @@ def pack(radii, bc, rng, *, rebuild_fraction=0.5, max_failures=200_000,
             "triangulations": stats.triangulations, "attempts": stats.attempts}
     meta.update(attrs or {})
     return Packing(positions=pos, radii=rad.copy(), attrs=meta), stats
-
-
-def trim(packing: Packing, edge: float = TrimSettings.trim) -> Packing:
-    """Boundary-trimmed construction: keep disks whose centres lie in the centred square of ``edge``.
-
-    The kept disks are rescaled by 1/edge onto the unit square, so that the
-    box stays the unit square for every analysis; R/a is unchanged. Disks may
-    overhang the square: ``phi`` counts them whole, the attribute
-    ``phi_square`` only their area inside it
-    (:func:`fracpack.geometry.disk_square_overlap`). Zero BC
-    only: a periodic packing cut out of its torus and called periodic again
-    would put disks from the two sides of the cut next to each other.
-    """
-    TrimSettings.check_fields(trim=edge)
-    edge = float(edge)
-    if packing.bc != "zero":
-        raise ConfigError(f"trim applies to bc = zero only; this packing has bc = {packing.bc}")
-    lo = 0.5 * (1.0 - edge)
-    p = packing.positions
-    keep = np.all((p >= lo) & (p < lo + edge), axis=1)
-    positions, radii = (p[keep] - lo) / edge, packing.radii[keep] / edge
-    attrs = dict(packing.attrs)
-    # phi (written by io.write_packing) counts the kept disks whole; phi_square is the
-    # part of them inside the unit square, the area fraction an analysis of the square sees
-    attrs.update(trim=edge, N_untrimmed=packing.N,
-                 phi_square=float(disk_square_overlap(positions, radii).sum()))
-    out = Packing(positions=positions, radii=radii, attrs=attrs)
-    # what the rescaling makes of a square too small for the packing's disks (phi alone
-    # can exceed 1 in a valid trim: disks overhanging the square are counted whole)
-    if out.N == 0:
-        raise ConfigError(f"trim = {edge:g} keeps no disk: no centre of the {packing.N} lies in "
-                          f"the centred square of edge {edge:g}")
-    R = float(out.radii.max())
-    if R >= 0.5:
-        need = 2.0 * float(packing.radii[keep].max())
-        raise ConfigError(f"trim = {edge:g} keeps {out.N} disks whose largest becomes "
-                          f"{R:.3g} box after rescaling (phi = {out.phi:.3g}): no packing of the "
-                          f"unit square; trim must be above 2 R = {need:.3g}")
-    if out.N < MIN_TRIMMED:
-        log.warning("trim = %g keeps only %d of %d disks: S(q), M(r) and pores of so few "
-                    "disks are noise", edge, out.N, packing.N)
-    return out
-
-
-def phi_steps(phi: float, phi_step: float) -> list[float]:
-    """The packing fractions phi_policy highest may try: phi, phi - phi_step, ... > 0.
-
-    Each is the previous one less ``phi_step``, rounded to 12 decimals (so a phi reads as
-    written: 0.915, not 0.9149999999999999); the last is the first whose next would not
-    be positive.
-    """
-    steps = [float(phi)]
-    while steps[-1] - phi_step > 0.0:
-        steps.append(round(steps[-1] - phi_step, 12))
-    return steps
-
-
-def pack_power_law(disks, bc, make_rng, *, policy="target", phi_step=0.005, progress=False,
-                   attrs=None, **options):
-    """Pack a :class:`~fracpack.disks.DiskSet` at its phi, or at the highest phi reachable.
-
-    Parameters
-    ----------
-    disks : DiskSet
-        Radii scaled to the target phi.
-    bc : {"zero", "periodic"}
-    make_rng : callable
-        Returns a fresh ``numpy.random.Generator``; called once per attempt, so
-        that every attempt (and a rerun) draws the same stream.
-    policy : {"target", "highest"}
-        ``target``: raise :class:`PackingFailed` if phi is not reached;
-        ``highest``: the highest phi of :func:`phi_steps` at which every disk is
-        placed by a packing from scratch (each with the same stream, so the packing
-        at a phi is the same whichever were tried before). The failed packing at
-        phi is continued at lower phi (:func:`_continued_step`) to guess that step
-        cheaply; packings from scratch at the guess and the step above it confirm
-        it (:func:`_highest_step` searches on if the guess was wrong). Stepping down
-        one phi_step at a time took k + 1 packings for k steps. Where success is
-        monotone in phi (more room never hurts, as in every case measured,
-        benchmarks/results/phi-highest.md) the phi, and so the bits, are those of
-        stepping down.
-    options
-        Passed to :func:`pack`.
-
-    Returns
-    -------
-    Packing
-        With attributes ``phi_target`` (the requested phi) and ``phi_policy``.
-    """
-    DTSettings.check_fields(phi_policy=policy)
-    steps = phi_steps(disks.phi, phi_step) if policy == "highest" else [disks.phi]
-    t0 = time.perf_counter()
-    failures = {}  # step index -> its PackingFailed
-    tried = []     # step indices in the order tried
-
-    def attempt(k):
-        """The packing at steps[k], or None (its failure kept in ``failures``)."""
-        phi = steps[k]
-        tried.append(k)
-        radii = disks.radii * np.sqrt(phi / disks.phi)
-        log.info("DT %s: N = %d, D = %g, R/a = %.4g, phi = %.4f", bc, disks.N, disks.D,
-                 disks.ratio, phi)
-        try:
-            packing, stats = pack(radii, bc, make_rng(), progress=progress, **options)
-        except PackingFailed as err:
-            log.warning("%s", err)
-            failures[k] = err
-            return None
-        log.info("placed %d disks in %.2f s: %d triangulations (%.2f s), %d candidates "
-                 "(%.1f per disk)", disks.N, stats.wall_seconds, stats.triangulations,
-                 stats.triangulation_seconds, stats.attempts, stats.attempts / disks.N)
-        return packing
-
-    found = attempt(0)
-    if found is None:
-        if len(steps) == 1:
-            raise failures[0]
-        guess = _continued_step(disks, bc, steps, failures[0], make_rng(), options)
-        best, found = _highest_step(attempt, len(steps), guess, failures)
-        log.info("phi_policy highest: phi = %.4f reached (target %.4f) with %d packings "
-                 "from scratch (continuing the failed one pointed at phi = %.4f), %.1f s",
-                 steps[best], steps[0], len(tried), steps[guess], time.perf_counter() - t0)
-    found.attrs.update(attrs or {})
-    found.attrs.update(phi_policy=policy)
-    return found
-
-
-def _continued_step(disks, bc, steps, failure, rng, options) -> int:
-    """A step of ``steps`` at which the failed packing, continued, places every disk (the
-    last step if none does).
-
-    The disks placed before a failure shrink (about their centres, so they still do not
-    overlap) to a lower phi and the packing goes on from where it stopped: a guess of the
-    highest phi reachable from scratch at a fraction of the cost of a packing. Only its
-    step is used: the packing returned is always one made from scratch. The steps are
-    galloped (1, 3, 7, 15, ... below step 0) to a continuation that places every disk,
-    then bisected between it and the last one that failed, each try continuing from
-    that failure: near its threshold a continued packing stalls disk by disk, so a
-    failed try costs about as much far above the threshold as just above it, and
-    stepping down one phi_step at a time paid that price at every step
-    (benchmarks/results/phi-highest.md).
-    """
-    positions = failure.positions
-    # a guess: a failure here need not be as certain as one from scratch
-    options = dict(options, max_failures=max(1, int(options.get(
-        "max_failures", DTSettings.max_failures) * CONTINUED_FAILURES)))
-
-    def places_all(k):
-        """True if the packing, continued at steps[k], places every disk (else None)."""
-        nonlocal positions
-        radii = disks.radii * np.sqrt(steps[k] / disks.phi)
-        try:
-            pack(radii, bc, rng, placed_positions=positions, **options)
-            return True
-        except PackingFailed as err:
-            positions = err.positions
-            return None
-
-    assert len(steps) >= 2, "step 0 failed: a guess needs a step below it"
-    failed, k, placed = _gallop(places_all, 0, 1, len(steps), d=2)
-    return k if placed is None else _bisect(places_all, failed, k, True)[0]
-
-
-def _gallop(attempt, failed, k, n, d=1):
-    """(failed, k, attempt(k)): tries step k, then after each failure the failed step + d
-    with d doubling (never past n - 1), until a success; attempt(k) is None where the
-    last step failed too. ``failed`` is the last step that failed before k."""
-    while (got := attempt(k)) is None and k < n - 1:
-        failed, k = k, min(k + d, n - 1)
-        d *= 2
-    return failed, k, got
-
-
-def _bisect(attempt, failed, best, found):
-    """(k, attempt(k)): the first success of ``attempt`` between step ``failed``, a failure,
-    and step ``best``, a success that gave ``found`` (None: a failure)."""
-    while best - failed > 1:
-        mid = (failed + best) // 2
-        got = attempt(mid)
-        if got is None:
-            failed = mid
-        else:
-            best, found = mid, got
-    return best, found
-
-
-def _highest_step(attempt, n, guess, failures):
-    """(k, packing): the first step of 0..n-1 at which ``attempt`` succeeds; step 0 failed.
-
-    From the guess: if it fails, gallop down (guess + 1, + 2, + 4, ...) to a success; then
-    gallop up from the success (- 1, - 2, - 4, ...) to a failure; then bisect between
-    the two. A good guess costs two packings (itself and the step above it). Raises the
-    last step's PackingFailed if no step succeeds.
-    """
-    failed, best, found = _gallop(attempt, 0, max(1, min(guess, n - 1)), n)
-    if found is None:
-        raise failures[best]
-    d = 1
-    while best - failed > 1:
-        k = max(failed + 1, best - d)
-        packing = attempt(k)
-        if packing is None:
-            failed = k
-            break
-        best, found, d = k, packing, 2 * d
-    return _bisect(attempt, failed, best, found)

@@ -1,0 +1,184 @@
+"""The packing fraction of a DT packing: its target phi, or the highest phi reachable
+(``phi_policy``), and the search for it (:func:`pack_power_law`).
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+
+import numpy as np
+
+from ..errors import PackingFailed
+from .place import MAX_FAILURES, pack
+
+log = logging.getLogger("fracpack.dt")
+
+#: max_failures of the continued packings that guess phi_policy highest's phi, as a
+#: fraction of the packing's: a failure burns max_failures candidates (twice, on a stale
+#: and a fresh triangulation), which dominated the guess's cost
+CONTINUED_FAILURES = 0.1
+
+
+def phi_steps(phi: float, phi_step: float) -> list[float]:
+    """The packing fractions phi_policy highest may try: phi, phi - phi_step, ... > 0.
+
+    Each is the previous one less ``phi_step``, rounded to 12 decimals (so a phi reads as
+    written: 0.915, not 0.9149999999999999); the last is the first whose next would not
+    be positive.
+    """
+    steps = [float(phi)]
+    while steps[-1] - phi_step > 0.0:
+        steps.append(round(steps[-1] - phi_step, 12))
+    return steps
+
+
+def pack_power_law(disks, bc, make_rng, *, policy="target", phi_step=0.005, progress=False,
+                   attrs=None, **options):
+    """Pack a :class:`~fracpack.disks.DiskSet` at its phi, or at the highest phi reachable.
+
+    Parameters
+    ----------
+    disks : DiskSet
+        Radii scaled to the target phi.
+    bc : {"zero", "periodic"}
+    make_rng : callable
+        Returns a fresh ``numpy.random.Generator``; called once per attempt, so
+        that every attempt (and a rerun) draws the same stream.
+    policy : {"target", "highest"}
+        ``target``: raise :class:`PackingFailed` if phi is not reached;
+        ``highest``: the highest phi of :func:`phi_steps` at which every disk is
+        placed by a packing from scratch (each with the same stream, so the packing
+        at a phi is the same whichever were tried before). The failed packing at
+        phi is continued at lower phi (:func:`_continued_step`) to guess that step
+        cheaply; packings from scratch at the guess and the step above it confirm
+        it (:func:`_highest_step` searches on if the guess was wrong). Stepping down
+        one phi_step at a time took k + 1 packings for k steps. Where success is
+        monotone in phi (more room never hurts, as in every case measured,
+        benchmarks/results/phi-highest.md) the phi, and so the bits, are those of
+        stepping down.
+    options
+        Passed to :func:`fracpack.dt.place.pack`.
+
+    Returns
+    -------
+    Packing
+        With attributes ``phi_target`` (the requested phi) and ``phi_policy``.
+    """
+    assert policy in ("target", "highest"), policy
+    steps = phi_steps(disks.phi, phi_step) if policy == "highest" else [disks.phi]
+    t0 = time.perf_counter()
+    failures = {}  # step index -> its PackingFailed
+    tried = []     # step indices in the order tried
+
+    def attempt(k):
+        """The packing at steps[k], or None (its failure kept in ``failures``)."""
+        phi = steps[k]
+        tried.append(k)
+        radii = disks.radii * np.sqrt(phi / disks.phi)
+        log.info("DT %s: N = %d, D = %g, R/a = %.4g, phi = %.4f", bc, disks.N, disks.D,
+                 disks.ratio, phi)
+        try:
+            packing, stats = pack(radii, bc, make_rng(), progress=progress, **options)
+        except PackingFailed as err:
+            log.warning("%s", err)
+            failures[k] = err
+            return None
+        log.info("placed %d disks in %.2f s: %d triangulations (%.2f s), %d candidates "
+                 "(%.1f per disk)", disks.N, stats.wall_seconds, stats.triangulations,
+                 stats.triangulation_seconds, stats.attempts, stats.attempts / disks.N)
+        return packing
+
+    found = attempt(0)
+    if found is None:
+        if len(steps) == 1:
+            raise failures[0]
+        guess = _continued_step(disks, bc, steps, failures[0], make_rng(), options)
+        best, found = _highest_step(attempt, len(steps), guess, failures)
+        log.info("phi_policy highest: phi = %.4f reached (target %.4f) with %d packings "
+                 "from scratch (continuing the failed one pointed at phi = %.4f), %.1f s",
+                 steps[best], steps[0], len(tried), steps[guess], time.perf_counter() - t0)
+    found.attrs.update(attrs or {})
+    found.attrs.update(phi_policy=policy)
+    return found
+
+
+def _continued_step(disks, bc, steps, failure, rng, options) -> int:
+    """A step of ``steps`` at which the failed packing, continued, places every disk (the
+    last step if none does).
+
+    The disks placed before a failure shrink (about their centres, so they still do not
+    overlap) to a lower phi and the packing goes on from where it stopped: a guess of the
+    highest phi reachable from scratch at a fraction of the cost of a packing. Only its
+    step is used: the packing returned is always one made from scratch. The steps are
+    galloped (1, 3, 7, 15, ... below step 0) to a continuation that places every disk,
+    then bisected between it and the last one that failed, each try continuing from
+    that failure: near its threshold a continued packing stalls disk by disk, so a
+    failed try costs about as much far above the threshold as just above it, and
+    stepping down one phi_step at a time paid that price at every step
+    (benchmarks/results/phi-highest.md).
+    """
+    positions = failure.positions
+    # a guess: a failure here need not be as certain as one from scratch
+    options = dict(options, max_failures=max(1, int(options.get(
+        "max_failures", MAX_FAILURES) * CONTINUED_FAILURES)))
+
+    def places_all(k):
+        """True if the packing, continued at steps[k], places every disk (else None)."""
+        nonlocal positions
+        radii = disks.radii * np.sqrt(steps[k] / disks.phi)
+        try:
+            pack(radii, bc, rng, placed_positions=positions, **options)
+            return True
+        except PackingFailed as err:
+            positions = err.positions
+            return None
+
+    assert len(steps) >= 2, "step 0 failed: a guess needs a step below it"
+    failed, k, placed = _gallop(places_all, 0, 1, len(steps), d=2)
+    return k if placed is None else _bisect(places_all, failed, k, True)[0]
+
+
+def _gallop(attempt, failed, k, n, d=1):
+    """(failed, k, attempt(k)): tries step k, then after each failure the failed step + d
+    with d doubling (never past n - 1), until a success; attempt(k) is None where the
+    last step failed too. ``failed`` is the last step that failed before k."""
+    while (got := attempt(k)) is None and k < n - 1:
+        failed, k = k, min(k + d, n - 1)
+        d *= 2
+    return failed, k, got
+
+
+def _bisect(attempt, failed, best, found):
+    """(k, attempt(k)): the first success of ``attempt`` between step ``failed``, a failure,
+    and step ``best``, a success that gave ``found`` (None: a failure)."""
+    while best - failed > 1:
+        mid = (failed + best) // 2
+        got = attempt(mid)
+        if got is None:
+            failed = mid
+        else:
+            best, found = mid, got
+    return best, found
+
+
+def _highest_step(attempt, n, guess, failures):
+    """(k, packing): the first step of 0..n-1 at which ``attempt`` succeeds; step 0 failed.
+
+    From the guess: if it fails, gallop down (guess + 1, + 2, + 4, ...) to a success; then
+    gallop up from the success (- 1, - 2, - 4, ...) to a failure; then bisect between
+    the two. A good guess costs two packings (itself and the step above it). Raises the
+    last step's PackingFailed if no step succeeds.
+    """
+    failed, best, found = _gallop(attempt, 0, max(1, min(guess, n - 1)), n)
+    if found is None:
+        raise failures[best]
+    d = 1
+    while best - failed > 1:
+        k = max(failed + 1, best - d)
+        packing = attempt(k)
+        if packing is None:
+            failed = k
+            break
+        best, found, d = k, packing, 2 * d
+    return _bisect(attempt, failed, best, found)
