@@ -44,7 +44,7 @@ def _existing(path, what: str) -> Path:
 
 
 def packing_outputs(out, gsd: Path | None) -> dict:
-    """The outputs of a packing command, for :func:`fracpack.check_outputs`."""
+    """The outputs of a packing command, for :func:`fracpack.io.atomic.check_outputs`."""
     return {"--out": out, GSD_OPTION: gsd}
 
 
