@@ -83,19 +83,19 @@ def run(case):
         with Counter() as c_old:
             old, old_phi, old_n = old_highest(disks, bc, make, step)
         t1 = time.perf_counter()
-        fresh = []  # per place.pack call: from scratch (True) or a continuation
-        pack = place.pack
+        fresh = []  # per pack call of the search: from scratch (True) or a continuation
+        pack = highest.pack
 
         def counting(*a, **k):
             fresh.append(k.get("placed_positions") is None)
             return pack(*a, **k)
 
-        place.pack = counting
+        highest.pack = counting
         try:
             with Counter() as c_new:
                 new = highest.pack_power_law(disks, bc, make, policy="highest", phi_step=step)
         finally:
-            place.pack = pack
+            highest.pack = pack
         t2 = time.perf_counter()
         same = (old.positions.tobytes() == new.positions.tobytes()
                 and old.radii.tobytes() == new.radii.tobytes())
