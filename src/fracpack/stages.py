@@ -16,9 +16,9 @@ import numpy as np
 
 from .disks import check_bc
 from .errors import ConfigError, UnsafeOutput
+from .io import layouts
 from .io.atomic import check_outputs
 from .io.gsd import gsd_beside
-from .io import layouts
 from .packing import CP_PROTOCOLS, Packing
 from .settings import (DTSettings, ErosionSettings, FitSettings, GapSettings, PoreSettings,
                        StructureSettings, TrimSettings)
