@@ -1,5 +1,9 @@
-"""The import graph keeps its floors: the ground floor imports nothing of fracpack but
-itself, and the science modules know no settings, files or command line."""
+"""The ground floor (errors, packing, geometry) imports nothing of fracpack but itself.
+
+Read from the sources with ast. That the science modules import no settings, files or
+front ends is tests/unit/test_layout.py's (branch analysis); on this branch the same
+rule is checked here for dt, cp, gap and disks until that test lands.
+"""
 
 import ast
 from pathlib import Path
