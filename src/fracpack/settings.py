@@ -4,7 +4,7 @@ A settings class declares its fields with :func:`setting` (default, help text an
 rule the value must obey) and inherits from :class:`Settings`:
 
 * ``validated()`` checks every field by its declared rule, then the class's rules that
-  tie fields together (``_check``), and raises :class:`~fracpack.disks.ConfigError`
+  tie fields together (``_check``), and raises :class:`~fracpack.errors.ConfigError`
   naming the field and the allowed range;
 * ``from_dict()`` builds one from a config block, refusing unknown keys by name;
 * ``attrs()`` gives the fields as HDF5 attributes;
@@ -18,7 +18,7 @@ Where a field lives in the workflow config: the class's ``section`` names its bl
 (``dt``, ``structure``, ``pores``, ...); a field with ``case_level=True`` is a key of the
 case itself (``D``, ``phi``, ``sigma_r``); one with ``config=False`` is not a config key
 (a wildcard or a command-line-only switch). :mod:`fracpack.scene` reads the config this way.
-:class:`fracpack.cp.CPParams` uses this base too.
+:class:`fracpack.cp.params.CPParams` uses this base too.
 """
 
 from __future__ import annotations
@@ -28,7 +28,9 @@ import math
 import shlex
 from dataclasses import dataclass
 
-from .disks import BOUNDARY_CONDITIONS, SEED_MAX, ConfigError, check_range, resolve_counts
+from .disks import SEED_MAX, check_range, resolve_counts
+from .errors import ConfigError
+from .packing import BOUNDARY_CONDITIONS
 from .pores import COUNTS, EROSION_DEFAULTS, MAX_PIXELS, NEIGHBOURHOODS
 
 #: kinds of a field besides the Python types float, int, str, bool
