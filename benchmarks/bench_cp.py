@@ -31,6 +31,7 @@ import numpy as np
 from fracpack import dt
 from fracpack.cp import run as cp
 from fracpack.disks import power_law_disks
+from fracpack.settings import CPParams
 
 OUT = Path(__file__).parent / "results" / "cp.md"
 RAW = OUT.with_suffix(".json")
@@ -59,7 +60,7 @@ def loop_time(logpath: Path):
 def full_run(work, n, m, phi_start=0.66, seed=1, **params):
     s, ratio = start(n, m, phi_start, seed)
     ld = load()
-    res = cp.run_cp(s, cp.CPParams(**params), Path(work) / f"full-{n}-{m}-{len(os.listdir(work))}")
+    res = cp.run_cp(s, CPParams(**params), Path(work) / f"full-{n}-{m}-{len(os.listdir(work))}")
     a = res.packing.attrs
     t = res.thermo
     near = np.abs(t[:, 2] / a["cp_pressure"] - 1.0) < 0.01
@@ -76,7 +77,7 @@ def step_cost(work, n, m, neighbor, steps=2000, phi=0.85):
     w = Path(work) / f"cost-{n}-{m}-{neighbor}"
     ld = load()
     try:
-        cp.run_cp(s, cp.CPParams(neighbor=neighbor, max_steps=steps, check_every=steps), w)
+        cp.run_cp(s, CPParams(neighbor=neighbor, max_steps=steps, check_every=steps), w)
     except cp.CPError:
         pass  # stopped by the step cap, mid-compression: only the loop time is used
     sec, nsteps, neigh = loop_time(w / cp.LOG_NAME)

@@ -21,6 +21,7 @@ import numpy as np
 from fracpack import dt
 from fracpack.cp import run as cp
 from fracpack.disks import power_law_disks
+from fracpack.settings import CPParams
 
 OUT = Path(__file__).parent / "results" / "cp-ranks.md"
 CASES = ((19_960, 4), (124_750, 25))
@@ -41,7 +42,7 @@ def main() -> None:
         for ranks in (1, 2):
             with tempfile.TemporaryDirectory() as tmp:
                 load = os.getloadavg()[0]
-                params = cp.CPParams(max_steps=STEPS, check_every=STEPS, restart_every=0,
+                params = CPParams(max_steps=STEPS, check_every=STEPS, restart_every=0,
                                      ranks=ranks)
                 try:
                     cp.run_cp(start, params, Path(tmp) / "w")

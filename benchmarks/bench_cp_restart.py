@@ -21,6 +21,7 @@ import numpy as np
 from fracpack import dt
 from fracpack.cp import run as cp
 from fracpack.disks import power_law_disks
+from fracpack.settings import CPParams
 
 OUT = Path(__file__).parent / "results" / "cp-restart.md"
 N, M, PHI, STEPS, WRITE_EVERY = 125_000, 25, 0.85, 3000, 1000
@@ -42,7 +43,7 @@ def main() -> None:
     load0 = os.getloadavg()[0]
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp) / "w"
-        params = cp.CPParams(max_steps=STEPS, restart_every=WRITE_EVERY)
+        params = CPParams(max_steps=STEPS, restart_every=WRITE_EVERY)
         t0 = time.perf_counter()
         try:
             cp.run_cp(start, params, work)
@@ -54,7 +55,7 @@ def main() -> None:
     writes = STEPS // WRITE_EVERY
     per_write = output / writes
     per_step = (loop - output) / STEPS
-    default = cp.CPParams().restart_every
+    default = CPParams().restart_every
     overhead = " | ".join(f"{100 * per_write / (per_step * k):.3g}%" for k in INTERVALS)
     lines = [
         "# Restart files in a CP run",

@@ -87,7 +87,7 @@ def _run_pack_dt(args) -> int:
 
 
 def _run_pack_cp(args) -> int:
-    from .cp.params import CPParams
+    from .settings import CPParams
     from .cp.run import CPError
 
     try:
@@ -111,7 +111,7 @@ def _run_trim(args) -> int:
 
 
 def _add_packings(sub) -> None:
-    from .cp.params import CPParams
+    from .settings import CPParams
     from .cp.run import PROTOCOLS
 
     pack = sub.add_parser("pack", help="make a packing (dt, cp, gap)",

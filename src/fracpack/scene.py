@@ -28,10 +28,9 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
-from .cp.params import CPParams
 from . import sweep as sweeps
 from .disks import ConfigError, check_range, power_law_disks, resolve_counts
-from .settings import (MAX_TRIALS, DTSettings, ErosionSettings, FitSettings, GapSettings,
+from .settings import (MAX_TRIALS, CPParams, DTSettings, ErosionSettings, FitSettings, GapSettings,
                        PoreSettings, ReportSettings, Settings, StructureSettings, TrimSettings,
                        document, setting)
 
@@ -209,7 +208,7 @@ def _settings(cls, where: str, block: dict, case: dict | None = None, **given):
     if missing:
         raise ConfigError(f"config: {where}: {', '.join(missing)} required")
     try:
-        return cls(**cls.from_config_values(values), **given).validated()
+        return cls(**cls.from_config_values(values), **given)
     except ConfigError as err:
         raise ConfigError(f"config: {where}: {err}") from None
 
@@ -415,7 +414,8 @@ def read_scene(config: dict, *, default_results: str = "results") -> Scene:
 
 def _same_case_key(case: Case) -> str:
     """What makes two cases the same computation: everything but the id."""
-    return repr(dataclasses.replace(case, keys=dataclasses.replace(case.keys, id="")))
+    keys = {k: v for k, v in dataclasses.asdict(case.keys).items() if k != "id"}
+    return repr((dataclasses.replace(case, keys=None), keys))
 
 
 def _read_sweeps(raw_sweeps, config: dict, cases: dict, raw_cases: list):
@@ -518,7 +518,7 @@ def config_schema() -> dict:
                               "description": "scheduler hint: minutes of one CP job"},
                   "mem_mb": {"type": "integer", "minimum": 1, "default": CP_SCHEDULER["mem_mb"],
                              "description": "scheduler hint: memory of one CP job (MB)"}},
-                 description="fracpack.cp.CPParams and the scheduler hints; a case's cp block "
+                 description="fracpack.settings.CPParams and the scheduler hints; a case's cp block "
                              "overrides the top-level one")
     pair = {"type": "array", "minItems": 2, "maxItems": 2, "items": {"type": "number"}}
     fit = _object(

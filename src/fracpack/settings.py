@@ -3,22 +3,25 @@
 A settings class declares its fields with :func:`setting` (default, help text and the
 rule the value must obey) and inherits from :class:`Settings`:
 
-* ``validated()`` checks every field by its declared rule, then the class's rules that
-  tie fields together (``_check``), and raises :class:`~fracpack.disks.ConfigError`
-  naming the field and the allowed range;
+* building one checks it, once: every field by its declared rule, then the class's rules
+  that tie fields together (``_check``); a value outside its rule raises
+  :class:`~fracpack.disks.ConfigError` naming the field and the allowed range, so a
+  settings object that exists is valid and nothing downstream checks it again;
 * ``from_dict()`` builds one from a config block, refusing unknown keys by name;
 * ``attrs()`` gives the fields as HDF5 attributes;
 * ``add_arguments()`` / ``from_args()`` generate the ``fracpack`` options and read them
   back; ``to_argv()`` writes the options that rebuild the same settings (the workflow's
   rules call the command line with them);
-* ``schema_properties()`` gives the JSON-schema properties of the config block
-  (tests/unit/test_settings.py proves workflow/schemas/config.schema.yaml agrees).
+* ``schema_properties()`` gives the JSON-schema properties of the config block, with the
+  range or the choices of every field (tests/unit/test_settings.py proves
+  workflow/schemas/config.schema.yaml agrees);
+* :func:`document` writes the class docstring's Attributes section from the same fields.
 
 Where a field lives in the workflow config: the class's ``section`` names its block
-(``dt``, ``structure``, ``pores``, ...); a field with ``case_level=True`` is a key of the
-case itself (``D``, ``phi``, ``sigma_r``); one with ``config=False`` is not a config key
-(a wildcard or a command-line-only switch). :mod:`fracpack.scene` reads the config this way.
-:class:`fracpack.cp.params.CPParams` uses this base too.
+(``dt``, ``cp``, ``structure``, ``pores``, ...); a field with ``case_level=True`` is a key
+of the case itself (``D``, ``phi``, ``sigma_r``); one with ``config=False`` is not a config
+key (a wildcard or a command-line-only switch). :mod:`fracpack.scene` reads the config this
+way. docs/design.md says why this framework and not pydantic.
 """
 
 from __future__ import annotations
@@ -28,6 +31,7 @@ import math
 import shlex
 from dataclasses import dataclass
 
+from .cp.params import DT_FRACTION_MAX, EXECUTION, NEIGHBOR_STYLES, PRESSURE_MAX, STOP_ON
 from .disks import BOUNDARY_CONDITIONS, SEED_MAX, ConfigError, check_range, resolve_counts
 from .pores import COUNTS, EROSION_DEFAULTS, MAX_PIXELS, NEIGHBOURHOODS
 
@@ -198,18 +202,17 @@ class Settings:
         for name, value in values.items():
             _check_field(cls.field_name(name), value, _meta(cls._field(name)))
 
-    def validated(self):
-        """Return self after checking every field and the rules between fields.
+    def __post_init__(self) -> None:
+        """Check every field, then the rules between fields: once, when the object is built.
 
         Raises
         ------
         ConfigError
-            Naming the first field out of its range.
+            Naming the first field out of its range, and the range.
         """
         for f in dataclasses.fields(self):
             _check_field(self.field_name(f.name), getattr(self, f.name), _meta(f))
         self._check()
-        return self
 
     def _check(self) -> None:
         """Rules that tie several fields together (none by default)."""
@@ -239,15 +242,15 @@ class Settings:
         if unknown:
             raise ConfigError(f"unknown {cls.section} parameters {unknown}; "
                               f"allowed: {sorted(names)}")
-        return cls(**cls.from_config_values(d), **given).validated()
+        return cls(**cls.from_config_values(d), **given)
 
     def attrs(self) -> dict:
         """The fields as attributes."""
         return dataclasses.asdict(self)
 
     def replace(self, **changes):
-        """A copy with some fields changed, validated."""
-        return dataclasses.replace(self, **changes).validated()
+        """A copy with some fields changed (checked, as every new one)."""
+        return dataclasses.replace(self, **changes)
 
     # ---- command line
 
@@ -288,7 +291,7 @@ class Settings:
 
     @classmethod
     def from_args(cls, args, *, skip=(), **given):
-        """The settings given by the options of :meth:`add_arguments`, validated."""
+        """The settings given by the options of :meth:`add_arguments` (checked when built)."""
         values = {}
         for f in dataclasses.fields(cls):
             if f.name in skip or f.name in given or not _meta(f)["cli"]:
@@ -297,7 +300,7 @@ class Settings:
             if _meta(f)["kind"] == PAIR and v is not None:
                 v = _parse_pair(cls.field_name(f.name), v, _meta(f)["auto"])
             values[f.name] = v
-        return cls(**values, **given).validated()
+        return cls(**values, **given)
 
     def to_argv(self, *, prefix: str = "", skip=()) -> str:
         """The options of :meth:`add_arguments` that give these settings (None: left out)."""
@@ -415,6 +418,59 @@ class DTSettings(Settings):
         if self.phi_step >= self.phi:
             raise ConfigError(f"dt.phi_step = {self.phi_step} is outside the allowed range "
                               f"(0, phi = {self.phi})")
+
+
+@document
+@dataclass(frozen=True)
+class CPParams(Settings):
+    """Parameters of one CP run (units and choices: :mod:`fracpack.cp`, docs/methods.md
+    section 3)."""
+
+    section = "cp"
+
+    pressure: float = setting(1e-4, "target pressure p_a (kn/a); docs/methods.md: 1e-4",
+                              low=0.0, high=PRESSURE_MAX, high_open=False)
+    dt_fraction: float = setting(1.0 / 25.0, "timestep in units of t_c = pi sqrt(m_min/kn)",
+                                 low=0.0, high=DT_FRACTION_MAX, high_open=False)
+    pdamp: float = setting(5.0, "barostat damping time (LAMMPS time); only pdamp*modulus "
+                                "matters", low=0.0)
+    modulus: float = setting(1.0, "barostat bulk modulus (kn/a); only pdamp*modulus matters",
+                             low=0.0)
+    ke_threshold: float = setting(1e-9, "stop when the mean kinetic energy per disk is below "
+                                        "this (kn a^2)", low=0.0)
+    pressure_tol: float = setting(0.005, "stop when |P/p_a - 1| is below this", low=0.0,
+                                  high=0.5)
+    stop_on: str = setting("all", "disks whose kinetic energy the stop criterion averages: "
+                                  "all, or contacts (disks with a contact)", choices=STOP_ON)
+    check_every: int = setting(1000, "steps between evaluations of the stop criterion and "
+                                     "rows of the thermo table", low=1)
+    max_steps: int = setting(10_000_000, "hard cap on the steps; reaching it is an error", low=1)
+    neighbor: str = setting("multi", "LAMMPS neighbour-list style", choices=NEIGHBOR_STYLES)
+    skin: float = setting(0.5, "neighbour skin (a)", low=0.0, high=10.0, high_open=False)
+    collection_ratio: float = setting(2.0, "multi: ratio of the upper diameter bounds of "
+                                           "consecutive size collections", low=1.0)
+    max_overlap: float = setting(0.05, "largest allowed overlap r_i + r_j - d_ij of the final "
+                                       "state (a)", low=0.0, high=1.0, high_open=False)
+    threads: int = setting(1, "OpenMP threads of LAMMPS (-sf omp); 1 runs the plain styles",
+                           low=1)
+    ranks: int = setting(1, "MPI ranks of LAMMPS; more than one runs it on this node under the "
+                            "mpiexec of the mpich package (or under `launcher`)", low=1)
+    launcher: str = setting("", "command prefix for MPI runs, e.g. 'srun -n {ranks}' across "
+                                "nodes ({ranks} is replaced); empty: mpiexec -launcher fork -n "
+                                "{ranks} when ranks > 1")
+    restart_every: int = setting(20_000, "steps between LAMMPS restart files (a multiple of "
+                                         "check_every; 0: none); an interrupted run resumes "
+                                         "from the newest complete one", low=0)
+
+    def _check(self) -> None:
+        if self.restart_every % self.check_every:
+            raise ConfigError(f"cp.restart_every = {self.restart_every} must be 0 or a multiple "
+                              f"of cp.check_every = {self.check_every}")
+
+    def attrs(self) -> dict:
+        """The parameters as packing attributes (``cp_`` prefix), without the execution settings
+        (threads, ranks, launcher, restart_every)."""
+        return {f"cp_{k}": v for k, v in dataclasses.asdict(self).items() if k not in EXECUTION}
 
 
 @document

@@ -110,7 +110,7 @@ def pack_cp(start, out, params, *, protocol: str = "cp", workdir=None, gsd: Path
             keep_state: bool = False, progress: bool = False):
     """A CP or DT+CP packing: the start packing compressed in LAMMPS (docs/methods.md section 3).
 
-    ``params`` is a :class:`fracpack.cp.CPParams`; the run and its writing are
+    ``params`` is a :class:`fracpack.settings.CPParams`; the run and its writing are
     :func:`fracpack.cp.pack_file`'s.
 
     Raises
@@ -125,7 +125,7 @@ def pack_cp(start, out, params, *, protocol: str = "cp", workdir=None, gsd: Path
     if workdir_path.exists() and not workdir_path.is_dir():
         raise io.UnsafeOutput(f"--workdir {workdir_path} exists and is not a directory")
     io.check_outputs({"--from": start}, packing_outputs(out, gsd))
-    result = cp.pack_file(start, out, params.validated(), protocol=protocol, workdir=workdir,
+    result = cp.pack_file(start, out, params, protocol=protocol, workdir=workdir,
                           gsd=gsd, progress=progress, keep_state=keep_state)
     a = result.packing.attrs
     log.info("wrote %s: N = %d, phi %.6f -> %.6f, P/p_a = %.5f, %d steps in %.0f s",
@@ -139,7 +139,7 @@ def pack_gap(settings: GapSettings, out, *, gsd: Path | None = None,
     """The windowed space-filling bearing (docs/methods.md section 4)."""
     from . import gap
 
-    s = settings.validated()
+    s = settings
     io.check_outputs({}, packing_outputs(out, gsd))
     packing = gap.gap_packing(s.ratio, s.n1, s.n2, s.window(), progress=progress)
     write_packing(packing, out, gsd)
@@ -150,7 +150,6 @@ def trim(packing_path, out, settings: TrimSettings, *, gsd: Path | None = None) 
     """The boundary-trimmed copy of a zero-BC packing (docs/methods.md section 2)."""
     from . import dt
 
-    settings.validated()
     io.check_outputs({"packing": packing_path}, packing_outputs(out, gsd))
     packing = dt.trim(read_packing(packing_path), settings.trim)
     write_packing(packing, out, gsd)
@@ -164,7 +163,7 @@ def structure(packing_path, out, settings: StructureSettings, *, threads: int = 
     """S(q), smoothed S(q) and M(r) of one packing (docs/methods.md section 5); the curves' attrs."""
     from . import structure as st
 
-    s = settings.validated()
+    s = settings
     qR = st.log_grid(s.qR_min, s.qR_max, s.nq)
     rR = st.log_grid(s.rR_min, s.rR_max, s.nr)
     use_threads(threads)
@@ -202,7 +201,6 @@ def average(curve_paths, out, fit: FitSettings, *, case: str | None = None) -> d
     """
     from .structure import average_trials
 
-    fit.validated()
     io.check_outputs({"curves": list(curve_paths)}, {"--out": out})
     trials = [io.read_h5(c, io.CURVES) for c in curve_paths]
     data = average_trials([d for d, _ in trials])
@@ -319,7 +317,7 @@ def pores(packing_path, out, settings: PoreSettings, *, threads: int | None = No
     """The pores of one packing and their parameters (docs/methods.md section 6); the attrs."""
     from . import pores as pr
 
-    s = settings.validated()
+    s = settings
     use_threads(threads)
     io.check_outputs({"packing": packing_path}, {"--out": out})
     packing = read_packing(packing_path)
@@ -439,7 +437,7 @@ def figure_erosion(packing_path, outs, erosion: ErosionSettings, *,
     from . import plots_pores
     from . import pores as pr
 
-    e = erosion.validated()
+    e = erosion
     PoreSettings.check_fields(neighbourhood=neighbourhood, count=count)
     io.check_outputs({"packing": packing_path}, {"--out": list(outs)})
     packing = read_packing(packing_path)

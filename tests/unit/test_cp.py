@@ -9,11 +9,12 @@ import pytest
 from fracpack.cp import run as cp
 from fracpack.disks import ConfigError, power_law_disks
 from fracpack.io import Packing, read_packing, write_packing
+from fracpack.settings import CPParams
 
 # LAMMPS is a pinned dependency (envs/requirements.txt): a missing one fails these tests
 # rather than skipping them.
 N, M, PHI_START = 300, 3, 0.66
-FAST = cp.CPParams(ke_threshold=1e-8)
+FAST = CPParams(ke_threshold=1e-8)
 
 
 def rsa_start(n=N, m=M, phi=PHI_START, seed=0, bc="periodic"):
@@ -60,7 +61,7 @@ def cp_run(tmp_path_factory):
 def test_tiny_run_reaches_the_target_pressure(cp_run):
     start, result, root = cp_run
     p = read_packing(root / "packing.h5")
-    pa = cp.CPParams().pressure
+    pa = CPParams().pressure
     # pressure recomputed in Python from the read-back state (independent of LAMMPS's)
     assert abs(p.attrs["cp_P_final"] / pa - 1.0) < 0.01
     # and LAMMPS's own value at the same step agrees with it, up to the damping force
@@ -98,7 +99,7 @@ def test_attributes_and_files(cp_run):
     for k in ("D", "ratio", "m", "seed", "trial"):
         assert p.attrs[k] == start.attrs[k]
     assert p.attrs["protocol"] == "cp" and p.attrs["bc"] == "periodic"
-    assert p.attrs["cp_pressure"] == cp.CPParams().pressure
+    assert p.attrs["cp_pressure"] == CPParams().pressure
     assert p.attrs["phi_start"] == pytest.approx(PHI_START)
     assert (root / "packing.gsd").is_file()
     work = cp.workdir_for(root / "packing.h5")
@@ -114,9 +115,9 @@ def test_attributes_and_files(cp_run):
 
 
 def test_rendered_input_is_deterministic_and_complete():
-    params = cp.CPParams()
+    params = CPParams()
     a = cp.render_input(params, 21.5)
-    assert a == cp.render_input(cp.CPParams(), 21.5)
+    assert a == cp.render_input(CPParams(), 21.5)
     assert "@" not in a
     for line in ("dimension       2", "atom_style      sphere", "boundary        p p p",
                  "set             type 1 density/disc 1.0", "fix             integrate all nve/sphere disc",
@@ -129,7 +130,7 @@ def test_rendered_input_is_deterministic_and_complete():
     bounds = cp.collection_bounds(21.5, 2.0)
     assert bounds[-1] > 43.0 and bounds[0] == 4.0 and len(bounds) == 5
     assert f"collection/interval 5 4 8 16 32 {bounds[-1]:.10g}" in a
-    b = cp.render_input(cp.CPParams(pressure=2e-4, neighbor="bin"), 21.5)
+    b = cp.render_input(CPParams(pressure=2e-4, neighbor="bin"), 21.5)
     assert b != a and "neighbor        0.5 bin" in b and "collection/interval" not in b
     assert "comm_modify     mode single vel yes" in b
 
@@ -147,9 +148,9 @@ def test_invalid_parameters_refused_before_lammps(bad, field, tmp_path, monkeypa
     monkeypatch.setattr(cp.subprocess, "Popen", no_lammps)
     write_packing(tmp_path / "start.h5", rsa_start(n=60, m=3, phi=0.3))
     with pytest.raises(ConfigError, match=field):
-        cp.pack_file(tmp_path / "start.h5", tmp_path / "p.h5", cp.CPParams(**bad))
+        cp.pack_file(tmp_path / "start.h5", tmp_path / "p.h5", CPParams(**bad))
     with pytest.raises(ConfigError, match=field):
-        cp.CPParams.from_dict(bad)
+        CPParams.from_dict(bad)
     assert not (tmp_path / "p.lammps").exists()
 
 
@@ -158,30 +159,30 @@ def test_bad_start_refused_before_lammps(tmp_path, monkeypatch):
         raise AssertionError("LAMMPS must not start")
     monkeypatch.setattr(cp.subprocess, "Popen", no_lammps)
     with pytest.raises(ConfigError, match="does not exist"):
-        cp.pack_file(tmp_path / "missing.h5", tmp_path / "p.h5", cp.CPParams())
+        cp.pack_file(tmp_path / "missing.h5", tmp_path / "p.h5", CPParams())
     write_packing(tmp_path / "zero.h5", rsa_start(n=60, m=3, phi=0.3, bc="zero"))
     with pytest.raises(ConfigError, match="periodic"):
-        cp.pack_file(tmp_path / "zero.h5", tmp_path / "p.h5", cp.CPParams())
+        cp.pack_file(tmp_path / "zero.h5", tmp_path / "p.h5", CPParams())
     # m = 1 at D = 1.5: the largest disk would exceed a quarter of the box (minimum image)
     write_packing(tmp_path / "big.h5", rsa_start(n=30, m=1, phi=0.3))
     with pytest.raises(ConfigError, match="0.25 of the box"):
-        cp.pack_file(tmp_path / "big.h5", tmp_path / "p.h5", cp.CPParams())
+        cp.pack_file(tmp_path / "big.h5", tmp_path / "p.h5", CPParams())
     with pytest.raises(ConfigError, match="unknown cp parameters"):
-        cp.CPParams.from_dict({"presure": 1e-4})
+        CPParams.from_dict({"presure": 1e-4})
     with pytest.raises(ConfigError, match="protocol"):
-        cp.pack_file(tmp_path / "zero.h5", tmp_path / "p.h5", cp.CPParams(), protocol="dtcp")
+        cp.pack_file(tmp_path / "zero.h5", tmp_path / "p.h5", CPParams(), protocol="dtcp")
 
 
 def test_lammps_failure_names_its_log(tmp_path, monkeypatch):
     broken = cp._template().replace("pair_coeff      * *", "pair_coeff      * * nonsense")
     monkeypatch.setattr(cp, "_template", lambda: broken)
     with pytest.raises(cp.CPError, match=r"log\.lammps.*ERROR"):
-        cp.run_cp(rsa_start(n=60, m=3, phi=0.3), cp.CPParams(), tmp_path / "w")
+        cp.run_cp(rsa_start(n=60, m=3, phi=0.3), CPParams(), tmp_path / "w")
 
 
 def test_step_cap_is_an_error(tmp_path):
     with pytest.raises(cp.CPError, match="max_steps = 2000.*log.lammps"):
-        cp.run_cp(rsa_start(n=60, m=3, phi=0.3), cp.CPParams(max_steps=2000), tmp_path / "w")
+        cp.run_cp(rsa_start(n=60, m=3, phi=0.3), CPParams(max_steps=2000), tmp_path / "w")
 
 
 def _fake_dump(path, radius, mass, xy, box=10.0, ids=None):
@@ -200,7 +201,7 @@ def test_read_back_checks(tmp_path):
     log = tmp_path / "log.lammps"
     ok = np.array([[1.0, 1.0], [3.0, 1.0], [5.0, 5.0]])  # disks 1 and 2 just touch
     _fake_dump(tmp_path / "d", r, m, ok)
-    packing, checks = cp._read_back(tmp_path / "d", r, cp.CPParams(), log)
+    packing, checks = cp._read_back(tmp_path / "d", r, CPParams(), log)
     assert checks["attrs"]["cp_max_overlap_a"] == pytest.approx(0.0, abs=1e-12)
     np.testing.assert_allclose(packing.positions, ok / 10.0)
     cases = {
@@ -210,11 +211,11 @@ def test_read_back_checks(tmp_path):
     for message, xy in cases.items():
         _fake_dump(tmp_path / "d", r, m, xy)
         with pytest.raises(cp.CPError, match=f"{message}.*log.lammps"):
-            cp._read_back(tmp_path / "d", r, cp.CPParams(), log)
+            cp._read_back(tmp_path / "d", r, CPParams(), log)
     _fake_dump(tmp_path / "d", r[:2], m[:2], ok[:2])
     with pytest.raises(cp.CPError,
                        match=r"2 disk rows for 3 disks: 1 ids missing \(lost atoms\).*log.lammps"):
-        cp._read_back(tmp_path / "d", r, cp.CPParams(), log)
+        cp._read_back(tmp_path / "d", r, CPParams(), log)
 
 
 def test_granular_pressure_two_disks():
@@ -327,7 +328,7 @@ def _no_lammps_left(work, seconds=5.0):
     return not _lammps_in(work)
 
 
-RESUMABLE = cp.CPParams(ke_threshold=1e-8, restart_every=5000)
+RESUMABLE = CPParams(ke_threshold=1e-8, restart_every=5000)
 
 
 @pytest.mark.parametrize("signum", [9, 15])
@@ -392,7 +393,7 @@ def test_restarts_of_another_run_are_not_resumed(tmp_path, caplog):
 
 def test_restart_every_must_divide_into_checks():
     with pytest.raises(ConfigError, match="cp.restart_every = 1500 must be 0 or a multiple"):
-        cp.CPParams(restart_every=1500).validated()
+        CPParams(restart_every=1500)
 
 
 def test_two_mpi_ranks_give_a_valid_packing(tmp_path):
@@ -411,7 +412,7 @@ def test_two_mpi_ranks_give_a_valid_packing(tmp_path):
 
 def test_barostat_blow_up_is_explained(tmp_path):
     with pytest.raises(cp.CPError, match=r"barostat diverged after step 0.*raise cp.pdamp"):
-        cp.run_cp(rsa_start(n=60, m=3, phi=0.3), cp.CPParams(pdamp=1e-5), tmp_path / "w")
+        cp.run_cp(rsa_start(n=60, m=3, phi=0.3), CPParams(pdamp=1e-5), tmp_path / "w")
 
 
 def test_repeated_and_missing_ids_are_counted(tmp_path):
@@ -420,7 +421,7 @@ def test_repeated_and_missing_ids_are_counted(tmp_path):
     _fake_dump(tmp_path / "d", r, np.pi * r**2, xy, ids=np.array([1, 1, 3]))
     with pytest.raises(cp.CPError, match="3 disk rows for 3 disks: 1 ids missing "
                                          r"\(lost atoms\), 1 repeated, 0 outside"):
-        cp._read_back(tmp_path / "d", r, cp.CPParams(), tmp_path / "log.lammps")
+        cp._read_back(tmp_path / "d", r, CPParams(), tmp_path / "log.lammps")
 
 
 def test_cut_short_dump_is_an_error_not_a_traceback(tmp_path):
@@ -431,7 +432,7 @@ def test_cut_short_dump_is_an_error_not_a_traceback(tmp_path):
     for cut in (len(text) - 12, text.index("ITEM: ATOMS"), 20):
         (tmp_path / "d").write_text(text[:cut])
         with pytest.raises(cp.CPError, match="final dump .* is incomplete"):
-            cp._read_back(tmp_path / "d", r, cp.CPParams(), tmp_path / "log.lammps")
+            cp._read_back(tmp_path / "d", r, CPParams(), tmp_path / "log.lammps")
 
 
 @pytest.mark.parametrize("env, launcher, message", [
@@ -451,14 +452,14 @@ def test_bad_lammps_command_refused_before_the_workdir(tmp_path, monkeypatch, en
     else:
         monkeypatch.setenv("FRACPACK_LMP", env)
     with pytest.raises(ConfigError, match=message):
-        cp.run_cp(rsa_start(n=60, m=3, phi=0.3), cp.CPParams(launcher=launcher), tmp_path / "w")
+        cp.run_cp(rsa_start(n=60, m=3, phi=0.3), CPParams(launcher=launcher), tmp_path / "w")
     assert not (tmp_path / "w").exists()
 
 
 @pytest.mark.parametrize("signum", [9, 15])
 def test_killed_fracpack_leaves_no_lammps_in_a_long_run(tmp_path, signum):
     # a threshold no run reaches: LAMMPS would go on for minutes if it outlived fracpack
-    endless = cp.CPParams(ke_threshold=1e-30, restart_every=5000)
+    endless = CPParams(ke_threshold=1e-30, restart_every=5000)
     _, _, work = _interrupted_run(tmp_path, 20000, endless, signum)
     assert _no_lammps_left(work, seconds=3.0), "LAMMPS outlived the killed fracpack"
 

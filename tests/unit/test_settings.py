@@ -7,10 +7,9 @@ import shlex
 import pytest
 
 from fracpack.cli import build_parser
-from fracpack.cp.params import CPParams
 from fracpack.disks import ConfigError
 from fracpack.scene import CaseSettings
-from fracpack.settings import (NAMES, PAIR, DTSettings, ErosionSettings, FitSettings,
+from fracpack.settings import (NAMES, PAIR, CPParams, DTSettings, ErosionSettings, FitSettings,
                                GapSettings, PoreSettings, ReportSettings, StructureSettings,
                                TrimSettings, _meta)
 
@@ -24,6 +23,7 @@ VALID = {
     ErosionSettings: ErosionSettings(),
     ReportSettings: ReportSettings(packing_figures=["a"]),
     CaseSettings: CaseSettings(id="a", protocol="dt"),
+    CPParams: CPParams(),
 }
 
 
@@ -58,9 +58,9 @@ CASES = [(cls, f.name, bad) for cls, valid in VALID.items() for f in dataclasses
 
 @pytest.mark.parametrize("cls,name,bad", CASES, ids=[f"{c.__name__}.{n}={b!r}" for c, n, b in CASES])
 def test_every_field_is_refused_outside_its_rule_naming_it(cls, name, bad):
-    valid = VALID[cls].validated()
+    valid = VALID[cls]
     with pytest.raises(ConfigError) as err:
-        dataclasses.replace(valid, **{name: bad}).validated()
+        dataclasses.replace(valid, **{name: bad})
     assert cls.field_name(name) in str(err.value)
 
 
@@ -70,7 +70,7 @@ def test_every_field_has_help_and_a_rule_or_choices():
             assert f.metadata["help"], (cls, f.name)
 
 
-@pytest.mark.parametrize("cls", list(VALID) + [CPParams])
+@pytest.mark.parametrize("cls", list(VALID))
 def test_unknown_keys_are_refused_by_name(cls):
     valid = VALID[cls] if cls in VALID else cls()
     given = {f.name: getattr(valid, f.name) for f in dataclasses.fields(cls)
@@ -82,17 +82,17 @@ def test_unknown_keys_are_refused_by_name(cls):
 def test_cross_field_rules():
     dt = VALID[DTSettings]
     with pytest.raises(ConfigError, match="give one of ratio"):
-        dataclasses.replace(dt, m=10).validated()
+        dataclasses.replace(dt, m=10)
     with pytest.raises(ConfigError, match="needs m = 3"):
-        dataclasses.replace(dt, N=3001).validated()
+        dataclasses.replace(dt, N=3001)
     with pytest.raises(ConfigError, match="dt.phi_step = 0.9"):
-        dataclasses.replace(dt, phi_step=0.9).validated()
+        dataclasses.replace(dt, phi_step=0.9)
     with pytest.raises(ConfigError, match="qR_min = 5.0 must be below"):
-        StructureSettings(qR_min=5.0, qR_max=4.0).validated()
+        StructureSettings(qR_min=5.0, qR_max=4.0)
     with pytest.raises(ConfigError, match="window y_centre"):
-        GapSettings(ratio=20.0, window_side=0.5, window_y=0.1).validated()
+        GapSettings(ratio=20.0, window_side=0.5, window_y=0.1)
     with pytest.raises(ConfigError, match="erosion.size = 96"):
-        ErosionSettings(pixels=64).validated()
+        ErosionSettings(pixels=64)
 
 
 def test_sigma_r_default_follows_the_protocol():
@@ -135,7 +135,7 @@ def test_attrs_are_the_fields():
 
 
 def test_pore_readings_are_checked_and_stay_off_the_command_line():
-    s = PoreSettings(pixels=512, trials=5, readings=["exact", "sequential"]).validated()
+    s = PoreSettings(pixels=512, trials=5, readings=["exact", "sequential"])
     assert s.reading == "pixels"
     assert s.for_reading("exact") == PoreSettings(pixels=512, trials=5, exact=True)
     assert s.for_reading("sequential").count == "sequential"
@@ -147,5 +147,5 @@ def test_pore_readings_are_checked_and_stay_off_the_command_line():
                        ({"readings": ["exact", "exact"]}, ("pores.readings", "twice")),
                        ({"trials": 0}, ("pores.trials", "[1, 1000]"))):
         with pytest.raises(ConfigError) as err:
-            PoreSettings(**bad).validated()
+            PoreSettings(**bad)
         assert all(w in str(err.value) for w in words), str(err.value)

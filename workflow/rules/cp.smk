@@ -1,7 +1,7 @@
 # CP and DT+CP packings (docs/methods.md section 3): a periodic DT start packing at the
 # case's phi (0.66 for cp, 0.955 for dtcp), compressed in LAMMPS to p_a.
 # The cp options are the top-level `cp:` block with the case's `cp:` overrides; their
-# names are those of fracpack.cp.CPParams, plus the scheduler keys `runtime` (minutes)
+# names are those of fracpack.settings.CPParams, plus the scheduler keys `runtime` (minutes)
 # and `mem_mb` (fracpack.scene.CP_SCHEDULER).
 
 

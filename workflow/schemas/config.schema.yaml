@@ -66,63 +66,85 @@ $defs:
     properties:
       pressure:
         type: number
+        exclusiveMinimum: 0.0
+        maximum: 0.01
         default: 0.0001
         description: 'target pressure p_a (kn/a); docs/methods.md: 1e-4'
       dt_fraction:
         type: number
+        exclusiveMinimum: 0.0
+        maximum: 0.1837762984739307
         default: 0.04
-        description: timestep in units of t_c = pi sqrt(m_min/kn), in (0, 0.1838]
+        description: timestep in units of t_c = pi sqrt(m_min/kn)
       pdamp:
         type: number
+        exclusiveMinimum: 0.0
         default: 5.0
         description: barostat damping time (LAMMPS time); only pdamp*modulus matters
       modulus:
         type: number
+        exclusiveMinimum: 0.0
         default: 1.0
         description: barostat bulk modulus (kn/a); only pdamp*modulus matters
       ke_threshold:
         type: number
+        exclusiveMinimum: 0.0
         default: 1.0e-09
         description: stop when the mean kinetic energy per disk is below this (kn a^2)
       pressure_tol:
         type: number
+        exclusiveMinimum: 0.0
+        exclusiveMaximum: 0.5
         default: 0.005
         description: stop when |P/p_a - 1| is below this
       stop_on:
-        type: string
+        enum:
+        - all
+        - contacts
         default: all
-        description: 'disks whose kinetic energy the stop criterion averages: all | contacts (disks with
-          a contact)'
+        description: 'disks whose kinetic energy the stop criterion averages: all, or contacts (disks
+          with a contact)'
       check_every:
         type: integer
+        minimum: 1
         default: 1000
         description: steps between evaluations of the stop criterion and rows of the thermo table
       max_steps:
         type: integer
+        minimum: 1
         default: 10000000
         description: hard cap on the steps; reaching it is an error
       neighbor:
-        type: string
+        enum:
+        - multi
+        - bin
         default: multi
-        description: 'LAMMPS neighbour-list style: multi | bin'
+        description: LAMMPS neighbour-list style
       skin:
         type: number
+        exclusiveMinimum: 0.0
+        maximum: 10.0
         default: 0.5
         description: neighbour skin (a)
       collection_ratio:
         type: number
+        exclusiveMinimum: 1.0
         default: 2.0
         description: 'multi: ratio of the upper diameter bounds of consecutive size collections'
       max_overlap:
         type: number
+        exclusiveMinimum: 0.0
+        maximum: 1.0
         default: 0.05
         description: largest allowed overlap r_i + r_j - d_ij of the final state (a)
       threads:
         type: integer
+        minimum: 1
         default: 1
         description: OpenMP threads of LAMMPS (-sf omp); 1 runs the plain styles
       ranks:
         type: integer
+        minimum: 1
         default: 1
         description: MPI ranks of LAMMPS; more than one runs it on this node under the mpiexec of the
           mpich package (or under `launcher`)
@@ -133,6 +155,7 @@ $defs:
           empty: mpiexec -launcher fork -n {ranks} when ranks > 1'
       restart_every:
         type: integer
+        minimum: 0
         default: 20000
         description: 'steps between LAMMPS restart files (a multiple of check_every; 0: none); an interrupted
           run resumes from the newest complete one'
@@ -146,7 +169,7 @@ $defs:
         minimum: 1
         default: 2000
         description: 'scheduler hint: memory of one CP job (MB)'
-    description: fracpack.cp.CPParams and the scheduler hints; a case's cp block overrides the top-level
+    description: fracpack.settings.CPParams and the scheduler hints; a case's cp block overrides the top-level
       one
 properties:
   results:

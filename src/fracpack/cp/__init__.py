@@ -16,7 +16,7 @@ other. Pressures are in kn/a (2-d: force per length), energies in kn a^2,
 times in LAMMPS units; ``dt_fraction`` is the timestep in units of the
 collision time of the smallest disk, t_c = pi sqrt(m_min/kn) = pi**1.5.
 
-Choices (not published, exposed here; see :class:`CPParams`)
+Choices (not published, exposed here; see :class:`fracpack.settings.CPParams`)
 ------------------------------------------------------------
 * Barostat. ``fix press/berendsen`` rescales the box each step by
   ``(1 - dt (p_a - P) / (pdamp * modulus))**(1/3)`` (LAMMPS uses the cube

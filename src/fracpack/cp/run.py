@@ -25,7 +25,6 @@ from tqdm import tqdm
 from ..disks import ConfigError
 from ..geometry import contact_pairs
 from ..io import Packing, gsd_beside, read_packing, write_packing
-from .params import CPParams
 
 log = logging.getLogger(__name__)
 
@@ -111,12 +110,12 @@ def _template() -> str:
     return resources.files("fracpack").joinpath("templates/cp.lammps.in").read_text()
 
 
-def render_input(params: CPParams, ratio: float, *, restart_file: str | None = None) -> str:
+def render_input(params, ratio: float, *, restart_file: str | None = None) -> str:
     """The LAMMPS input of one run: the template with ``params`` filled in.
 
     Parameters
     ----------
-    params : CPParams
+    params : fracpack.settings.CPParams
     ratio : float
         R/a of the disk set (sets the ``multi`` collections).
     restart_file : str, optional
@@ -128,7 +127,6 @@ def render_input(params: CPParams, ratio: float, *, restart_file: str | None = N
     str
         Deterministic text; file names in it are relative to the run directory.
     """
-    params = params.validated()
     if params.neighbor == "multi":
         bounds = collection_bounds(ratio, params.collection_ratio)
         collections = f" collection/interval {len(bounds)} " + " ".join(_fmt(b) for b in bounds)
@@ -202,7 +200,7 @@ def data_text(positions: np.ndarray, radii: np.ndarray, box: float) -> str:
     return "\n".join(lines) + "\n" + body + "\n"
 
 
-def lammps_command(params: CPParams) -> tuple[list[str], dict]:
+def lammps_command(params) -> tuple[list[str], dict]:
     """argv and environment of the LAMMPS run.
 
     The executable is ``$FRACPACK_LMP`` if set, else the console of the PyPI ``lammps``
@@ -493,7 +491,7 @@ def _error_lines(path: Path) -> str:
     return " | ".join(lines[-3:])
 
 
-def run_cp(start: Packing, params: CPParams, workdir, *, protocol: str = "cp",
+def run_cp(start: Packing, params, workdir, *, protocol: str = "cp",
            progress: bool = False) -> CPResult:
     """Compress a periodic start packing to the pressure ``params.pressure`` in LAMMPS.
 
@@ -501,7 +499,7 @@ def run_cp(start: Packing, params: CPParams, workdir, *, protocol: str = "cp",
     ----------
     start : Packing
         Periodic packing on the unit square (radii in box units).
-    params : CPParams
+    params : fracpack.settings.CPParams
     workdir : path
         Directory for the rendered input, data file, log, thermo table and dump.
     protocol : {"cp", "dt+cp"}
@@ -522,7 +520,6 @@ def run_cp(start: Packing, params: CPParams, workdir, *, protocol: str = "cp",
         or left a final state with NaN, missing disks or overlaps above
         ``params.max_overlap``; the message names the log.
     """
-    params = params.validated()
     if protocol not in PROTOCOLS:
         raise ConfigError(f"protocol = {protocol!r} is not allowed; choose one of {PROTOCOLS}")
     check_start(start)
@@ -633,7 +630,7 @@ def _truncate_thermo(path: Path, step: int) -> None:
     tmp.replace(path)
 
 
-def _read_back(dump: Path, rad_a: np.ndarray, params: CPParams, logpath: Path):
+def _read_back(dump: Path, rad_a: np.ndarray, params, logpath: Path):
     """Read the final dump, check it, rescale to the unit square."""
     try:
         step, box, cols = read_dump(dump)
@@ -683,7 +680,7 @@ def workdir_for(out) -> Path:
     return out.with_name(out.stem + ".lammps")
 
 
-def pack_file(start_path, out, params: CPParams, *, protocol: str = "cp", workdir=None,
+def pack_file(start_path, out, params, *, protocol: str = "cp", workdir=None,
               gsd=True, progress: bool = False, keep_state: bool = False) -> CPResult:
     """Run CP from a start packing file and store the result (HDF5 + GSD).
 
@@ -693,7 +690,7 @@ def pack_file(start_path, out, params: CPParams, *, protocol: str = "cp", workdi
         packing.h5 of a periodic start packing (e.g. ``fracpack pack dt``).
     out : path
         Output packing.h5.
-    params : CPParams
+    params : fracpack.settings.CPParams
     protocol : {"cp", "dt+cp"}
     workdir : path, optional
         Default :func:`workdir_for` (out).
@@ -702,7 +699,6 @@ def pack_file(start_path, out, params: CPParams, *, protocol: str = "cp", workdi
     keep_state : bool
         Keep the LAMMPS data file and final dump (large) after a successful run.
     """
-    params = params.validated()
     if protocol not in PROTOCOLS:
         raise ConfigError(f"protocol = {protocol!r} is not allowed; choose one of {PROTOCOLS}")
     start_path = Path(start_path)
