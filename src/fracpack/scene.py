@@ -29,14 +29,43 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from . import sweep as sweeps
-from .disks import ConfigError, check_range, power_law_disks, resolve_counts
+from .disks import ConfigError, power_law_disks, resolve_counts
 from .settings import (MAX_TRIALS, CPParams, DTSettings, ErosionSettings, FitSettings, GapSettings,
                        PoreSettings, ReportSettings, Settings, StructureSettings, TrimSettings,
                        document, setting)
 
-PROTOCOLS = ("dt", "trim", "cp", "dtcp", "gap")
+@dataclass(frozen=True)
+class ProtocolRule:
+    """What the case of one protocol takes and needs.
+
+    :data:`PROTOCOL_RULES` is the one statement of the protocol and boundary-condition
+    rules: :func:`read_scene` checks a case by it, and :func:`config_schema` writes it as
+    the schema's per-protocol ``allOf``.
+    """
+
+    #: the settings classes its keys feed: their case-level keys and blocks are the case's
+    #: keys, their required fields its required keys
+    settings: tuple
+    #: the boundary condition of its packings (None: the case's own ``bc``, either)
+    bc: str | None = None
+    #: :class:`CaseSettings` keys only this protocol takes, and those of them it needs
+    own: tuple = ()
+    needs: tuple = ()
+
+
+PROTOCOL_RULES = {
+    "dt": ProtocolRule((DTSettings,), own=("trials",)),
+    "trim": ProtocolRule((TrimSettings,), bc="zero", own=("source",), needs=("source",)),
+    "cp": ProtocolRule((DTSettings, CPParams), bc="periodic", own=("trials",)),
+    "dtcp": ProtocolRule((DTSettings, CPParams), bc="periodic", own=("trials",)),
+    "gap": ProtocolRule((GapSettings,), bc="zero"),
+}
+PROTOCOLS = tuple(PROTOCOL_RULES)
 #: protocols whose packings are made by DT (CP and DT+CP: the DT start packing)
-DT_PROTOCOLS = ("dt", "cp", "dtcp")
+DT_PROTOCOLS = tuple(p for p, rule in PROTOCOL_RULES.items() if DTSettings in rule.settings)
+#: the forms in which a DT case gives its disk counts, exactly one of them
+#: (:func:`resolve_n_min` and :class:`~fracpack.settings.DTSettings` check them)
+COUNT_FORMS = (("N", "ratio"), ("N", "m"), ("N_min", "ratio"))
 #: keys of a cp block that are scheduler hints, not CPParams: runtime (minutes), mem_mb
 CP_SCHEDULER = {"runtime": 60, "mem_mb": 2000}
 TOP_KEYS = ("results", "cases", "sweeps", "structure", "pores", "cp", "report")
@@ -64,15 +93,30 @@ class CaseSettings(Settings):
             raise ConfigError(f"id = {self.id!r} must match {ID_PATTERN} (it names paths)")
 
 
-#: the case keys each protocol takes, besides CaseSettings' and the structure keys
-PROTOCOL_KEYS = {
-    "dt": ("dt",) + tuple(DTSettings.keys(case_level=True)),
-    "cp": ("dt", "cp") + tuple(DTSettings.keys(case_level=True)),
-    "dtcp": ("dt", "cp") + tuple(DTSettings.keys(case_level=True)),
-    "trim": ("bc",) + tuple(TrimSettings.keys(case_level=True)),
-    "gap": ("bc", "gap") + tuple(GapSettings.keys(case_level=True)),
-}
-COMMON_KEYS = ("fit", "structure") + tuple(StructureSettings.keys(case_level=True))
+#: the case keys of every protocol: CaseSettings' and the structure keys
+COMMON_KEYS = tuple(k for k in CaseSettings.keys()
+                    if not any(k in rule.own for rule in PROTOCOL_RULES.values())) \
+    + ("fit", "structure") + tuple(StructureSettings.keys(case_level=True))
+
+
+def protocol_keys(protocol: str) -> tuple:
+    """The case keys a protocol takes besides :data:`COMMON_KEYS` (by :data:`PROTOCOL_RULES`)."""
+    rule = PROTOCOL_RULES[protocol]
+    keys = list(rule.own) + (["bc"] if rule.bc else [])
+    for cls in rule.settings:
+        keys += cls.keys(case_level=True) + ([cls.section] if cls.keys(case_level=False) else [])
+    if DTSettings in rule.settings:
+        keys += [k for form in COUNT_FORMS for k in form]
+    return tuple(dict.fromkeys(keys))
+
+
+def protocol_needs(protocol: str) -> tuple:
+    """The case keys a protocol requires besides ``id``, ``protocol``, ``fit`` (and besides
+    its counts, :data:`COUNT_FORMS`)."""
+    rule = PROTOCOL_RULES[protocol]
+    counts = {k for form in COUNT_FORMS for k in form} if DTSettings in rule.settings else set()
+    return tuple(dict.fromkeys(list(rule.needs) + [
+        k for cls in rule.settings for k in cls.required_keys(case_level=True) if k not in counts]))
 
 
 @dataclass(frozen=True)
@@ -125,7 +169,7 @@ class Scene:
     def bc(self, case_id: str) -> str:
         """The boundary condition of a case's packings (gap and trim ones are zero BC)."""
         case = self.cases[case_id]
-        return case.dt.bc if case.dt is not None else "zero"
+        return PROTOCOL_RULES[case.protocol].bc or case.dt.bc
 
     def pore_case_ids(self, *, listed: bool = False) -> list[str]:
         """The cases with pores; ``listed``: only those under ``cases`` (Table II and the
@@ -222,8 +266,8 @@ def resolve_n_min(raw: dict, where: str) -> dict:
     if "N" in raw or "m" in raw or "ratio" not in raw:
         raise ConfigError(f"config: {where}: N_min needs ratio (R/a) and neither N nor m")
     try:
-        D = check_range("D", raw.get("D"), 0.0, 2.0, high_open=False)
-        ratio = check_range("ratio", raw["ratio"], 1.0, math.inf, low_open=False)
+        D, ratio = raw.get("D"), raw["ratio"]
+        DTSettings.check_fields(D=D, ratio=ratio)      # the DT settings' rules, before N exists
         n_min = raw["N_min"]
         if isinstance(n_min, bool) or not float(n_min).is_integer() or n_min < 1:
             raise ConfigError(f"N_min = {n_min!r} must be an integer >= 1")
@@ -292,10 +336,11 @@ def _read_case(raw, config: dict) -> Case:
     where = f"case {keys.id}"
     if keys.protocol in DT_PROTOCOLS:
         raw = resolve_n_min(raw, where)
-    own = [k for k in CaseSettings.keys() if (k != "trials" or keys.protocol in DT_PROTOCOLS)
-           and (k != "source" or keys.protocol == "trim")]
-    _unknown(raw, own + list(COMMON_KEYS) + list(PROTOCOL_KEYS[keys.protocol]),
-             f"{where} (protocol {keys.protocol})")
+    _unknown(raw, COMMON_KEYS + protocol_keys(keys.protocol), f"{where} (protocol {keys.protocol})")
+    for key in PROTOCOL_RULES[keys.protocol].needs:
+        if raw.get(key) is None:
+            raise ConfigError(f"config: {where}: protocol {keys.protocol} needs {key} "
+                              f"({CaseSettings._field(key).metadata['help']})")
     fit = _settings(FitSettings, where, resolve_fit(_block(raw, "fit", where),
                                                     case_ratio(keys.protocol, raw), where))
     structure = _settings(StructureSettings, where,
@@ -306,9 +351,10 @@ def _read_case(raw, config: dict) -> Case:
     except ConfigError as err:
         raise ConfigError(f"config: {where}: {err}") from None
     out = {"keys": keys, "fit": fit, "structure": structure}
-    if keys.protocol in DT_PROTOCOLS:
+    rule = PROTOCOL_RULES[keys.protocol]
+    if DTSettings in rule.settings:
         out["dt"] = _settings(DTSettings, where, _block(raw, "dt", where), raw)
-    if keys.protocol in ("cp", "dtcp"):
+    if CPParams in rule.settings:
         block = {**_block(config, "cp", "cp"), **_block(raw, "cp", where)}
         for key, default in CP_SCHEDULER.items():
             out[f"cp_{key}"] = int(block.pop(key, default))
@@ -316,11 +362,9 @@ def _read_case(raw, config: dict) -> Case:
             out["cp"] = CPParams.from_dict(block)
         except (ConfigError, TypeError) as err:
             raise ConfigError(f"config: {where}: {err}") from None
-    if keys.protocol == "gap":
+    if GapSettings in rule.settings:
         out["gap"] = _settings(GapSettings, where, _block(raw, "gap", where), raw)
-    if keys.protocol == "trim":
-        if keys.source is None:
-            raise ConfigError(f"config: {where}: protocol trim needs source (a case id)")
+    if TrimSettings in rule.settings:
         out["trim"] = _settings(TrimSettings, where, {}, raw)
     return Case(**out)
 
@@ -329,12 +373,10 @@ def _check_protocol_rules(scene: Scene, raw_cases: dict) -> None:
     """Boundary conditions of the protocols, trim sources, and what a periodic grid allows."""
     for cid, case in scene.cases.items():
         where = f"config: case {cid}"
-        bc = raw_cases[cid].get("bc")
-        if case.protocol in ("cp", "dtcp") and bc != "periodic":
-            raise ConfigError(f"{where}: bc = {bc!r}; protocol {case.protocol} runs in a periodic "
-                              f"box, bc must be 'periodic'")
-        if case.protocol in ("gap", "trim") and bc not in (None, "zero"):
-            raise ConfigError(f"{where}: bc = {bc!r}; {case.protocol} packings are zero BC")
+        bc, rule = raw_cases[cid].get("bc"), PROTOCOL_RULES[case.protocol]
+        if rule.bc is not None and bc not in (None, rule.bc):
+            raise ConfigError(f"{where}: bc = {bc!r}; protocol {case.protocol} makes {rule.bc} BC "
+                              f"packings, bc must be {rule.bc!r}")
         if case.protocol == "trim":
             seen, source = {cid}, case.keys.source
             while True:
@@ -507,6 +549,26 @@ def sweep_schema() -> dict:
         description="a sweep: points expanded into cases (fracpack.sweep)")
 
 
+def protocol_schema() -> list:
+    """:data:`PROTOCOL_RULES` as the case schema's ``allOf``: per protocol, the keys it needs
+    (its counts in one of :data:`COUNT_FORMS`), its packings' bc, the keys it does not take."""
+    every = set(k for p in PROTOCOL_RULES for k in protocol_keys(p))
+    out = []
+    for protocol, rule in PROTOCOL_RULES.items():
+        then = {"required": list(protocol_needs(protocol))}
+        if DTSettings in rule.settings:
+            counts = sorted({k for form in COUNT_FORMS for k in form})
+            then["oneOf"] = [{"required": list(form), "not": {"anyOf": [
+                {"required": [k]} for k in counts if k not in form]}} for form in COUNT_FORMS]
+        if rule.bc is not None:
+            then["properties"] = {"bc": {"const": rule.bc}}
+        others = sorted(every - set(protocol_keys(protocol)))
+        if others:
+            then["not"] = {"anyOf": [{"required": [k]} for k in others]}
+        out.append({"if": {"properties": {"protocol": {"const": protocol}}}, "then": then})
+    return out
+
+
 def config_schema() -> dict:
     """The JSON schema of the workflow config, generated from the settings classes.
 
@@ -544,19 +606,7 @@ def config_schema() -> dict:
          "gap": _object(_block_properties(GapSettings),
                         description="gap window (strip units) and truncation")},
         required=["id", "protocol", "fit"],
-        allOf=[{"if": {"properties": {"protocol": {"enum": list(DT_PROTOCOLS)}}},
-                "then": {"required": ["D", "bc", "phi"],
-                         "oneOf": [{"required": ["N"], "oneOf": [{"required": ["ratio"]},
-                                                                 {"required": ["m"]}]},
-                                   {"required": ["N_min", "ratio"]}]}},
-               {"if": {"properties": {"protocol": {"enum": ["cp", "dtcp"]}}},
-                "then": {"properties": {"bc": {"const": "periodic"}}}},
-               {"if": {"properties": {"protocol": {"enum": ["gap", "trim"]}}},
-                "then": {"properties": {"bc": {"const": "zero"}}}},
-               {"if": {"properties": {"protocol": {"const": "trim"}}},
-                "then": {"required": ["source"]}},
-               {"if": {"properties": {"protocol": {"const": "gap"}}},
-                "then": {"required": ["ratio"]}}])
+        allOf=protocol_schema())
     pores = _object({**PoreSettings.schema_properties(),
                      "erosion": _object(ErosionSettings.schema_properties(),
                                         description="the erosion picture")},

@@ -224,6 +224,12 @@ class Settings:
                 and (case_level is None or _meta(f)["case_level"] == case_level)]
 
     @classmethod
+    def required_keys(cls, *, case_level: bool | None = None) -> list[str]:
+        """The config keys without a default (only case-level or block ones if asked)."""
+        return [k for k in cls.keys(case_level=case_level)
+                if cls._field(k).default is dataclasses.MISSING]
+
+    @classmethod
     def from_config_values(cls, d: dict) -> dict:
         """Config (YAML) values as field values: a pair as a tuple, its 'auto' end as None."""
         out = dict(d)

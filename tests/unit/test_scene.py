@@ -131,8 +131,8 @@ def test_a_case_structure_block_overrides_the_top_level_one():
 
 
 @pytest.mark.parametrize("config,message", [
-    ({"cases": [dict(CP, bc="zero")]}, "case c: bc = 'zero'; protocol cp runs in a periodic box"),
-    ({"cases": [dict(GAP, bc="periodic")]}, "case g: bc = 'periodic'; gap packings are zero BC"),
+    ({"cases": [dict(CP, bc="zero")]}, "case c: bc = 'zero'; protocol cp makes periodic BC packings"),
+    ({"cases": [dict(GAP, bc="periodic")]}, "case g: bc = 'periodic'; protocol gap makes zero BC packings"),
     ({"cases": [PERIODIC, dict(TRIM, source="p")]},
      "case t: trim applies to bc = zero only; source p has bc = periodic"),
     ({"cases": [dict(TRIM, source="nope")]}, "case t: source 'nope' is not a case id"),
@@ -145,6 +145,25 @@ def test_a_case_structure_block_overrides_the_top_level_one():
 ])
 def test_protocol_and_boundary_rules(config, message):
     _refused(config, message)
+
+
+@pytest.mark.parametrize("case", [
+    dict(CP, bc="zero"), dict(GAP, bc="periodic"), dict(TRIM, bc="periodic"),
+    {k: v for k, v in TRIM.items() if k != "source"}, {k: v for k, v in GAP.items() if k != "ratio"},
+    {k: v for k, v in DT.items() if k != "phi"}, dict(DT, ratio=100), dict(DT, N_min=500),
+    dict(GAP, trials=3), dict(DT, source="z"), dict(GAP, D=1.5), dict(TRIM, gap={}),
+])
+def test_the_schema_refuses_what_the_protocol_rules_refuse(case):
+    """One rule table (fracpack.scene.PROTOCOL_RULES), two readers: read_scene and the schema."""
+    config = {"cases": [DT, case] if case.get("id") == "t" else [case]}
+    with pytest.raises(ConfigError):
+        read_scene(config)
+    with pytest.raises(jsonschema.ValidationError):
+        jsonschema.validate(config, config_schema())
+    ok = {"cases": [DT, TRIM, GAP, CP, dict(DT, id="n", N_min=500, ratio=100, m=None)]}
+    ok["cases"][-1].pop("m"), ok["cases"][-1].pop("N")
+    read_scene(ok)
+    jsonschema.validate(ok, config_schema())
 
 
 def test_gap_and_trim_sources_count_as_zero_bc():

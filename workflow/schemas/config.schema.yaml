@@ -412,10 +412,7 @@ properties:
       - if:
           properties:
             protocol:
-              enum:
-              - dt
-              - cp
-              - dtcp
+              const: dt
         then:
           required:
           - D
@@ -424,34 +421,41 @@ properties:
           oneOf:
           - required:
             - N
-            oneOf:
-            - required:
-              - ratio
-            - required:
-              - m
+            - ratio
+            not:
+              anyOf:
+              - required:
+                - N_min
+              - required:
+                - m
+          - required:
+            - N
+            - m
+            not:
+              anyOf:
+              - required:
+                - N_min
+              - required:
+                - ratio
           - required:
             - N_min
             - ratio
-      - if:
-          properties:
-            protocol:
-              enum:
+            not:
+              anyOf:
+              - required:
+                - N
+              - required:
+                - m
+          not:
+            anyOf:
+            - required:
               - cp
-              - dtcp
-        then:
-          properties:
-            bc:
-              const: periodic
-      - if:
-          properties:
-            protocol:
-              enum:
+            - required:
               - gap
+            - required:
+              - source
+            - required:
               - trim
-        then:
-          properties:
-            bc:
-              const: zero
       - if:
           properties:
             protocol:
@@ -459,6 +463,131 @@ properties:
         then:
           required:
           - source
+          properties:
+            bc:
+              const: zero
+          not:
+            anyOf:
+            - required:
+              - D
+            - required:
+              - N
+            - required:
+              - N_min
+            - required:
+              - cp
+            - required:
+              - dt
+            - required:
+              - gap
+            - required:
+              - m
+            - required:
+              - phi
+            - required:
+              - phi_policy
+            - required:
+              - ratio
+            - required:
+              - seed
+            - required:
+              - trials
+      - if:
+          properties:
+            protocol:
+              const: cp
+        then:
+          required:
+          - D
+          - bc
+          - phi
+          oneOf:
+          - required:
+            - N
+            - ratio
+            not:
+              anyOf:
+              - required:
+                - N_min
+              - required:
+                - m
+          - required:
+            - N
+            - m
+            not:
+              anyOf:
+              - required:
+                - N_min
+              - required:
+                - ratio
+          - required:
+            - N_min
+            - ratio
+            not:
+              anyOf:
+              - required:
+                - N
+              - required:
+                - m
+          properties:
+            bc:
+              const: periodic
+          not:
+            anyOf:
+            - required:
+              - gap
+            - required:
+              - source
+            - required:
+              - trim
+      - if:
+          properties:
+            protocol:
+              const: dtcp
+        then:
+          required:
+          - D
+          - bc
+          - phi
+          oneOf:
+          - required:
+            - N
+            - ratio
+            not:
+              anyOf:
+              - required:
+                - N_min
+              - required:
+                - m
+          - required:
+            - N
+            - m
+            not:
+              anyOf:
+              - required:
+                - N_min
+              - required:
+                - ratio
+          - required:
+            - N_min
+            - ratio
+            not:
+              anyOf:
+              - required:
+                - N
+              - required:
+                - m
+          properties:
+            bc:
+              const: periodic
+          not:
+            anyOf:
+            - required:
+              - gap
+            - required:
+              - source
+            - required:
+              - trim
       - if:
           properties:
             protocol:
@@ -466,6 +595,35 @@ properties:
         then:
           required:
           - ratio
+          properties:
+            bc:
+              const: zero
+          not:
+            anyOf:
+            - required:
+              - D
+            - required:
+              - N
+            - required:
+              - N_min
+            - required:
+              - cp
+            - required:
+              - dt
+            - required:
+              - m
+            - required:
+              - phi
+            - required:
+              - phi_policy
+            - required:
+              - seed
+            - required:
+              - source
+            - required:
+              - trials
+            - required:
+              - trim
   sweeps:
     type: array
     items:
