@@ -87,16 +87,9 @@ def setting(default=dataclasses.MISSING, help_text="", *, kind=None, low=-math.i
     return dataclasses.field(default=default, metadata=meta)
 
 
-_RULE_DEFAULTS = {"help": "", "low": -math.inf, "high": math.inf, "low_open": True,
-                  "high_open": True, "choices": None, "optional": False, "auto": False,
-                  "case_level": False, "config": True, "cli": True}
-
-
 def _meta(f) -> dict:
-    """The rule of a field; a field made without :func:`setting` has only its type and help."""
-    m = dict(_RULE_DEFAULTS, **f.metadata)
-    m.setdefault("kind", type(f.default))
-    return m
+    """The rule of a field (every field is made with :func:`setting`)."""
+    return f.metadata
 
 
 def _is_number(value) -> bool:
