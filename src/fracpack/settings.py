@@ -504,17 +504,21 @@ class GapSettings(Settings):
                                   "whose centre is inside", choices=("inside", "centre"))
 
     def window(self):
-        """The :class:`fracpack.gap.Window`, checked."""
+        """The :class:`fracpack.gap.Window` of these (checked) settings."""
         from .gap import Window
 
         return Window(side=self.window_side, x_centre=self.window_x, y_centre=self.window_y,
-                      keep=self.keep).check()
+                      keep=self.keep)
 
     def _check(self) -> None:
         from .gap import RATIO_MAX, bearing_geometry
 
         check_range("ratio", self.ratio, 1.0, RATIO_MAX, high_open=False)
-        self.window()
+        h = self.window_side / 2
+        if not h <= self.window_y <= 1.0 - h:
+            raise ConfigError(f"gap.window_y = {self.window_y} is outside the allowed range "
+                              f"[window_side/2, 1 - window_side/2] = [{h}, {1.0 - h}]: the "
+                              f"window must lie in the strip")
         bearing_geometry(self.n1, self.n2)
 
 

@@ -89,7 +89,7 @@ def test_cross_field_rules():
         dataclasses.replace(dt, phi_step=0.9)
     with pytest.raises(ConfigError, match="qR_min = 5.0 must be below"):
         StructureSettings(qR_min=5.0, qR_max=4.0)
-    with pytest.raises(ConfigError, match="window y_centre"):
+    with pytest.raises(ConfigError, match=r"gap.window_y = 0.1 is outside the allowed range \[window_side/2"):
         GapSettings(ratio=20.0, window_side=0.5, window_y=0.1)
     with pytest.raises(ConfigError, match="erosion.size = 96"):
         ErosionSettings(pixels=64)
