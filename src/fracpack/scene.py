@@ -141,9 +141,9 @@ class Case:
     def protocol(self) -> str:
         return self.keys.protocol
 
-    def dt_for(self, trial) -> DTSettings:
-        """The DT settings of one trial."""
-        return dataclasses.replace(self.dt, trial=int(trial))
+    def dt_argv(self, trial) -> str:
+        """The ``fracpack pack dt`` options of one trial."""
+        return self.dt.to_argv(trial=int(trial))
 
 
 @dataclass(frozen=True)

@@ -301,11 +301,17 @@ class Settings:
             values[f.name] = v
         return cls(**values, **given)
 
-    def to_argv(self, *, prefix: str = "", skip=()) -> str:
-        """The options of :meth:`add_arguments` that give these settings (None: left out)."""
+    def to_argv(self, *, prefix: str = "", skip=(), **wildcards) -> str:
+        """The options of :meth:`add_arguments` that give these settings (None: left out).
+
+        ``wildcards`` give fields that are not config keys (a job's trial number) their value
+        in the options; the job's settings, built from the options, check it.
+        """
+        if any(_meta(self._field(k))["config"] for k in wildcards):
+            raise TypeError(f"to_argv: {sorted(wildcards)} must be fields that are no config keys")
         out = []
         for f in dataclasses.fields(self):
-            v = getattr(self, f.name)
+            v = wildcards.get(f.name, getattr(self, f.name))
             if f.name in skip or v is None or v is False or not _meta(f)["cli"]:
                 continue
             out.append("--" + prefix + f.name.replace("_", "-"))

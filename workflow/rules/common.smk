@@ -49,7 +49,7 @@ def all_packings():
 
 
 def dt_options(wildcards):
-    return case_of(wildcards).dt_for(wildcards.trial).to_argv()
+    return case_of(wildcards).dt_argv(wildcards.trial)
 
 
 def trim_source(wildcards):
