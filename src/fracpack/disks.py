@@ -16,14 +16,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-BOUNDARY_CONDITIONS = ("zero", "periodic")
+from .errors import ConfigError
+from .packing import BOUNDARY_CONDITIONS
 
 #: relative tolerance between a configured size ratio and N0**(1/D)
 RATIO_RTOL = 0.01
-
-
-class ConfigError(ValueError):
-    """An input outside its allowed range; the message names the field."""
 
 
 def check_range(name: str, value, low, high, *, low_open=True, high_open=True):
@@ -141,7 +138,8 @@ def power_law_disks(D: float, N: int, phi: float, m: int | None = None,
     N : int
         Number of disks.
     phi : float
-        Target packing fraction in the unit square, 0 < phi < 1.
+        Target packing fraction in the unit square, 0 < phi < 1 (checked where it is set:
+        :class:`fracpack.settings.DTSettings`).
     m : int, optional
         Repeats of each distinct radius (N must be a multiple).
     ratio : float, optional
@@ -152,7 +150,7 @@ def power_law_disks(D: float, N: int, phi: float, m: int | None = None,
     -------
     DiskSet
     """
-    phi = check_range("phi", phi, 0.0, 1.0)
+    phi = float(phi)
     m, N0, derived = resolve_counts(D, N, m, ratio)
     D = float(D)
     base = np.arange(1, N0 + 1, dtype=np.float64) ** (-1.0 / D)

@@ -1,7 +1,7 @@
 """A workflow scene: one config, checked whole before any job, and the settings of its jobs.
 
 :func:`read_scene` refuses every mistake it can see at parse time (a snakemake dry run
-included) with a :class:`~fracpack.disks.ConfigError` that names the case and the key:
+included) with a :class:`~fracpack.errors.ConfigError` that names the case and the key:
 unknown keys at every level, values out of range (by the settings classes' own rules),
 an N that is not a multiple of the m that R/a needs, fit ranges outside the grids, and
 the protocol and boundary-condition rules. The rules read :attr:`Scene.cases` and pass
@@ -29,10 +29,13 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from . import sweep as sweeps
-from .disks import ConfigError, power_law_disks, resolve_counts
+from .disks import power_law_disks, resolve_counts
+from .errors import ConfigError
+from .packing import STORED_PROTOCOL
 from .settings import (MAX_TRIALS, CPParams, DTSettings, ErosionSettings, FitSettings, GapSettings,
                        PoreSettings, ReportSettings, Settings, StructureSettings, TrimSettings,
                        document, setting)
+
 
 @dataclass(frozen=True)
 class ProtocolRule:
@@ -53,6 +56,9 @@ class ProtocolRule:
     needs: tuple = ()
 
 
+#: a case's protocol ids (what each stores in its packings: fracpack.packing.STORED_PROTOCOL)
+PROTOCOLS = tuple(STORED_PROTOCOL)
+#: the rules of each (tests/unit/test_scene.py: one for every id of PROTOCOLS)
 PROTOCOL_RULES = {
     "dt": ProtocolRule((DTSettings,), own=("trials",)),
     "trim": ProtocolRule((TrimSettings,), bc="zero", own=("source",), needs=("source",)),
@@ -60,7 +66,6 @@ PROTOCOL_RULES = {
     "dtcp": ProtocolRule((DTSettings, CPParams), bc="periodic", own=("trials",)),
     "gap": ProtocolRule((GapSettings,), bc="zero"),
 }
-PROTOCOLS = tuple(PROTOCOL_RULES)
 #: protocols whose packings are made by DT (CP and DT+CP: the DT start packing)
 DT_PROTOCOLS = tuple(p for p, rule in PROTOCOL_RULES.items() if DTSettings in rule.settings)
 #: the forms in which a DT case gives its disk counts, exactly one of them

@@ -5,7 +5,7 @@ rule the value must obey) and inherits from :class:`Settings`:
 
 * building one checks it, once: every field by its declared rule, then the class's rules
   that tie fields together (``_check``); a value outside its rule raises
-  :class:`~fracpack.disks.ConfigError` naming the field and the allowed range, so a
+  :class:`~fracpack.errors.ConfigError` naming the field and the allowed range, so a
   settings object that exists is valid and nothing downstream checks it again;
 * ``from_dict()`` builds one from a config block, refusing unknown keys by name;
 * ``attrs()`` gives the fields as HDF5 attributes;
@@ -32,7 +32,9 @@ import shlex
 from dataclasses import dataclass
 
 from .cp.params import DT_FRACTION_MAX, EXECUTION, NEIGHBOR_STYLES, PRESSURE_MAX, STOP_ON
-from .disks import BOUNDARY_CONDITIONS, SEED_MAX, ConfigError, check_range, resolve_counts
+from .disks import SEED_MAX, check_range, resolve_counts
+from .errors import ConfigError
+from .packing import BOUNDARY_CONDITIONS
 from .pores import COUNTS, EROSION_DEFAULTS, MAX_PIXELS, NEIGHBOURHOODS
 
 #: kinds of a field besides the Python types float, int, str, bool

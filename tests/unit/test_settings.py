@@ -7,7 +7,7 @@ import shlex
 import pytest
 
 from fracpack.cli import build_parser
-from fracpack.disks import ConfigError
+from fracpack.errors import ConfigError
 from fracpack.scene import CaseSettings
 from fracpack.settings import (NAMES, PAIR, CPParams, DTSettings, ErosionSettings, FitSettings,
                                GapSettings, PoreSettings, ReportSettings, StructureSettings,

@@ -9,7 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..disks import ConfigError, check_range
+from ..disks import check_range
+from ..errors import ConfigError
 from ..structure import trial_mean
 from .exact import exact_pores
 from .metrics import CURVE_POINTS, PARAMETERS, distributions, pore_parameters, pore_set
@@ -40,11 +41,11 @@ def _fit_range(rng, name):
 
 def analyse_packing(packing, *, pixels: int = 2048, neighbourhood: int = 8,
                     count: str = "pixels", p_range=None, c_range=None, exact: bool = False):
-    """Pores and parameters of a :class:`fracpack.io.Packing`.
+    """Pores and parameters of a :class:`fracpack.packing.Packing`.
 
     Parameters
     ----------
-    packing : fracpack.io.Packing
+    packing : fracpack.packing.Packing
     pixels, neighbourhood, count
         See :func:`find_pores`; ignored when ``exact``.
     p_range, c_range : (float, float or None), optional
@@ -97,7 +98,7 @@ def summarize(pore_files, packing_files) -> tuple[dict, dict]:
         parameter; ``trials``; the labels of the first trial, and of its
         packing those that name the protocol's options (``LABEL_ATTRS``).
     """
-    from ..io import PORES, Attr, read_h5, read_packing
+    from ..io.layouts import PORES, Attr, read_h5, read_packing
 
     layout = PORES.with_attrs(*(Attr(k, "number") for k in PARAMETERS))
 
