@@ -8,7 +8,8 @@ import pytest
 import yaml
 
 from fracpack.errors import ConfigError
-from fracpack.scene import config_schema, default_results, numbers_from_yaml, read_scene
+from fracpack.scene import (PROTOCOL_RULES, PROTOCOLS, config_schema, default_results,
+                            numbers_from_yaml, read_scene)
 
 REPO = Path(__file__).resolve().parents[2]
 FIT = {"q": [5.0, 30.0], "r": [0.05, 0.5]}
@@ -164,6 +165,10 @@ def test_the_schema_refuses_what_the_protocol_rules_refuse(case):
     ok["cases"][-1].pop("m"), ok["cases"][-1].pop("N")
     read_scene(ok)
     jsonschema.validate(ok, config_schema())
+
+
+def test_every_protocol_has_one_rule():
+    assert tuple(PROTOCOL_RULES) == PROTOCOLS
 
 
 def test_gap_and_trim_sources_count_as_zero_bc():
