@@ -121,7 +121,7 @@ def protocol_needs(protocol: str) -> tuple:
     rule = PROTOCOL_RULES[protocol]
     counts = {k for form in COUNT_FORMS for k in form} if DTSettings in rule.settings else set()
     return tuple(dict.fromkeys(list(rule.needs) + [
-        k for cls in rule.settings for k in cls.required_keys(case_level=True) if k not in counts]))
+        k for cls in rule.settings for k in cls.keys(case_level=True, required=True) if k not in counts]))
 
 
 @dataclass(frozen=True)

@@ -57,30 +57,13 @@ MAX_GRID = 100_000
 def setting(default=dataclasses.MISSING, help_text="", *, kind=None, low=-math.inf,
             high=math.inf, low_open=True, high_open=True, choices=None, optional=False,
             auto=False, case_level=False, config=True, cli=True):
-    """A settings field: its default, help and rule.
-
-    Parameters
-    ----------
-    default
-        The one default of the field; none (``MISSING``): required.
-    help_text : str
-        What the field means, with its unit; shown by ``--help`` and in docstrings.
-    kind : type or str, optional
-        float, int, str, bool, :data:`PAIR` or :data:`NAMES`; default: the type of
-        ``default``.
-    low, high, low_open, high_open
-        Allowed range of a number (ints: closed ``[low, high]``).
-    choices : tuple, optional
-        The allowed values (of each name, for :data:`NAMES`).
-    optional : bool
-        None is allowed (it means: not given).
-    auto : bool
-        For a :data:`PAIR`: the upper end may be None ('auto').
-    case_level, config
-        Where the field is in the workflow config (see the module docstring).
-    cli : bool
-        The field is a command-line option (False: a workflow setting only).
-    """
+    """A settings field: its one default (none: required), its help (what it means, with its
+    unit: ``--help``, docstrings, schema) and its rule: ``kind`` (float, int, str, bool,
+    :data:`PAIR` or :data:`NAMES`; default: the type of ``default``); the range ``low``,
+    ``high``, ``low_open``, ``high_open`` of a number (ints: closed); ``choices`` (of each
+    name, for NAMES); ``optional``: None allowed (not given); ``auto``: a PAIR's upper end may
+    be None ('auto'). ``case_level``, ``config``: where it is in the workflow config (see the
+    module docstring); ``cli``: it is a command-line option (False: a workflow setting)."""
     if kind is None:
         kind = type(default)
     meta = {"help": help_text, "kind": kind, "low": low, "high": high, "low_open": low_open,
@@ -198,13 +181,8 @@ class Settings:
             _check_field(cls.field_name(name), value, _meta(cls._field(name)))
 
     def __post_init__(self) -> None:
-        """Check every field, then the rules between fields: once, when the object is built.
-
-        Raises
-        ------
-        ConfigError
-            Naming the first field out of its range, and the range.
-        """
+        """Check every field, then the rules between fields (``ConfigError``: the first field
+        out of its rule, and the rule): once, when the object is built."""
         for f in dataclasses.fields(self):
             _check_field(self.field_name(f.name), getattr(self, f.name), _meta(f))
         self._check()
@@ -213,16 +191,12 @@ class Settings:
         """Rules that tie several fields together (none by default)."""
 
     @classmethod
-    def keys(cls, *, case_level: bool | None = None) -> list[str]:
-        """The config keys of the class (only case-level or block ones if asked)."""
+    def keys(cls, *, case_level: bool | None = None, required: bool = False) -> list[str]:
+        """The config keys of the class (only case-level or block ones, or required ones, if
+        asked)."""
         return [f.name for f in dataclasses.fields(cls) if _meta(f)["config"]
-                and (case_level is None or _meta(f)["case_level"] == case_level)]
-
-    @classmethod
-    def required_keys(cls, *, case_level: bool | None = None) -> list[str]:
-        """The config keys without a default (only case-level or block ones if asked)."""
-        return [k for k in cls.keys(case_level=case_level)
-                if cls._field(k).default is dataclasses.MISSING]
+                and (case_level is None or _meta(f)["case_level"] == case_level)
+                and not (required and f.default is not dataclasses.MISSING)]
 
     @classmethod
     def from_config_values(cls, d: dict) -> dict:
@@ -366,14 +340,10 @@ def _cli_text(value, m) -> str:
     return shlex.quote(str(value))
 
 
-def _kind_name(kind) -> str:
-    return kind if isinstance(kind, str) else kind.__name__
-
-
 def document(cls):
     """Append the generated Attributes section (from the field help) to a class docstring."""
     cls.__doc__ += "\n    Attributes\n    ----------\n" + "".join(
-        f"    {f.name} : {_kind_name(_meta(f)['kind'])}\n"
+        f"    {f.name} : {getattr(_meta(f)['kind'], '__name__', _meta(f)['kind'])}\n"
         f"        {_meta(f)['help']}; default "
         f"{'required' if f.default is dataclasses.MISSING else repr(f.default)}.\n"
         for f in dataclasses.fields(cls))
@@ -596,7 +566,6 @@ class FitSettings(Settings):
                 raise ConfigError(f"fit.{axis} = [{rng[0]}, {rng[1]}] must lie inside the grid "
                                   f"[{lo_key}, {hi_key}] = [{lo_g}, {hi_g}] (set structure: "
                                   f"{{{hi_key}: ...}} in the case)")
-
 
     def check_defined(self, grid: StructureSettings, R: float, bc: str) -> None:
         """Periodic BC: the q range must lie where the shells hold lattice vectors."""
