@@ -71,8 +71,6 @@ DT_PROTOCOLS = tuple(p for p, rule in PROTOCOL_RULES.items() if DTSettings in ru
 #: the forms in which a DT case gives its disk counts, exactly one of them
 #: (:func:`resolve_n_min` and :class:`~fracpack.settings.DTSettings` check them)
 COUNT_FORMS = (("N", "ratio"), ("N", "m"), ("N_min", "ratio"))
-#: keys of a cp block that are scheduler hints, not CPParams: runtime (minutes), mem_mb
-CP_SCHEDULER = {"runtime": 60, "mem_mb": 2000}
 TOP_KEYS = ("results", "cases", "sweeps", "structure", "pores", "cp", "report")
 ID_PATTERN = r"[A-Za-z0-9][A-Za-z0-9._-]*"
 
@@ -96,6 +94,17 @@ class CaseSettings(Settings):
     def _check(self) -> None:
         if not re.fullmatch(ID_PATTERN, self.id):
             raise ConfigError(f"id = {self.id!r} must match {ID_PATTERN} (it names paths)")
+
+
+@document
+@dataclass(frozen=True)
+class CPScheduler(Settings):
+    """The keys of a cp block that are scheduler hints of a CP job, not :class:`CPParams`."""
+
+    section = "cp"
+
+    runtime: int = setting(60, "scheduler hint: minutes of one CP job", low=1, cli=False)
+    mem_mb: int = setting(2000, "scheduler hint: memory of one CP job (MB)", low=1, cli=False)
 
 
 #: the case keys of every protocol: CaseSettings' and the structure keys
@@ -133,8 +142,8 @@ class Case:
     structure: StructureSettings
     dt: DTSettings | None = None
     cp: CPParams | None = None
-    cp_runtime: int = CP_SCHEDULER["runtime"]
-    cp_mem_mb: int = CP_SCHEDULER["mem_mb"]
+    cp_runtime: int = CPScheduler.runtime
+    cp_mem_mb: int = CPScheduler.mem_mb
     gap: GapSettings | None = None
     trim: TrimSettings | None = None
 
@@ -360,18 +369,24 @@ def _read_case(raw, config: dict) -> Case:
     if DTSettings in rule.settings:
         out["dt"] = _settings(DTSettings, where, _block(raw, "dt", where), raw)
     if CPParams in rule.settings:
-        block = {**_block(config, "cp", "cp"), **_block(raw, "cp", where)}
-        for key, default in CP_SCHEDULER.items():
-            out[f"cp_{key}"] = int(block.pop(key, default))
-        try:
-            out["cp"] = CPParams.from_dict(block)
-        except (ConfigError, TypeError) as err:
-            raise ConfigError(f"config: {where}: {err}") from None
+        out["cp"], hints = _cp_settings({**_block(config, "cp", "cp"),
+                                         **_block(raw, "cp", where)}, where)
+        out["cp_runtime"], out["cp_mem_mb"] = int(hints.runtime), int(hints.mem_mb)
     if GapSettings in rule.settings:
         out["gap"] = _settings(GapSettings, where, _block(raw, "gap", where), raw)
     if TrimSettings in rule.settings:
         out["trim"] = _settings(TrimSettings, where, {}, raw)
     return Case(**out)
+
+
+def _cp_settings(block: dict, where: str) -> tuple:
+    """The :class:`CPParams` and the :class:`CPScheduler` hints of a cp block."""
+    hints = {k: v for k, v in block.items() if k in CPScheduler.keys()}
+    try:
+        return (CPParams.from_dict({k: v for k, v in block.items() if k not in hints}),
+                CPScheduler.from_dict(hints))
+    except (ConfigError, TypeError) as err:
+        raise ConfigError(f"config: {where}: {err}") from None
 
 
 def _check_protocol_rules(scene: Scene, raw_cases: dict) -> None:
@@ -448,11 +463,7 @@ def read_scene(config: dict, *, default_results: str = "results") -> Scene:
         if cid not in cases:
             raise ConfigError(f"config: report.packing_figures: {cid!r} is not a case id")
     if "cp" in config:   # checked even where no case uses it: a typo must not wait
-        try:
-            CPParams.from_dict({k: v for k, v in _block(config, "cp", "cp").items()
-                                if k not in CP_SCHEDULER})
-        except (ConfigError, TypeError) as err:
-            raise ConfigError(f"config: cp: {err}") from None
+        _cp_settings(_block(config, "cp", "cp"), "cp")
     scene = Scene(results=results, cases=cases, pores=pores, erosion=erosion, report=report,
                   listed=listed, sweeps=sweep_map)
     _check_protocol_rules(scene, {c["id"]: c for c in raw})
@@ -580,11 +591,7 @@ def config_schema() -> dict:
     workflow/schemas/config.schema.yaml is this, written by ``python -m fracpack.scene``;
     the schema repeats what :func:`read_scene` checks, for editors and for ``validate``.
     """
-    cp = _object({**CPParams.schema_properties(),
-                  "runtime": {"type": "integer", "minimum": 1, "default": CP_SCHEDULER["runtime"],
-                              "description": "scheduler hint: minutes of one CP job"},
-                  "mem_mb": {"type": "integer", "minimum": 1, "default": CP_SCHEDULER["mem_mb"],
-                             "description": "scheduler hint: memory of one CP job (MB)"}},
+    cp = _object({**CPParams.schema_properties(), **CPScheduler.schema_properties()},
                  description="fracpack.settings.CPParams and the scheduler hints; a case's cp block "
                              "overrides the top-level one")
     pair = {"type": "array", "minItems": 2, "maxItems": 2, "items": {"type": "number"}}

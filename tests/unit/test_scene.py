@@ -94,6 +94,8 @@ def test_unknown_keys_are_refused_naming_key_and_case(config, message):
     ({"cases": [DT], "pores": {"erosion": {"pixels": 64, "size": 96}}}, "erosion.size = 96"),
     ({"cases": [DT], "structure": {"eps": 1e-20}}, "case z: structure.eps = 1e-20"),
     ({"cases": [dict(CP, cp={"pressure": 1.0})]}, "case c: cp.pressure = 1.0"),
+    ({"cases": [dict(CP, cp={"runtime": 0})]}, "case c: cp.runtime = 0 is outside the allowed range [1"),
+    ({"cases": [DT], "cp": {"mem_mb": "lots"}}, "config: cp: cp.mem_mb = 'lots' must be an integer"),
     ({"cases": [dict(GAP, gap={"n1": 1, "n2": 1})]}, "case g:"),
     ({"cases": [dict(GAP, ratio=2e5)]}, "case g: ratio = 200000.0 is outside the allowed range"),
     ({"cases": [dict(TRIM, trim=1.5), DT]}, "case t: trim = 1.5 is outside"),

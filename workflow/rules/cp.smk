@@ -2,7 +2,7 @@
 # case's phi (0.66 for cp, 0.955 for dtcp), compressed in LAMMPS to p_a.
 # The cp options are the top-level `cp:` block with the case's `cp:` overrides; their
 # names are those of fracpack.settings.CPParams, plus the scheduler keys `runtime` (minutes)
-# and `mem_mb` (fracpack.scene.CP_SCHEDULER).
+# and `mem_mb` (fracpack.scene.CPScheduler).
 
 
 rule cp_start:
