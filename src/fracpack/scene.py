@@ -32,7 +32,7 @@ from . import sweep as sweeps
 from .disks import power_law_disks, resolve_counts
 from .errors import ConfigError
 from .packing import STORED_PROTOCOL
-from .settings import (MAX_TRIALS, CPParams, DTSettings, ErosionSettings, FitSettings, GapSettings,
+from .settings import (ID_PATTERN, MAX_TRIALS, CPParams, DTSettings, ErosionSettings, FitSettings, GapSettings,
                        PoreSettings, ReportSettings, Settings, StructureSettings, TrimSettings,
                        document, setting)
 
@@ -72,7 +72,6 @@ DT_PROTOCOLS = tuple(p for p, rule in PROTOCOL_RULES.items() if DTSettings in ru
 #: (:func:`resolve_n_min` and :class:`~fracpack.settings.DTSettings` check them)
 COUNT_FORMS = (("N", "ratio"), ("N", "m"), ("N_min", "ratio"))
 TOP_KEYS = ("results", "cases", "sweeps", "structure", "pores", "cp", "report")
-ID_PATTERN = r"[A-Za-z0-9][A-Za-z0-9._-]*"
 
 
 @document
@@ -80,7 +79,8 @@ ID_PATTERN = r"[A-Za-z0-9][A-Za-z0-9._-]*"
 class CaseSettings(Settings):
     """The keys of a case that no stage's settings hold: its name, protocol and counts."""
 
-    id: str = setting(help_text="case id, used in paths", kind=str, case_level=True)
+    id: str = setting(help_text="case id, used in paths", kind=str, pattern=ID_PATTERN,
+                      case_level=True)
     protocol: str = setting(help_text="dt: random addition; trim: boundary-trimmed copy of "
                                       "another case; cp, dtcp: LAMMPS constant pressure; gap: "
                                       "Apollonian bearing", kind=str, choices=PROTOCOLS,
@@ -90,10 +90,6 @@ class CaseSettings(Settings):
     pores: bool = setting(False, "run the pore analysis on the case", case_level=True)
     source: str | None = setting(None, "trim: the case whose packings are trimmed", kind=str,
                                  optional=True, case_level=True)
-
-    def _check(self) -> None:
-        if not re.fullmatch(ID_PATTERN, self.id):
-            raise ConfigError(f"id = {self.id!r} must match {ID_PATTERN} (it names paths)")
 
 
 @document
@@ -542,22 +538,17 @@ def sweep_schema() -> dict:
             "description": "axis (a case key, dotted for a block: dt.placement) -> values"}
     names = {"oneOf": [{"type": "string"}, {"type": "array", "items": {"type": "string"}}]}
     return _object(
-        {"name": {"type": "string", "pattern": f"^{ID_PATTERN}$",
-                  "description": "names tables/sweep-<name>.* and figures/sweep-<name>.*"},
-         "id": {"type": "string", "description": "id template of the points: {axis} fields "
-                                                 "(default <name>-<axis><value>-...)"},
+        {**sweeps.SweepKeys.schema_properties(),
          "base": {"type": "object", "description": "the keys every point shares (a case "
                                                    "without id)"},
          "product": {**axes, "description": "axes whose every combination is a point"},
          "zip": {**axes, "description": "axes varied together (equal lengths), combined "
                                         "with the product axes"},
-         "max_N0": {"type": "number", "minimum": 1,
-                    "description": "leave out points with round((R/a)^D) above this"},
-         "fewer_trials": _object(
-             {k: {"type": "integer", "minimum": 1} for k in sweeps.FEWER_TRIALS_KEYS},
-             required=list(sweeps.FEWER_TRIALS_KEYS),
-             description="points with more than N_above disks run at most this many trials "
-                         "(DT settings only; not with a trials axis)"),
+         "fewer_trials": _object(sweeps.FewerTrials.schema_properties(),
+                                 required=sweeps.FewerTrials.keys(required=True),
+                                 description="points with more than N_above disks run at most "
+                                             "this many trials (DT settings only; not with a "
+                                             "trials axis)"),
          "figure": _object({"x": {"type": "string"}, "series": names, "panels": names},
                            description="axes of the sweep figure (defaults: ratio or phi on "
                                        "x, panels by bc, placement or protocol)")},

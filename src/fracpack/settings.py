@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 import shlex
 from dataclasses import dataclass
 
@@ -47,6 +48,8 @@ PHI_POLICIES = ("target", "highest")
 #: most trials of one case: Snakemake's DAG holds a few jobs per trial (a dry run of one
 #: case took 18 s at 3000 trials and did not finish in 190 s, 1.2 GB, at 30000)
 MAX_TRIALS = 1000
+#: case ids and sweep names: they name paths
+ID_PATTERN = r"[A-Za-z0-9][A-Za-z0-9._-]*"
 #: readings of the erosion pores: the pixel counts and the exact (continuum) pores
 READINGS = COUNTS + ("exact",)
 #: most points of an S(q) or M(r) grid (the default is 300; the pair counter keeps
@@ -55,19 +58,21 @@ MAX_GRID = 100_000
 
 
 def setting(default=dataclasses.MISSING, help_text="", *, kind=None, low=-math.inf,
-            high=math.inf, low_open=True, high_open=True, choices=None, optional=False,
-            auto=False, case_level=False, config=True, cli=True):
-    """A settings field: its one default (none: required), its help (what it means, with its
-    unit: ``--help``, docstrings, schema) and its rule: ``kind`` (float, int, str, bool,
-    :data:`PAIR` or :data:`NAMES`; default: the type of ``default``); the range ``low``,
-    ``high``, ``low_open``, ``high_open`` of a number (ints: closed); ``choices`` (of each
-    name, for NAMES); ``optional``: None allowed (not given); ``auto``: a PAIR's upper end may
-    be None ('auto'). ``case_level``, ``config``: where it is in the workflow config (see the
+            high=math.inf, low_open=True, high_open=True, choices=None, pattern=None,
+            optional=False, auto=False, case_level=False, config=True, cli=True):
+    """A settings field: its one default (none: required), its help (what it means, with
+    its unit: ``--help``, docstrings, schema) and its rule: ``kind`` (float, int, str,
+    bool, :data:`PAIR` or :data:`NAMES`; default: the type of ``default``); the range
+    ``low``, ``high``, ``low_open``, ``high_open`` of a number (ints: closed); ``choices``
+    (of each name, for NAMES); ``pattern``: the regular expression a str matches whole;
+    ``optional``: None allowed (not given); ``auto``: a PAIR's upper end may be None
+    ('auto'). ``case_level``, ``config``: where it is in the workflow config (see the
     module docstring); ``cli``: it is a command-line option (False: a workflow setting)."""
     if kind is None:
         kind = type(default)
     meta = {"help": help_text, "kind": kind, "low": low, "high": high, "low_open": low_open,
-            "high_open": high_open, "choices": choices, "optional": optional, "auto": auto,
+            "high_open": high_open, "choices": choices, "pattern": pattern, "optional": optional,
+            "auto": auto,
             "case_level": case_level, "config": config, "cli": cli}
     return dataclasses.field(default=default, metadata=meta)
 
@@ -105,6 +110,8 @@ def _check_field(name: str, value, m) -> None:
     elif kind is str:
         if not isinstance(value, str):
             raise ConfigError(f"{name} = {value!r} must be a string")
+        if m["pattern"] is not None and not re.fullmatch(m["pattern"], value):
+            raise ConfigError(f"{name} = {value!r} must match {m['pattern']}")
     elif kind is int:
         if not _is_number(value) or not float(value).is_integer():
             raise ConfigError(f"{name} = {value!r} must be an integer in [{m['low']}, {m['high']}]")
@@ -210,13 +217,17 @@ class Settings:
 
     @classmethod
     def from_dict(cls, d: dict | None, **given):
-        """Build from a config mapping (plus ``given`` fields); unknown keys are an error."""
+        """Build from a config mapping (plus ``given`` fields); unknown or missing keys are an
+        error."""
         d = dict(d or {})
         names = {f.name for f in dataclasses.fields(cls)}
         unknown = sorted(set(d) - names)
         if unknown:
             raise ConfigError(f"unknown {cls.section} parameters {unknown}; "
                               f"allowed: {sorted(names)}")
+        missing = [cls.field_name(k) for k in cls.keys(required=True) if k not in {**d, **given}]
+        if missing:
+            raise ConfigError(f"{', '.join(missing)} required")
         return cls(**cls.from_config_values(d), **given)
 
     def attrs(self) -> dict:
@@ -313,7 +324,8 @@ class Settings:
             elif kind in (int, float):
                 p = _json_number(m, kind)
             elif kind is str:
-                p = {"type": "string"}
+                p = {"type": "string"} if m["pattern"] is None else \
+                    {"type": "string", "pattern": f"^{m['pattern']}$"}
             elif kind is bool:
                 p = {"type": "boolean"}
             elif kind == PAIR:

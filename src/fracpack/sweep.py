@@ -25,12 +25,12 @@ import re
 from dataclasses import dataclass
 
 from .errors import ConfigError
+from .settings import ID_PATTERN, Settings, document, setting
 
 #: the axis that only names points (ids, tables): not a case key
 LABEL = "label"
-SWEEP_KEYS = ("name", "id", "base", "product", "zip", "max_N0", "fewer_trials", "figure")
-#: the keys of a sweep's ``fewer_trials`` rule
-FEWER_TRIALS_KEYS = ("N_above", "trials")
+#: the keys of a sweep that are mappings (the others: :class:`SweepKeys`)
+BLOCK_KEYS = ("base", "product", "zip", "fewer_trials", "figure")
 FIGURE_KEYS = ("x", "series", "panels")
 #: short prefixes of numeric axes in default ids (string axes show their value only)
 ID_PREFIX = {"D": "D", "ratio": "R", "m": "m", "N": "N", "N_min": "N", "phi": "phi",
@@ -162,6 +162,36 @@ def _figure(raw: dict, axes: tuple, where: str) -> tuple[str, tuple, tuple]:
     return x, series, panels
 
 
+@document
+@dataclass(frozen=True)
+class SweepKeys(Settings):
+    """The scalar keys of a sweep block."""
+
+    name: str = setting(help_text="names tables/sweep-<name>.* and figures/sweep-<name>.*",
+                        kind=str, pattern=ID_PATTERN)
+    id: str | None = setting(None, "id template of the points: {axis} fields (default "
+                                   "<name>-<axis><value>-...)", kind=str, optional=True)
+    max_N0: float | None = setting(None, "leave out points with round((R/a)^D) above this",
+                                   kind=float, low=1.0, low_open=False, optional=True)
+
+
+@document
+@dataclass(frozen=True)
+class FewerTrials(Settings):
+    """A sweep's ``fewer_trials``: points with more than N_above disks run at most ``trials``
+    trials (DT settings only; not with a trials axis)."""
+
+    section = "fewer_trials"
+
+    N_above: int = setting(help_text="points with more disks than this run fewer trials",
+                           kind=int, low=1)
+    trials: int = setting(help_text="the most trials of such a point", kind=int, low=1)
+
+
+#: every key of a sweep block
+SWEEP_KEYS = tuple(SweepKeys.keys()) + BLOCK_KEYS
+
+
 def _n0(case: dict):
     """N0 = round((R/a)^D) of a point that gives ratio and D, else None."""
     try:
@@ -174,18 +204,14 @@ def _fewer_trials(rule, where: str):
     """``fewer_trials: {N_above, trials}`` checked: (N_above, trials) or None."""
     if rule is None:
         return None
-    if not isinstance(rule, dict) or set(rule) != set(FEWER_TRIALS_KEYS):
+    if not isinstance(rule, dict):
         raise ConfigError(f"config: {where}: fewer_trials = {rule!r} must be a mapping with "
-                          f"the keys {list(FEWER_TRIALS_KEYS)}")
-    out = []
-    for key in FEWER_TRIALS_KEYS:
-        v = rule[key]
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not float(v).is_integer() \
-                or v < 1:
-            raise ConfigError(f"config: {where}: fewer_trials.{key} = {v!r} must be an "
-                              f"integer >= 1")
-        out.append(int(v))
-    return tuple(out)
+                          f"the keys {FewerTrials.keys()}")
+    try:
+        rule = FewerTrials.from_dict(rule)
+    except ConfigError as err:
+        raise ConfigError(f"config: {where}: {err}") from None
+    return int(rule.N_above), int(rule.trials)
 
 
 def expand(raw: dict) -> tuple[dict, list[tuple[tuple, dict]], list[tuple[tuple, str]]]:
@@ -203,13 +229,14 @@ def expand(raw: dict) -> tuple[dict, list[tuple[tuple, dict]], list[tuple[tuple,
     if not isinstance(raw, dict):
         raise ConfigError(f"config: a sweep must be a mapping, got {raw!r}")
     name = raw.get("name")
-    if not isinstance(name, str) or not re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9._-]*", name):
-        raise ConfigError(f"config: sweep name = {name!r} must match [A-Za-z0-9][A-Za-z0-9._-]* "
-                          f"(it names tables and figures)")
-    where = _where(name)
+    where = _where(name) if isinstance(name, str) else "a sweep"
     unknown = sorted(set(raw) - set(SWEEP_KEYS))
     if unknown:
         raise ConfigError(f"config: {where}: unknown keys {unknown}; allowed: {list(SWEEP_KEYS)}")
+    try:
+        keys = SweepKeys.from_dict({k: v for k, v in raw.items() if k not in BLOCK_KEYS})
+    except ConfigError as err:
+        raise ConfigError(f"config: {where}: {err}") from None
     base = raw.get("base")
     if not isinstance(base, dict) or "id" in base:
         raise ConfigError(f"config: {where}: base must be a mapping of case keys without id")
@@ -224,17 +251,12 @@ def expand(raw: dict) -> tuple[dict, list[tuple[tuple, dict]], list[tuple[tuple,
         raise ConfigError(f"config: {where}: zip lists must have equal lengths, got "
                           f"{ {k: len(v) for k, v in zipped.items()} }")
     axes = tuple(zipped) + tuple(product)
-    max_n0 = raw.get("max_N0")
-    if max_n0 is not None and (isinstance(max_n0, bool) or not isinstance(max_n0, (int, float))
-                               or not max_n0 >= 1):
-        raise ConfigError(f"config: {where}: max_N0 = {max_n0!r} must be a number >= 1")
+    max_n0 = keys.max_N0
     fewer = _fewer_trials(raw.get("fewer_trials"), where)
     if fewer is not None and "trials" in axes:
         raise ConfigError(f"config: {where}: fewer_trials and a trials axis exclude each other "
                           f"(give the trials in the axis)")
-    template = raw.get("id", _default_template(name, axes))
-    if not isinstance(template, str):
-        raise ConfigError(f"config: {where}: id must be a template string, got {template!r}")
+    template = keys.id if keys.id is not None else _default_template(name, axes)
     rows = list(zip(*zipped.values())) if zipped else [()]
     if len({tuple(map(value_text, r)) for r in rows}) != len(rows):
         raise ConfigError(f"config: {where}: zip lists the same row of values twice")

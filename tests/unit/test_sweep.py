@@ -154,9 +154,14 @@ def test_fewer_trials_caps_the_trials_of_points_above_n_and_refuses_a_bad_rule()
     s = scene(dict(raw, base=dict(raw["base"], trials=3)))
     assert {s.n_trials(cid) for cid in s.sweeps["s"].case_ids} == {3}
     for bad, message in [
-            ({"fewer_trials": {"N_above": 2000}}, r"sweep s: fewer_trials = .* must be a mapping"),
-            ({"fewer_trials": {"N_above": 2000, "trials": 0}}, r"fewer_trials.trials = 0 must"),
+            ({"fewer_trials": {"N_above": 2000}}, r"sweep s: fewer_trials.trials required"),
+            ({"fewer_trials": [2000, 5]}, r"sweep s: fewer_trials = .* must be a mapping"),
+            ({"fewer_trials": {"N_above": 2000, "trials": 0}},
+             r"fewer_trials.trials = 0 is outside the allowed range \[1"),
             ({"fewer_trials": {"N_above": 1.5, "trials": 5}}, r"fewer_trials.N_above = 1.5 must"),
+            ({"fewer_trials": {"N_above": 5, "trials": 5, "x": 1}}, r"unknown fewer_trials"),
+            ({"max_N0": 0.5}, r"sweep s: max_N0 = 0.5 is outside the allowed range \[1.0"),
+            ({"name": "s t"}, r"sweep s t: name = 's t' must match"),
             ({"product": {"ratio": [10], "trials": [5, 10]}}, r"sweep s: fewer_trials and a "
                                                                r"trials axis exclude each other")]:
         with pytest.raises(ConfigError, match=message):

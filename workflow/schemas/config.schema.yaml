@@ -183,6 +183,7 @@ properties:
       properties:
         id:
           type: string
+          pattern: ^[A-Za-z0-9][A-Za-z0-9._-]*$
           description: case id, used in paths
         protocol:
           enum:
@@ -637,6 +638,10 @@ properties:
         id:
           type: string
           description: 'id template of the points: {axis} fields (default <name>-<axis><value>-...)'
+        max_N0:
+          type: number
+          minimum: 1.0
+          description: leave out points with round((R/a)^D) above this
         base:
           type: object
           description: the keys every point shares (a case without id)
@@ -650,10 +655,6 @@ properties:
           type: object
           additionalProperties: *id002
           description: axes varied together (equal lengths), combined with the product axes
-        max_N0:
-          type: number
-          minimum: 1
-          description: leave out points with round((R/a)^D) above this
         fewer_trials:
           type: object
           additionalProperties: false
@@ -661,9 +662,11 @@ properties:
             N_above:
               type: integer
               minimum: 1
+              description: points with more disks than this run fewer trials
             trials:
               type: integer
               minimum: 1
+              description: the most trials of such a point
           required:
           - N_above
           - trials
