@@ -89,7 +89,7 @@ class CaseSettings(Settings):
                           high=MAX_TRIALS, case_level=True)
     pores: bool = setting(False, "run the pore analysis on the case", case_level=True)
     source: str | None = setting(None, "trim: the case whose packings are trimmed", kind=str,
-                                 optional=True, case_level=True)
+                                 pattern=ID_PATTERN, optional=True, case_level=True)
 
 
 @document

@@ -206,6 +206,7 @@ properties:
           description: run the pore analysis on the case
         source:
           type: string
+          pattern: ^[A-Za-z0-9][A-Za-z0-9._-]*$
           description: 'trim: the case whose packings are trimmed'
         D:
           type: number
