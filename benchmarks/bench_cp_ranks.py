@@ -18,12 +18,12 @@ from pathlib import Path
 
 import numpy as np
 
-from fracpack.cp.params import CPParams
 from fracpack.cp.render import LOG_NAME
 from fracpack.cp.run import run_cp
 from fracpack.disks import power_law_disks
 from fracpack.dt import place
 from fracpack.errors import CPError
+from fracpack.settings import CPParams
 
 OUT = Path(__file__).parent / "results" / "cp-ranks.md"
 CASES = ((19_960, 4), (124_750, 25))

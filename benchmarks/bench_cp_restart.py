@@ -18,12 +18,12 @@ from pathlib import Path
 
 import numpy as np
 
-from fracpack.cp.params import CPParams
 from fracpack.cp.render import LOG_NAME, RESTART_PREFIX
 from fracpack.cp.run import run_cp
 from fracpack.disks import power_law_disks
 from fracpack.dt import place
 from fracpack.errors import CPError
+from fracpack.settings import CPParams
 
 OUT = Path(__file__).parent / "results" / "cp-restart.md"
 N, M, PHI, STEPS, WRITE_EVERY = 125_000, 25, 0.85, 3000, 1000

@@ -88,7 +88,7 @@ def _run_pack_dt(args) -> int:
 
 
 def _run_pack_cp(args) -> int:
-    from .cp.params import CPParams
+    from .settings import CPParams
     from .errors import CPError
 
     try:
@@ -112,7 +112,7 @@ def _run_trim(args) -> int:
 
 
 def _add_packings(sub) -> None:
-    from .cp.params import CPParams
+    from .settings import CPParams
     from .packing import CP_PROTOCOLS
 
     pack = sub.add_parser("pack", help="make a packing (dt, cp, gap)",

@@ -29,22 +29,49 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from . import sweep as sweeps
-from .cp.params import CPParams
-from .disks import check_range, power_law_disks, resolve_counts
+from .disks import power_law_disks, resolve_counts
 from .errors import ConfigError
 from .packing import STORED_PROTOCOL
-from .settings import (MAX_TRIALS, DTSettings, ErosionSettings, FitSettings, GapSettings,
+from .settings import (ID_PATTERN, MAX_TRIALS, CPParams, DTSettings, ErosionSettings, FitSettings, GapSettings,
                        PoreSettings, ReportSettings, Settings, StructureSettings, TrimSettings,
                        document, setting)
 
+
+@dataclass(frozen=True)
+class ProtocolRule:
+    """What the case of one protocol takes and needs.
+
+    :data:`PROTOCOL_RULES` is the one statement of the protocol and boundary-condition
+    rules: :func:`read_scene` checks a case by it, and :func:`config_schema` writes it as
+    the schema's per-protocol ``allOf``.
+    """
+
+    #: the settings classes its keys feed: their case-level keys and blocks are the case's
+    #: keys, their required fields its required keys
+    settings: tuple
+    #: the boundary condition of its packings (None: the case's own ``bc``, either)
+    bc: str | None = None
+    #: :class:`CaseSettings` keys only this protocol takes, and those of them it needs
+    own: tuple = ()
+    needs: tuple = ()
+
+
 #: a case's protocol ids (what each stores in its packings: fracpack.packing.STORED_PROTOCOL)
 PROTOCOLS = tuple(STORED_PROTOCOL)
+#: the rules of each (tests/unit/test_scene.py: one for every id of PROTOCOLS)
+PROTOCOL_RULES = {
+    "dt": ProtocolRule((DTSettings,), own=("trials",)),
+    "trim": ProtocolRule((TrimSettings,), bc="zero", own=("source",), needs=("source",)),
+    "cp": ProtocolRule((DTSettings, CPParams), bc="periodic", own=("trials",)),
+    "dtcp": ProtocolRule((DTSettings, CPParams), bc="periodic", own=("trials",)),
+    "gap": ProtocolRule((GapSettings,), bc="zero"),
+}
 #: protocols whose packings are made by DT (CP and DT+CP: the DT start packing)
-DT_PROTOCOLS = ("dt", "cp", "dtcp")
-#: keys of a cp block that are scheduler hints, not CPParams: runtime (minutes), mem_mb
-CP_SCHEDULER = {"runtime": 60, "mem_mb": 2000}
+DT_PROTOCOLS = tuple(p for p, rule in PROTOCOL_RULES.items() if DTSettings in rule.settings)
+#: the forms in which a DT case gives its disk counts, exactly one of them
+#: (:func:`resolve_n_min` and :class:`~fracpack.settings.DTSettings` check them)
+COUNT_FORMS = (("N", "ratio"), ("N", "m"), ("N_min", "ratio"))
 TOP_KEYS = ("results", "cases", "sweeps", "structure", "pores", "cp", "report")
-ID_PATTERN = r"[A-Za-z0-9][A-Za-z0-9._-]*"
 
 
 @document
@@ -52,7 +79,8 @@ ID_PATTERN = r"[A-Za-z0-9][A-Za-z0-9._-]*"
 class CaseSettings(Settings):
     """The keys of a case that no stage's settings hold: its name, protocol and counts."""
 
-    id: str = setting(help_text="case id, used in paths", kind=str, case_level=True)
+    id: str = setting(help_text="case id, used in paths", kind=str, pattern=ID_PATTERN,
+                      case_level=True)
     protocol: str = setting(help_text="dt: random addition; trim: boundary-trimmed copy of "
                                       "another case; cp, dtcp: LAMMPS constant pressure; gap: "
                                       "Apollonian bearing", kind=str, choices=PROTOCOLS,
@@ -61,22 +89,44 @@ class CaseSettings(Settings):
                           high=MAX_TRIALS, case_level=True)
     pores: bool = setting(False, "run the pore analysis on the case", case_level=True)
     source: str | None = setting(None, "trim: the case whose packings are trimmed", kind=str,
-                                 optional=True, case_level=True)
-
-    def _check(self) -> None:
-        if not re.fullmatch(ID_PATTERN, self.id):
-            raise ConfigError(f"id = {self.id!r} must match {ID_PATTERN} (it names paths)")
+                                 pattern=ID_PATTERN, optional=True, case_level=True)
 
 
-#: the case keys each protocol takes, besides CaseSettings' and the structure keys
-PROTOCOL_KEYS = {
-    "dt": ("dt",) + tuple(DTSettings.keys(case_level=True)),
-    "cp": ("dt", "cp") + tuple(DTSettings.keys(case_level=True)),
-    "dtcp": ("dt", "cp") + tuple(DTSettings.keys(case_level=True)),
-    "trim": ("bc",) + tuple(TrimSettings.keys(case_level=True)),
-    "gap": ("bc", "gap") + tuple(GapSettings.keys(case_level=True)),
-}
-COMMON_KEYS = ("fit", "structure") + tuple(StructureSettings.keys(case_level=True))
+@document
+@dataclass(frozen=True)
+class CPScheduler(Settings):
+    """The keys of a cp block that are scheduler hints of a CP job, not :class:`CPParams`."""
+
+    section = "cp"
+
+    runtime: int = setting(60, "scheduler hint: minutes of one CP job", low=1, cli=False)
+    mem_mb: int = setting(2000, "scheduler hint: memory of one CP job (MB)", low=1, cli=False)
+
+
+#: the case keys of every protocol: CaseSettings' and the structure keys
+COMMON_KEYS = tuple(k for k in CaseSettings.keys()
+                    if not any(k in rule.own for rule in PROTOCOL_RULES.values())) \
+    + ("fit", "structure") + tuple(StructureSettings.keys(case_level=True))
+
+
+def protocol_keys(protocol: str) -> tuple:
+    """The case keys a protocol takes besides :data:`COMMON_KEYS` (by :data:`PROTOCOL_RULES`)."""
+    rule = PROTOCOL_RULES[protocol]
+    keys = list(rule.own) + (["bc"] if rule.bc else [])
+    for cls in rule.settings:
+        keys += cls.keys(case_level=True) + ([cls.section] if cls.keys(case_level=False) else [])
+    if DTSettings in rule.settings:
+        keys += [k for form in COUNT_FORMS for k in form]
+    return tuple(dict.fromkeys(keys))
+
+
+def protocol_needs(protocol: str) -> tuple:
+    """The case keys a protocol requires besides ``id``, ``protocol``, ``fit`` (and besides
+    its counts, :data:`COUNT_FORMS`)."""
+    rule = PROTOCOL_RULES[protocol]
+    counts = {k for form in COUNT_FORMS for k in form} if DTSettings in rule.settings else set()
+    return tuple(dict.fromkeys(list(rule.needs) + [
+        k for cls in rule.settings for k in cls.keys(case_level=True, required=True) if k not in counts]))
 
 
 @dataclass(frozen=True)
@@ -88,8 +138,8 @@ class Case:
     structure: StructureSettings
     dt: DTSettings | None = None
     cp: CPParams | None = None
-    cp_runtime: int = CP_SCHEDULER["runtime"]
-    cp_mem_mb: int = CP_SCHEDULER["mem_mb"]
+    cp_runtime: int = CPScheduler.runtime
+    cp_mem_mb: int = CPScheduler.mem_mb
     gap: GapSettings | None = None
     trim: TrimSettings | None = None
 
@@ -101,9 +151,9 @@ class Case:
     def protocol(self) -> str:
         return self.keys.protocol
 
-    def dt_for(self, trial) -> DTSettings:
-        """The DT settings of one trial."""
-        return dataclasses.replace(self.dt, trial=int(trial))
+    def dt_argv(self, trial) -> str:
+        """The ``fracpack pack dt`` options of one trial."""
+        return self.dt.to_argv(trial=int(trial))
 
 
 @dataclass(frozen=True)
@@ -129,7 +179,7 @@ class Scene:
     def bc(self, case_id: str) -> str:
         """The boundary condition of a case's packings (gap and trim ones are zero BC)."""
         case = self.cases[case_id]
-        return case.dt.bc if case.dt is not None else "zero"
+        return PROTOCOL_RULES[case.protocol].bc or case.dt.bc
 
     def pore_case_ids(self, *, listed: bool = False) -> list[str]:
         """The cases with pores; ``listed``: only those under ``cases`` (Table II and the
@@ -212,7 +262,7 @@ def _settings(cls, where: str, block: dict, case: dict | None = None, **given):
     if missing:
         raise ConfigError(f"config: {where}: {', '.join(missing)} required")
     try:
-        return cls(**cls.from_config_values(values), **given).validated()
+        return cls(**cls.from_config_values(values), **given)
     except ConfigError as err:
         raise ConfigError(f"config: {where}: {err}") from None
 
@@ -226,8 +276,8 @@ def resolve_n_min(raw: dict, where: str) -> dict:
     if "N" in raw or "m" in raw or "ratio" not in raw:
         raise ConfigError(f"config: {where}: N_min needs ratio (R/a) and neither N nor m")
     try:
-        D = check_range("D", raw.get("D"), 0.0, 2.0, high_open=False)
-        ratio = check_range("ratio", raw["ratio"], 1.0, math.inf, low_open=False)
+        D, ratio = raw.get("D"), raw["ratio"]
+        DTSettings.check_fields(D=D, ratio=ratio)      # the DT settings' rules, before N exists
         n_min = raw["N_min"]
         if isinstance(n_min, bool) or not float(n_min).is_integer() or n_min < 1:
             raise ConfigError(f"N_min = {n_min!r} must be an integer >= 1")
@@ -296,10 +346,11 @@ def _read_case(raw, config: dict) -> Case:
     where = f"case {keys.id}"
     if keys.protocol in DT_PROTOCOLS:
         raw = resolve_n_min(raw, where)
-    own = [k for k in CaseSettings.keys() if (k != "trials" or keys.protocol in DT_PROTOCOLS)
-           and (k != "source" or keys.protocol == "trim")]
-    _unknown(raw, own + list(COMMON_KEYS) + list(PROTOCOL_KEYS[keys.protocol]),
-             f"{where} (protocol {keys.protocol})")
+    _unknown(raw, COMMON_KEYS + protocol_keys(keys.protocol), f"{where} (protocol {keys.protocol})")
+    for key in PROTOCOL_RULES[keys.protocol].needs:
+        if raw.get(key) is None:
+            raise ConfigError(f"config: {where}: protocol {keys.protocol} needs {key} "
+                              f"({CaseSettings._field(key).metadata['help']})")
     fit = _settings(FitSettings, where, resolve_fit(_block(raw, "fit", where),
                                                     case_ratio(keys.protocol, raw), where))
     structure = _settings(StructureSettings, where,
@@ -310,35 +361,38 @@ def _read_case(raw, config: dict) -> Case:
     except ConfigError as err:
         raise ConfigError(f"config: {where}: {err}") from None
     out = {"keys": keys, "fit": fit, "structure": structure}
-    if keys.protocol in DT_PROTOCOLS:
+    rule = PROTOCOL_RULES[keys.protocol]
+    if DTSettings in rule.settings:
         out["dt"] = _settings(DTSettings, where, _block(raw, "dt", where), raw)
-    if keys.protocol in ("cp", "dtcp"):
-        block = {**_block(config, "cp", "cp"), **_block(raw, "cp", where)}
-        for key, default in CP_SCHEDULER.items():
-            out[f"cp_{key}"] = int(block.pop(key, default))
-        try:
-            out["cp"] = CPParams.from_dict(block)
-        except (ConfigError, TypeError) as err:
-            raise ConfigError(f"config: {where}: {err}") from None
-    if keys.protocol == "gap":
+    if CPParams in rule.settings:
+        out["cp"], hints = _cp_settings({**_block(config, "cp", "cp"),
+                                         **_block(raw, "cp", where)}, where)
+        out["cp_runtime"], out["cp_mem_mb"] = int(hints.runtime), int(hints.mem_mb)
+    if GapSettings in rule.settings:
         out["gap"] = _settings(GapSettings, where, _block(raw, "gap", where), raw)
-    if keys.protocol == "trim":
-        if keys.source is None:
-            raise ConfigError(f"config: {where}: protocol trim needs source (a case id)")
+    if TrimSettings in rule.settings:
         out["trim"] = _settings(TrimSettings, where, {}, raw)
     return Case(**out)
+
+
+def _cp_settings(block: dict, where: str) -> tuple:
+    """The :class:`CPParams` and the :class:`CPScheduler` hints of a cp block."""
+    hints = {k: v for k, v in block.items() if k in CPScheduler.keys()}
+    try:
+        return (CPParams.from_dict({k: v for k, v in block.items() if k not in hints}),
+                CPScheduler.from_dict(hints))
+    except (ConfigError, TypeError) as err:
+        raise ConfigError(f"config: {where}: {err}") from None
 
 
 def _check_protocol_rules(scene: Scene, raw_cases: dict) -> None:
     """Boundary conditions of the protocols, trim sources, and what a periodic grid allows."""
     for cid, case in scene.cases.items():
         where = f"config: case {cid}"
-        bc = raw_cases[cid].get("bc")
-        if case.protocol in ("cp", "dtcp") and bc != "periodic":
-            raise ConfigError(f"{where}: bc = {bc!r}; protocol {case.protocol} runs in a periodic "
-                              f"box, bc must be 'periodic'")
-        if case.protocol in ("gap", "trim") and bc not in (None, "zero"):
-            raise ConfigError(f"{where}: bc = {bc!r}; {case.protocol} packings are zero BC")
+        bc, rule = raw_cases[cid].get("bc"), PROTOCOL_RULES[case.protocol]
+        if rule.bc is not None and bc not in (None, rule.bc):
+            raise ConfigError(f"{where}: bc = {bc!r}; protocol {case.protocol} makes {rule.bc} BC "
+                              f"packings, bc must be {rule.bc!r}")
         if case.protocol == "trim":
             seen, source = {cid}, case.keys.source
             while True:
@@ -405,11 +459,7 @@ def read_scene(config: dict, *, default_results: str = "results") -> Scene:
         if cid not in cases:
             raise ConfigError(f"config: report.packing_figures: {cid!r} is not a case id")
     if "cp" in config:   # checked even where no case uses it: a typo must not wait
-        try:
-            CPParams.from_dict({k: v for k, v in _block(config, "cp", "cp").items()
-                                if k not in CP_SCHEDULER})
-        except (ConfigError, TypeError) as err:
-            raise ConfigError(f"config: cp: {err}") from None
+        _cp_settings(_block(config, "cp", "cp"), "cp")
     scene = Scene(results=results, cases=cases, pores=pores, erosion=erosion, report=report,
                   listed=listed, sweeps=sweep_map)
     _check_protocol_rules(scene, {c["id"]: c for c in raw})
@@ -418,7 +468,8 @@ def read_scene(config: dict, *, default_results: str = "results") -> Scene:
 
 def _same_case_key(case: Case) -> str:
     """What makes two cases the same computation: everything but the id."""
-    return repr(dataclasses.replace(case, keys=dataclasses.replace(case.keys, id="")))
+    keys = {k: v for k, v in dataclasses.asdict(case.keys).items() if k != "id"}
+    return repr((dataclasses.replace(case, keys=None), keys))
 
 
 def _read_sweeps(raw_sweeps, config: dict, cases: dict, raw_cases: list):
@@ -487,27 +538,42 @@ def sweep_schema() -> dict:
             "description": "axis (a case key, dotted for a block: dt.placement) -> values"}
     names = {"oneOf": [{"type": "string"}, {"type": "array", "items": {"type": "string"}}]}
     return _object(
-        {"name": {"type": "string", "pattern": f"^{ID_PATTERN}$",
-                  "description": "names tables/sweep-<name>.* and figures/sweep-<name>.*"},
-         "id": {"type": "string", "description": "id template of the points: {axis} fields "
-                                                 "(default <name>-<axis><value>-...)"},
+        {**sweeps.SweepKeys.schema_properties(),
          "base": {"type": "object", "description": "the keys every point shares (a case "
                                                    "without id)"},
          "product": {**axes, "description": "axes whose every combination is a point"},
          "zip": {**axes, "description": "axes varied together (equal lengths), combined "
                                         "with the product axes"},
-         "max_N0": {"type": "number", "minimum": 1,
-                    "description": "leave out points with round((R/a)^D) above this"},
-         "fewer_trials": _object(
-             {k: {"type": "integer", "minimum": 1} for k in sweeps.FEWER_TRIALS_KEYS},
-             required=list(sweeps.FEWER_TRIALS_KEYS),
-             description="points with more than N_above disks run at most this many trials "
-                         "(DT settings only; not with a trials axis)"),
+         "fewer_trials": _object(sweeps.FewerTrials.schema_properties(),
+                                 required=sweeps.FewerTrials.keys(required=True),
+                                 description="points with more than N_above disks run at most "
+                                             "this many trials (DT settings only; not with a "
+                                             "trials axis)"),
          "figure": _object({"x": {"type": "string"}, "series": names, "panels": names},
                            description="axes of the sweep figure (defaults: ratio or phi on "
                                        "x, panels by bc, placement or protocol)")},
         required=["name", "base"],
         description="a sweep: points expanded into cases (fracpack.sweep)")
+
+
+def protocol_schema() -> list:
+    """:data:`PROTOCOL_RULES` as the case schema's ``allOf``: per protocol, the keys it needs
+    (its counts in one of :data:`COUNT_FORMS`), its packings' bc, the keys it does not take."""
+    every = set(k for p in PROTOCOL_RULES for k in protocol_keys(p))
+    out = []
+    for protocol, rule in PROTOCOL_RULES.items():
+        then = {"required": list(protocol_needs(protocol))}
+        if DTSettings in rule.settings:
+            counts = sorted({k for form in COUNT_FORMS for k in form})
+            then["oneOf"] = [{"required": list(form), "not": {"anyOf": [
+                {"required": [k]} for k in counts if k not in form]}} for form in COUNT_FORMS]
+        if rule.bc is not None:
+            then["properties"] = {"bc": {"const": rule.bc}}
+        others = sorted(every - set(protocol_keys(protocol)))
+        if others:
+            then["not"] = {"anyOf": [{"required": [k]} for k in others]}
+        out.append({"if": {"properties": {"protocol": {"const": protocol}}}, "then": then})
+    return out
 
 
 def config_schema() -> dict:
@@ -516,12 +582,8 @@ def config_schema() -> dict:
     workflow/schemas/config.schema.yaml is this, written by ``python -m fracpack.scene``;
     the schema repeats what :func:`read_scene` checks, for editors and for ``validate``.
     """
-    cp = _object({**CPParams.schema_properties(),
-                  "runtime": {"type": "integer", "minimum": 1, "default": CP_SCHEDULER["runtime"],
-                              "description": "scheduler hint: minutes of one CP job"},
-                  "mem_mb": {"type": "integer", "minimum": 1, "default": CP_SCHEDULER["mem_mb"],
-                             "description": "scheduler hint: memory of one CP job (MB)"}},
-                 description="fracpack.cp.CPParams and the scheduler hints; a case's cp block "
+    cp = _object({**CPParams.schema_properties(), **CPScheduler.schema_properties()},
+                 description="fracpack.settings.CPParams and the scheduler hints; a case's cp block "
                              "overrides the top-level one")
     pair = {"type": "array", "minItems": 2, "maxItems": 2, "items": {"type": "number"}}
     fit = _object(
@@ -547,19 +609,7 @@ def config_schema() -> dict:
          "gap": _object(_block_properties(GapSettings),
                         description="gap window (strip units) and truncation")},
         required=["id", "protocol", "fit"],
-        allOf=[{"if": {"properties": {"protocol": {"enum": list(DT_PROTOCOLS)}}},
-                "then": {"required": ["D", "bc", "phi"],
-                         "oneOf": [{"required": ["N"], "oneOf": [{"required": ["ratio"]},
-                                                                 {"required": ["m"]}]},
-                                   {"required": ["N_min", "ratio"]}]}},
-               {"if": {"properties": {"protocol": {"enum": ["cp", "dtcp"]}}},
-                "then": {"properties": {"bc": {"const": "periodic"}}}},
-               {"if": {"properties": {"protocol": {"enum": ["gap", "trim"]}}},
-                "then": {"properties": {"bc": {"const": "zero"}}}},
-               {"if": {"properties": {"protocol": {"const": "trim"}}},
-                "then": {"required": ["source"]}},
-               {"if": {"properties": {"protocol": {"const": "gap"}}},
-                "then": {"required": ["ratio"]}}])
+        allOf=protocol_schema())
     pores = _object({**PoreSettings.schema_properties(),
                      "erosion": _object(ErosionSettings.schema_properties(),
                                         description="the erosion picture")},

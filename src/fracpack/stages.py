@@ -89,11 +89,9 @@ def pack_dt(settings: DTSettings, out, *, gsd: Path | None = None,
     from .dt.place import check_memory
     from .dt.trim import trim as trim_packing
 
-    s = settings.validated()
-    if trim is not None:
-        trim.validated()
-        if s.bc != "zero":
-            raise ConfigError("trim applies to bc = zero only")
+    s = settings
+    if trim is not None and s.bc != "zero":
+        raise ConfigError("trim applies to bc = zero only")
     check_outputs({}, packing_outputs(out, gsd))
     check_memory(s.N)  # before the disk set itself is allocated
     disks = power_law_disks(s.D, s.N, s.phi, m=s.m, ratio=s.ratio)
@@ -122,7 +120,7 @@ def pack_cp(start, out, params, *, protocol: str = "cp", workdir=None, gsd: Path
     Reads the start packing ``start`` (packing.h5 of a periodic packing, e.g. from
     ``fracpack pack dt``), runs :func:`fracpack.cp.run.run_cp` in ``workdir`` (default
     :func:`cp_workdir` of ``out``) and writes the packing to ``out`` and, if ``gsd``, its
-    GSD copy. ``params`` is a :class:`fracpack.cp.params.CPParams`; ``protocol`` one of
+    GSD copy. ``params`` is a :class:`fracpack.settings.CPParams`; ``protocol`` one of
     :data:`fracpack.packing.CP_PROTOCOLS`. ``keep_state`` keeps the LAMMPS data file and
     final dump (large) after a successful run.
 
@@ -139,7 +137,6 @@ def pack_cp(start, out, params, *, protocol: str = "cp", workdir=None, gsd: Path
     if workdir_path.exists() and not workdir_path.is_dir():
         raise UnsafeOutput(f"--workdir {workdir_path} exists and is not a directory")
     check_outputs({"--from": start}, packing_outputs(out, gsd))
-    params = params.validated()
     if protocol not in CP_PROTOCOLS:
         raise ConfigError(f"protocol = {protocol!r} is not allowed; choose one of {CP_PROTOCOLS}")
     start_path = Path(start)
@@ -162,7 +159,7 @@ def pack_gap(settings: GapSettings, out, *, gsd: Path | None = None,
     """The windowed space-filling bearing (docs/methods.md section 4)."""
     from . import gap
 
-    s = settings.validated()
+    s = settings
     check_outputs({}, packing_outputs(out, gsd))
     packing = gap.gap_packing(s.ratio, s.n1, s.n2, s.window(), progress=progress)
     write_packing(packing, out, gsd)
@@ -173,7 +170,6 @@ def trim(packing_path, out, settings: TrimSettings, *, gsd: Path | None = None) 
     """The boundary-trimmed copy of a zero-BC packing (docs/methods.md section 2)."""
     from .dt.trim import trim as trim_packing
 
-    settings.validated()
     check_outputs({"packing": packing_path}, packing_outputs(out, gsd))
     packing = trim_packing(layouts.read_packing(packing_path), settings.trim)
     write_packing(packing, out, gsd)
@@ -187,7 +183,7 @@ def structure(packing_path, out, settings: StructureSettings, *, threads: int = 
     """S(q), smoothed S(q) and M(r) of one packing (docs/methods.md section 5); the curves' attrs."""
     from . import structure as st
 
-    s = settings.validated()
+    s = settings
     qR = st.log_grid(s.qR_min, s.qR_max, s.nq)
     rR = st.log_grid(s.rR_min, s.rR_max, s.nr)
     use_threads(threads)
@@ -225,7 +221,6 @@ def average(curve_paths, out, fit: FitSettings, *, case: str | None = None) -> d
     """
     from .structure import average_trials
 
-    fit.validated()
     check_outputs({"curves": list(curve_paths)}, {"--out": out})
     trials = [layouts.read_h5(c, layouts.CURVES) for c in curve_paths]
     data = average_trials([d for d, _ in trials])
@@ -343,7 +338,7 @@ def pores(packing_path, out, settings: PoreSettings, *, threads: int | None = No
     """The pores of one packing and their parameters (docs/methods.md section 6); the attrs."""
     from . import pores as pr
 
-    s = settings.validated()
+    s = settings
     use_threads(threads)
     check_outputs({"packing": packing_path}, {"--out": out})
     packing = layouts.read_packing(packing_path)
@@ -464,7 +459,7 @@ def figure_erosion(packing_path, outs, erosion: ErosionSettings, *,
     from . import plots_pores
     from . import pores as pr
 
-    e = erosion.validated()
+    e = erosion
     PoreSettings.check_fields(neighbourhood=neighbourhood, count=count)
     check_outputs({"packing": packing_path}, {"--out": list(outs)})
     packing = layouts.read_packing(packing_path)

@@ -8,13 +8,13 @@ import pytest
 
 from fracpack import stages
 from fracpack.cp import checks, parse, process, render, restart
-from fracpack.cp.params import CPParams
 from fracpack.cp.run import run_cp
 from fracpack.disks import power_law_disks
 from fracpack.errors import ConfigError, CPError
 from fracpack.io.gsd import gsd_beside
 from fracpack.io.layouts import read_packing, write_packing
 from fracpack.packing import Packing
+from fracpack.settings import CPParams
 
 # LAMMPS is a pinned dependency (envs/requirements.txt): a missing one fails these tests
 # rather than skipping them.
@@ -399,7 +399,7 @@ def test_restarts_of_another_run_are_not_resumed(tmp_path, caplog):
 
 def test_restart_every_must_divide_into_checks():
     with pytest.raises(ConfigError, match="cp.restart_every = 1500 must be 0 or a multiple"):
-        CPParams(restart_every=1500).validated()
+        CPParams(restart_every=1500)
 
 
 def test_two_mpi_ranks_give_a_valid_packing(tmp_path):

@@ -17,10 +17,8 @@ GROUND = {"errors", "packing", "geometry"}
 #: what no science module may import (they take arrays and plain arguments)
 UPPER = {"settings", "scene", "sweep", "io", "stages", "cli", "tables", "plots", "plots_pores",
          "plots_sweep"}
-#: the science modules of this rule, and the one known exception: CPParams is a settings
-#: class (fracpack.settings' framework) until the config layer gives it its own home
+#: the science modules of this rule (CPParams is a settings class: fracpack.settings)
 SCIENCE = ["disks", "gap", "dt", "cp"]
-EXCEPTIONS = {("cp.params", "settings")}
 
 
 def _modules():
@@ -70,7 +68,7 @@ def test_the_ground_floor_imports_only_itself(name):
 
 @pytest.mark.parametrize("name", sorted(m for m in MODULES if _top(m) in SCIENCE))
 def test_science_modules_import_no_settings_files_or_cli(name):
-    upper = {m for m in MODULES[name] if _top(m) in UPPER and (name, _top(m)) not in EXCEPTIONS}
+    upper = {m for m in MODULES[name] if _top(m) in UPPER}
     assert not upper, f"fracpack.{name} imports {sorted(upper)}"
 
 

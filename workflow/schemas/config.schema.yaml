@@ -66,63 +66,85 @@ $defs:
     properties:
       pressure:
         type: number
+        exclusiveMinimum: 0.0
+        maximum: 0.01
         default: 0.0001
         description: 'target pressure p_a (kn/a); docs/methods.md: 1e-4'
       dt_fraction:
         type: number
+        exclusiveMinimum: 0.0
+        maximum: 0.1837762984739307
         default: 0.04
-        description: timestep in units of t_c = pi sqrt(m_min/kn), in (0, 0.1838]
+        description: timestep in units of t_c = pi sqrt(m_min/kn)
       pdamp:
         type: number
+        exclusiveMinimum: 0.0
         default: 5.0
         description: barostat damping time (LAMMPS time); only pdamp*modulus matters
       modulus:
         type: number
+        exclusiveMinimum: 0.0
         default: 1.0
         description: barostat bulk modulus (kn/a); only pdamp*modulus matters
       ke_threshold:
         type: number
+        exclusiveMinimum: 0.0
         default: 1.0e-09
         description: stop when the mean kinetic energy per disk is below this (kn a^2)
       pressure_tol:
         type: number
+        exclusiveMinimum: 0.0
+        exclusiveMaximum: 0.5
         default: 0.005
         description: stop when |P/p_a - 1| is below this
       stop_on:
-        type: string
+        enum:
+        - all
+        - contacts
         default: all
-        description: 'disks whose kinetic energy the stop criterion averages: all | contacts (disks with
-          a contact)'
+        description: 'disks whose kinetic energy the stop criterion averages: all, or contacts (disks
+          with a contact)'
       check_every:
         type: integer
+        minimum: 1
         default: 1000
         description: steps between evaluations of the stop criterion and rows of the thermo table
       max_steps:
         type: integer
+        minimum: 1
         default: 10000000
         description: hard cap on the steps; reaching it is an error
       neighbor:
-        type: string
+        enum:
+        - multi
+        - bin
         default: multi
-        description: 'LAMMPS neighbour-list style: multi | bin'
+        description: LAMMPS neighbour-list style
       skin:
         type: number
+        exclusiveMinimum: 0.0
+        maximum: 10.0
         default: 0.5
         description: neighbour skin (a)
       collection_ratio:
         type: number
+        exclusiveMinimum: 1.0
         default: 2.0
         description: 'multi: ratio of the upper diameter bounds of consecutive size collections'
       max_overlap:
         type: number
+        exclusiveMinimum: 0.0
+        maximum: 1.0
         default: 0.05
         description: largest allowed overlap r_i + r_j - d_ij of the final state (a)
       threads:
         type: integer
+        minimum: 1
         default: 1
         description: OpenMP threads of LAMMPS (-sf omp); 1 runs the plain styles
       ranks:
         type: integer
+        minimum: 1
         default: 1
         description: MPI ranks of LAMMPS; more than one runs it on this node under the mpiexec of the
           mpich package (or under `launcher`)
@@ -133,6 +155,7 @@ $defs:
           empty: mpiexec -launcher fork -n {ranks} when ranks > 1'
       restart_every:
         type: integer
+        minimum: 0
         default: 20000
         description: 'steps between LAMMPS restart files (a multiple of check_every; 0: none); an interrupted
           run resumes from the newest complete one'
@@ -146,7 +169,7 @@ $defs:
         minimum: 1
         default: 2000
         description: 'scheduler hint: memory of one CP job (MB)'
-    description: fracpack.cp.CPParams and the scheduler hints; a case's cp block overrides the top-level
+    description: fracpack.settings.CPParams and the scheduler hints; a case's cp block overrides the top-level
       one
 properties:
   results:
@@ -160,6 +183,7 @@ properties:
       properties:
         id:
           type: string
+          pattern: ^[A-Za-z0-9][A-Za-z0-9._-]*$
           description: case id, used in paths
         protocol:
           enum:
@@ -182,6 +206,7 @@ properties:
           description: run the pore analysis on the case
         source:
           type: string
+          pattern: ^[A-Za-z0-9][A-Za-z0-9._-]*$
           description: 'trim: the case whose packings are trimmed'
         D:
           type: number
@@ -389,10 +414,7 @@ properties:
       - if:
           properties:
             protocol:
-              enum:
-              - dt
-              - cp
-              - dtcp
+              const: dt
         then:
           required:
           - D
@@ -401,34 +423,41 @@ properties:
           oneOf:
           - required:
             - N
-            oneOf:
-            - required:
-              - ratio
-            - required:
-              - m
+            - ratio
+            not:
+              anyOf:
+              - required:
+                - N_min
+              - required:
+                - m
+          - required:
+            - N
+            - m
+            not:
+              anyOf:
+              - required:
+                - N_min
+              - required:
+                - ratio
           - required:
             - N_min
             - ratio
-      - if:
-          properties:
-            protocol:
-              enum:
+            not:
+              anyOf:
+              - required:
+                - N
+              - required:
+                - m
+          not:
+            anyOf:
+            - required:
               - cp
-              - dtcp
-        then:
-          properties:
-            bc:
-              const: periodic
-      - if:
-          properties:
-            protocol:
-              enum:
+            - required:
               - gap
+            - required:
+              - source
+            - required:
               - trim
-        then:
-          properties:
-            bc:
-              const: zero
       - if:
           properties:
             protocol:
@@ -436,6 +465,131 @@ properties:
         then:
           required:
           - source
+          properties:
+            bc:
+              const: zero
+          not:
+            anyOf:
+            - required:
+              - D
+            - required:
+              - N
+            - required:
+              - N_min
+            - required:
+              - cp
+            - required:
+              - dt
+            - required:
+              - gap
+            - required:
+              - m
+            - required:
+              - phi
+            - required:
+              - phi_policy
+            - required:
+              - ratio
+            - required:
+              - seed
+            - required:
+              - trials
+      - if:
+          properties:
+            protocol:
+              const: cp
+        then:
+          required:
+          - D
+          - bc
+          - phi
+          oneOf:
+          - required:
+            - N
+            - ratio
+            not:
+              anyOf:
+              - required:
+                - N_min
+              - required:
+                - m
+          - required:
+            - N
+            - m
+            not:
+              anyOf:
+              - required:
+                - N_min
+              - required:
+                - ratio
+          - required:
+            - N_min
+            - ratio
+            not:
+              anyOf:
+              - required:
+                - N
+              - required:
+                - m
+          properties:
+            bc:
+              const: periodic
+          not:
+            anyOf:
+            - required:
+              - gap
+            - required:
+              - source
+            - required:
+              - trim
+      - if:
+          properties:
+            protocol:
+              const: dtcp
+        then:
+          required:
+          - D
+          - bc
+          - phi
+          oneOf:
+          - required:
+            - N
+            - ratio
+            not:
+              anyOf:
+              - required:
+                - N_min
+              - required:
+                - m
+          - required:
+            - N
+            - m
+            not:
+              anyOf:
+              - required:
+                - N_min
+              - required:
+                - ratio
+          - required:
+            - N_min
+            - ratio
+            not:
+              anyOf:
+              - required:
+                - N
+              - required:
+                - m
+          properties:
+            bc:
+              const: periodic
+          not:
+            anyOf:
+            - required:
+              - gap
+            - required:
+              - source
+            - required:
+              - trim
       - if:
           properties:
             protocol:
@@ -443,6 +597,35 @@ properties:
         then:
           required:
           - ratio
+          properties:
+            bc:
+              const: zero
+          not:
+            anyOf:
+            - required:
+              - D
+            - required:
+              - N
+            - required:
+              - N_min
+            - required:
+              - cp
+            - required:
+              - dt
+            - required:
+              - m
+            - required:
+              - phi
+            - required:
+              - phi_policy
+            - required:
+              - seed
+            - required:
+              - source
+            - required:
+              - trials
+            - required:
+              - trim
   sweeps:
     type: array
     items:
@@ -456,6 +639,10 @@ properties:
         id:
           type: string
           description: 'id template of the points: {axis} fields (default <name>-<axis><value>-...)'
+        max_N0:
+          type: number
+          minimum: 1.0
+          description: leave out points with round((R/a)^D) above this
         base:
           type: object
           description: the keys every point shares (a case without id)
@@ -469,10 +656,6 @@ properties:
           type: object
           additionalProperties: *id002
           description: axes varied together (equal lengths), combined with the product axes
-        max_N0:
-          type: number
-          minimum: 1
-          description: leave out points with round((R/a)^D) above this
         fewer_trials:
           type: object
           additionalProperties: false
@@ -480,9 +663,11 @@ properties:
             N_above:
               type: integer
               minimum: 1
+              description: points with more disks than this run fewer trials
             trials:
               type: integer
               minimum: 1
+              description: the most trials of such a point
           required:
           - N_above
           - trials

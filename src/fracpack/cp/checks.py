@@ -15,7 +15,6 @@ import numpy as np
 from ..errors import ConfigError, CPError
 from ..geometry import contact_pairs
 from ..packing import Packing
-from .params import CPParams
 from .parse import read_dump
 from .render import GAMMA_N, KN
 
@@ -41,7 +40,7 @@ def check_start(start: Packing) -> None:
                           "use more disks for this size ratio")
 
 
-def read_final_state(dump: Path, rad_a: np.ndarray, params: CPParams, logpath: Path):
+def read_final_state(dump: Path, rad_a: np.ndarray, params, logpath: Path):
     """Read the final dump, check it, rescale to the unit square."""
     try:
         step, box, cols = read_dump(dump)

@@ -21,7 +21,6 @@ from pathlib import Path
 from tqdm import tqdm
 
 from ..errors import ConfigError, CPError, CPInterrupted
-from .params import CPParams
 from .parse import read_thermo
 from .render import INPUT_NAME, LOG_NAME, THERMO_NAME
 from .restart import prune_restarts
@@ -29,7 +28,7 @@ from .restart import prune_restarts
 PR_SET_PDEATHSIG = 1   # prctl option (linux/prctl.h)
 
 
-def lammps_command(params: CPParams) -> tuple[list[str], dict]:
+def lammps_command(params) -> tuple[list[str], dict]:
     """argv and environment of the LAMMPS run.
 
     The executable is ``$FRACPACK_LMP`` if set, else the console of the PyPI ``lammps``

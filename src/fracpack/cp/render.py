@@ -11,7 +11,6 @@ from importlib import resources
 
 import numpy as np
 
-from .params import CPParams
 
 #: the contact model of docs/methods.md section 3, fixed: kn, gamma_n
 KN = 1.0
@@ -63,12 +62,12 @@ def _template() -> str:
     return resources.files("fracpack.cp").joinpath("cp.lammps.in").read_text()
 
 
-def render_input(params: CPParams, ratio: float, *, restart_file: str | None = None) -> str:
+def render_input(params, ratio: float, *, restart_file: str | None = None) -> str:
     """The LAMMPS input of one run: the template with ``params`` filled in.
 
     Parameters
     ----------
-    params : CPParams
+    params : fracpack.settings.CPParams
     ratio : float
         R/a of the disk set (sets the ``multi`` collections).
     restart_file : str, optional

@@ -16,7 +16,6 @@ import numpy as np
 from ..errors import CPError, CPInterrupted
 from ..packing import CP_PROTOCOLS, Packing
 from .checks import check_start, read_final_state
-from .params import CPParams
 from .parse import read_thermo
 from .process import lammps_command, run_lammps
 from .render import DATA_NAME, DUMP_NAME, INPUT_NAME, LOG_NAME, THERMO_NAME, data_text, render_input
@@ -50,7 +49,7 @@ class CPResult:
     wall_seconds: float
 
 
-def run_cp(start: Packing, params: CPParams, workdir, *, protocol: str = "cp",
+def run_cp(start: Packing, params, workdir, *, protocol: str = "cp",
            progress: bool = False) -> CPResult:
     """Compress a periodic start packing to the pressure ``params.pressure`` in LAMMPS.
 
@@ -58,7 +57,7 @@ def run_cp(start: Packing, params: CPParams, workdir, *, protocol: str = "cp",
     ----------
     start : Packing
         Periodic packing on the unit square (radii in box units).
-    params : CPParams
+    params : fracpack.settings.CPParams
     workdir : path
         Directory for the rendered input, data file, log, thermo table and dump.
     protocol : {"cp", "dt+cp"}
@@ -74,7 +73,7 @@ def run_cp(start: Packing, params: CPParams, workdir, *, protocol: str = "cp",
     ------
     ConfigError
         A start packing CP cannot use, or a LAMMPS command that cannot run (nothing is
-        run). The parameters are checked where they are made (``CPParams.validated``).
+        run). The parameters were checked when the CPParams were built.
     CPError
         LAMMPS failed, did not meet the stop criterion within ``max_steps``,
         or left a final state with NaN, missing disks or overlaps above
