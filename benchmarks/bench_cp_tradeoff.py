@@ -36,16 +36,21 @@ import resource
 import subprocess
 import sys
 import time
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
-from fracpack.cp import (CPError, CPInterrupted, CPParams, DATA_NAME, INPUT_NAME, LOG_NAME, THERMO_NAME,
-                         _run_lammps, _truncate_thermo, data_text, granular_pressure,
-                         lammps_command, read_dump, read_thermo, render_input, restart_files)
+from fracpack.cp.checks import granular_pressure
+from fracpack.cp.parse import read_dump, read_thermo
+from fracpack.cp.process import lammps_command, run_lammps
+from fracpack.cp.render import (DATA_NAME, INPUT_NAME, LOG_NAME, THERMO_NAME, data_text,
+                                render_input)
+from fracpack.cp.restart import restart_files, truncate_thermo
+from fracpack.errors import CPError, CPInterrupted
 from fracpack.geometry import contact_pairs
-from fracpack.io import Packing, read_packing, write_packing
+from fracpack.io.layouts import read_packing, write_packing
+from fracpack.packing import Packing
+from fracpack.settings import CPParams
 
 #: kinetic-energy thresholds (kn a^2 per disk) at which each trajectory leaves a snapshot
 THRESHOLDS = (1e-6, 1e-7, 1e-8, 1e-9)
@@ -155,7 +160,7 @@ def run_one(runs: Path, case: str, k: int, run: str) -> None:
     if state.get("finished"):
         return
     start = read_packing(start_file(runs, case, k))
-    params = replace(CPParams(), restart_every=RESTART_EVERY, **RUNS[run]).validated()
+    params = CPParams(restart_every=RESTART_EVERY, **RUNS[run])
     rad = np.asarray(start.radii)
     a = float(rad.min())
     ratio = float(rad.max() / a)
@@ -169,7 +174,7 @@ def run_one(runs: Path, case: str, k: int, run: str) -> None:
     restarts = restart_files(wd) if state.get("fingerprint") else []
     if restarts:
         step0, restart = restarts[0]
-        _truncate_thermo(wd / THERMO_NAME, step0)
+        truncate_thermo(wd / THERMO_NAME, step0)
         text = render_input(params, ratio, restart_file=restart.name)
         print(f"{case} start {k} {run}: resuming from step {step0}", flush=True)
     else:
@@ -206,7 +211,7 @@ def run_one(runs: Path, case: str, k: int, run: str) -> None:
         state_path.write_text(json.dumps(state, indent=1))
 
     try:
-        _run_lammps(cmd, env, wd, params.max_steps, progress=False)
+        run_lammps(cmd, env, wd, params.max_steps, progress=False)
     except CPInterrupted:        # SIGTERM: resumable; its CPU time counts
         record()
         raise
