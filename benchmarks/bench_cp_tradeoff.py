@@ -167,9 +167,13 @@ def run_one(runs: Path, case: str, k: int, run: str) -> None:
     wd.mkdir(parents=True, exist_ok=True)
     data = data_text(np.mod(start.positions, 1.0) / a, rad / a, 1.0 / a)
     fresh = render_input(params, ratio)
-    fingerprint = hashlib.sha256((fresh + data).encode()).hexdigest()
-    if state.get("fingerprint") not in (None, fingerprint):
+    # the start and the run's settings (not the rendered text, which a new CPParams field
+    # changes without changing the physics of these runs)
+    fingerprint = hashlib.sha256((data + json.dumps([RUNS[run], RESTART_EVERY], sort_keys=True)
+                                  ).encode()).hexdigest()
+    if state.get("fingerprint") and state.get("key", fingerprint) != fingerprint:
         raise SystemExit(f"{wd}: made with other settings or another start; remove it")
+    state["key"] = fingerprint
     done = {p.name for p in wd.glob("snap-*.dump")}
     restarts = restart_files(wd) if state.get("fingerprint") else []
     if restarts:
@@ -184,7 +188,7 @@ def run_one(runs: Path, case: str, k: int, run: str) -> None:
         done = set()
         (wd / DATA_NAME).write_text(data)
         text = fresh
-        state = {"segments": [], "fingerprint": fingerprint}
+        state = {"segments": [], "fingerprint": fingerprint, "key": fingerprint}
         state_path.write_text(json.dumps(state))
         print(f"{case} start {k} {run}: starting", flush=True)
     (wd / INPUT_NAME).write_text(snapshot_input(text, params, done))

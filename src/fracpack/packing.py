@@ -64,10 +64,37 @@ class Packing:
         return float(np.pi * np.sum(self.radii**2))
 
 
+def overlap_bounds(r_i, r_j, a: float, max_overlap: float, fraction: float) -> np.ndarray:
+    """The largest overlap r_i + r_j - d_ij each soft (CP) pair may have, box units.
+
+    A pair passes within ``max_overlap`` smallest radii ``a`` (the absolute bound, what
+    matters for small disks) or within ``fraction`` of its smaller radius (the relative
+    bound: a Hookean contact pressed at p_a overlaps by about p_a r / kn, so two giants
+    overlap far more than two small disks at the same pressure; docs/methods.md section 3).
+
+    Parameters
+    ----------
+    r_i, r_j : ndarray, shape (P,)
+        Radii of the pairs' disks, box units.
+    a : float
+        Smallest radius of the packing, box units.
+    max_overlap : float
+        Absolute bound, in units of ``a``.
+    fraction : float
+        Relative bound, a fraction of the pair's smaller radius.
+
+    Returns
+    -------
+    ndarray, shape (P,)
+    """
+    return np.maximum(max_overlap * a, fraction * np.minimum(r_i, r_j))
+
+
 def check_packing(packing: Packing) -> None:
     """Refuse a packing that no stage can use: no disks, positions outside [0, 1), N that
     disagrees with the data, phi > 1, overlaps above the tolerance (:data:`HARD_OVERLAP`,
-    or ``cp_max_overlap`` for CP packings).
+    or for CP packings the pair bound :func:`overlap_bounds` of the ``cp_max_overlap`` and
+    ``cp_max_overlap_fraction`` they were made with).
 
     The overlap search is :func:`fracpack.geometry.contact_pairs` (about 4 phi N pair
     candidates, linear in N).
@@ -97,11 +124,19 @@ def check_packing(packing: Packing) -> None:
     if len(gap):
         rmin = float(radii.min())
         soft = str(a.get("protocol")) in CP_PROTOCOLS
-        bound = float(a.get("cp_max_overlap", 1.0)) * (1 + 1e-9) if soft else HARD_OVERLAP
-        why = "the cp_max_overlap it was made with" if soft else "hard disks: rounding only"
-        worst = int(np.argmin(gap))
-        if -gap[worst] > bound * rmin:
+        if soft:
+            # files written before the relative bound have none (fraction 0: the absolute one)
+            bound = overlap_bounds(radii[i], radii[j], rmin, float(a.get("cp_max_overlap", 1.0)),
+                                   float(a.get("cp_max_overlap_fraction", 0.0))) * (1 + 1e-9)
+            why = "the cp_max_overlap and cp_max_overlap_fraction it was made with"
+        else:
+            bound = np.full(len(gap), HARD_OVERLAP * rmin)
+            why = "hard disks: rounding only"
+        excess = -gap - bound
+        worst = int(np.argmax(excess))
+        if excess[worst] > 0:
             raise ConfigError(f"disks {i[worst]} and {j[worst]} overlap by "
-                              f"{-gap[worst] / rmin:.3g} a (a = smallest radius); the "
-                              f"tolerance is {bound:.3g} a ({why}); "
-                              f"{int(np.sum(-gap > bound * rmin))} pairs overlap beyond it")
+                              f"{-gap[worst] / rmin:.3g} a (radii {radii[i[worst]] / rmin:.4g} "
+                              f"and {radii[j[worst]] / rmin:.4g} a, a = smallest radius); the "
+                              f"tolerance is {bound[worst] / rmin:.3g} a for that pair ({why}); "
+                              f"{int(np.sum(excess > 0))} pairs overlap beyond theirs")

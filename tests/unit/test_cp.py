@@ -224,6 +224,33 @@ def test_read_back_checks(tmp_path):
         checks.read_final_state(tmp_path / "d", r, CPParams(), log)
 
 
+def test_final_state_overlap_bound_is_relative_for_giants(tmp_path):
+    # the state the absolute bound refused at R/a 292 (docs/results.md section 6): two
+    # R = 292 a disks overlapping by 0.18 a, about 6e-4 of their radius, beside a small pair
+    r = np.array([292.0, 292.0, 1.0, 1.0])
+    m = np.pi * r**2
+    log = tmp_path / "log.lammps"
+
+    def state(giants, small):
+        return np.array([[300.0, 300.0], [300.0 + 584.0 - giants, 300.0],
+                         [1500.0, 1500.0], [1500.0 + 2.0 - small, 1500.0]])
+
+    _fake_dump(tmp_path / "d", r, m, state(0.18, 0.0), box=2000.0)
+    _, found = checks.read_final_state(tmp_path / "d", r, CPParams(), log)
+    assert found["attrs"]["cp_max_overlap_a"] == pytest.approx(0.18, rel=1e-9)
+    # the absolute bound alone (the rule before) refuses it
+    with pytest.raises(CPError, match="0.18 a between disks of radii 292 a and 292 a"):
+        checks.read_final_state(tmp_path / "d", r, CPParams(max_overlap_fraction=0.0), log)
+    # small disks keep the absolute bound: 0.06 a > max(0.05 a, 0.01 a)
+    _fake_dump(tmp_path / "d", r, m, state(0.18, 0.06), box=2000.0)
+    with pytest.raises(CPError, match="radii 1 a and 1 a.*1 pairs beyond it"):
+        checks.read_final_state(tmp_path / "d", r, CPParams(), log)
+    # giants beyond their relative bound (0.01 R = 2.92 a) are refused
+    _fake_dump(tmp_path / "d", r, m, state(3.0, 0.0), box=2000.0)
+    with pytest.raises(CPError, match="3 a between disks of radii 292 a and 292 a"):
+        checks.read_final_state(tmp_path / "d", r, CPParams(), log)
+
+
 def test_granular_pressure_two_disks():
     # two unit disks overlapping by delta along x in a periodic box of edge L,
     # one across the boundary (minimum image)

@@ -128,6 +128,7 @@ TABLE = {
         "skin": (NUMBER + [0.0, -0.5, 10.5], [1e-3, 10.0]),
         "collection_ratio": (NUMBER + [1.0, 0.5, INF], [1.01]),
         "max_overlap": (NUMBER + [0.0, -0.1, 1.1], [1e-6, 1.0]),
+        "max_overlap_fraction": (NUMBER + [-1e-9, 0.11], [0.0, 0.1]),
         "threads": (INT + [0, -1], [1]),
         "ranks": (INT + [0, -1], [1]),
         "launcher": ([5, True, None], ["", "srun -n {ranks}"]),

@@ -136,7 +136,15 @@ $defs:
         exclusiveMinimum: 0.0
         maximum: 1.0
         default: 0.05
-        description: largest allowed overlap r_i + r_j - d_ij of the final state (a)
+        description: largest allowed overlap r_i + r_j - d_ij of the final state (a); a pair also passes
+          within max_overlap_fraction of its smaller radius
+      max_overlap_fraction:
+        type: number
+        minimum: 0.0
+        maximum: 0.1
+        default: 0.01
+        description: largest allowed overlap of a pair of the final state relative to its smaller radius
+          (Hookean contacts at p_a overlap by about p_a r / kn)
       threads:
         type: integer
         minimum: 1

@@ -44,8 +44,10 @@ Choices (not published, exposed here; see :class:`fracpack.settings.CPParams`)
   the drift of phi over the last tenth of the run is stored with the
   packing. ``max_steps`` caps the run; reaching it is an error.
 * Checks of the final state: all disks present, finite, masses pi r^2, and
-  the largest overlap below ``max_overlap`` (a). Measured overlaps grow like
-  p_a R / kn (0.009 a at R/a = 100), so R/a = 1575 needs a bound ~0.3 a.
+  every overlap within its pair's bound: ``max_overlap`` (a) or
+  ``max_overlap_fraction`` of the pair's smaller radius, whichever is larger
+  (:func:`fracpack.packing.overlap_bounds`); contacts at p_a overlap by about
+  p_a r / kn, so giants overlap far more than small disks.
 * Start: periodic, and the largest disk must stay below a quarter of the box
   up to phi = 1 (minimum image); at D = 1.5 this needs m >= 2.
 

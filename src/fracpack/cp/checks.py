@@ -14,7 +14,7 @@ import numpy as np
 
 from ..errors import ConfigError, CPError
 from ..geometry import contact_pairs
-from ..packing import Packing
+from ..packing import Packing, overlap_bounds
 from .parse import read_dump
 from .render import GAMMA_N, KN
 
@@ -69,11 +69,18 @@ def read_final_state(dump: Path, rad_a: np.ndarray, params, logpath: Path):
     p_final = granular_pressure(pos, rad_a, lx, vel, cols["mass"])
     unit_pos = np.mod(pos / lx, 1.0)
     unit_rad = rad_a / lx
-    _, _, gap = contact_pairs(unit_pos, unit_rad, "periodic")
+    i, j, gap = contact_pairs(unit_pos, unit_rad, "periodic")
     overlap = float(max(0.0, -gap.min()) * lx) if len(gap) else 0.0
-    if overlap > params.max_overlap:
-        raise CPError(f"final state has an overlap of {overlap:.4g} a, above the bound "
-                      f"cp.max_overlap = {params.max_overlap} a; see its log {logpath}")
+    # in units of a = 1: the pair bound of cp.max_overlap and cp.max_overlap_fraction
+    excess = -gap * lx - overlap_bounds(rad_a[i], rad_a[j], 1.0, params.max_overlap,
+                                        params.max_overlap_fraction)
+    if len(gap) and excess.max() > 0:
+        k = int(np.argmax(excess))
+        raise CPError(f"final state has an overlap of {-gap[k] * lx:.4g} a between disks of "
+                      f"radii {rad_a[i[k]]:.4g} a and {rad_a[j[k]]:.4g} a, above the bound of "
+                      f"that pair: cp.max_overlap = {params.max_overlap} a or "
+                      f"cp.max_overlap_fraction = {params.max_overlap_fraction} of the smaller "
+                      f"radius; {int(np.sum(excess > 0))} pairs beyond it; see its log {logpath}")
     mass_dev = float(np.max(np.abs(cols["mass"] / (np.pi * rad_a**2) - 1.0)))
     if mass_dev > 1e-9:
         raise CPError(f"masses read back are not pi r^2 (relative deviation {mass_dev:.3g}); "
