@@ -108,6 +108,12 @@ class DTStats:
     placement_seconds: float = 0.0
     wall_seconds: float = 0.0
     log: list = field(default_factory=list)
+    #: sampler "cells": candidates drawn by each disk, and the cells made
+    per_disk: np.ndarray | None = None
+    cells: int = 0
+    #: sampler "cells": draws on dead cells, on cells too tight for the disk, rejected
+    #: points, compactions, cells proven empty (:func:`fracpack.dt_sampler.place_cells`)
+    cell_info: np.ndarray | None = None
 
 
 # ---------------------------------------------------------------- kernels
@@ -628,7 +634,7 @@ def validate_options(bc, rebuild_fraction, max_failures, triangulation, placemen
 
 def pack(radii, bc, rng, *, rebuild_fraction=0.5, max_failures=200_000,
          triangulation="power", placement="uniform", progress=False, attrs=None,
-         placed_positions=None):
+         placed_positions=None, sampler="boxes"):
     """Pack disks one at a time, largest first: RSA, or contact addition.
 
     Parameters
@@ -662,6 +668,12 @@ def pack(radii, bc, rng, *, rebuild_fraction=0.5, max_failures=200_000,
         Centres of disks 0..j-1, already placed (they must not overlap with these
         radii: e.g. a failed packing's :attr:`PackingFailed.positions` with the radii
         shrunk); the packing goes on from disk j.
+    sampler : {"boxes", "cells"}
+        How ``placement="uniform"`` draws its candidates: ``boxes``, uniform points of
+        the triangles' free boxes (a disk fails after ``max_failures`` rejections in a
+        row on a fresh triangulation); ``cells``, the refined cells of
+        :mod:`fracpack.dt_sampler` (the same statistics, other bits; a disk fails when
+        its admissible region is empty, decided exactly).
 
     Returns
     -------
@@ -686,9 +698,18 @@ def pack(radii, bc, rng, *, rebuild_fraction=0.5, max_failures=200_000,
     n_total = len(rad)
     check_memory(n_total, rad[0], rad[-1])
     periodic = bc == "periodic"
+    if sampler not in ("boxes", "cells"):
+        raise ConfigError(f"sampler must be boxes or cells, not {sampler!r}")
+    cells = sampler == "cells" and placement == "uniform"
     pos = np.zeros((n_total, 2))
     level_of, ncell, offset, head, nxt = _grid(rad)
     stats = DTStats()
+    if cells:
+        from . import dt_sampler
+
+        stats.per_disk = np.zeros(n_total, dtype=np.int64)
+        stats.cell_info = np.zeros(12, dtype=np.int64)
+        level_r = dt_sampler.level_radii(rad[0], ncell)
     t_start = time.perf_counter()
     placed = 0
     if placed_positions is not None:
@@ -707,12 +728,19 @@ def pack(radii, bc, rng, *, rebuild_fraction=0.5, max_failures=200_000,
         stop = min(n_total, placed + max(64, int(rebuild_fraction * placed)))
         # every disk of this batch is at least as large as the last one
         count = int(np.searchsorted(neg_g, -rad[stop - 1], side="right"))
-        box = _free_boxes(txy, tr, count, rad[stop - 1], not periodic)
-        cum_area = np.cumsum(box[:, 2] * box[:, 3])
-        t1 = time.perf_counter()
-        status, new_placed, attempts = _place(
-            pos, rad, level_of, placed, stop, txy, tr, neg_g, box, cum_area,
-            ncell, offset, head, nxt, periodic, placement == "contact", int(max_failures), rng)
+        if cells:
+            t1 = time.perf_counter()
+            status, new_placed, attempts, made = dt_sampler.place_batch(
+                pos, rad, level_of, placed, stop, txy, tr, neg_g, ncell, offset, head, nxt,
+                level_r, periodic, int(max_failures), rng, stats.per_disk, stats.cell_info)
+            stats.cells += made
+        else:
+            box = _free_boxes(txy, tr, count, rad[stop - 1], not periodic)
+            t1 = time.perf_counter()
+            cum_area = np.cumsum(box[:, 2] * box[:, 3])
+            status, new_placed, attempts = _place(
+                pos, rad, level_of, placed, stop, txy, tr, neg_g, box, cum_area, ncell,
+                offset, head, nxt, periodic, placement == "contact", int(max_failures), rng)
         t2 = time.perf_counter()
         stats.triangulations += 1
         stats.attempts += attempts
@@ -724,20 +752,27 @@ def pack(radii, bc, rng, *, rebuild_fraction=0.5, max_failures=200_000,
                   stats.triangulations, len(order), placed, new_placed, attempts)
         bar.update(new_placed - placed)
         placed = new_placed
-        if status in (_STUCK, _NO_GAP) and fresh:
+        # the cell sampler's EMPTY is exact: a fresh triangulation would not change it
+        if (status in (_STUCK, _NO_GAP) and fresh) or (cells and status == dt_sampler.EMPTY):
             bar.close()
             why = ("no gap of the triangulation can hold it" if status == _NO_GAP else
+                   "its admissible region is empty" if status != _STUCK else
                    f"{max_failures} consecutive random candidates overlapped")
-            raise PackingFailed(
+            stats.wall_seconds = time.perf_counter() - t_start
+            err = PackingFailed(
                 f"target not reachable: placed {placed} of {n_total} disks; disk {placed} "
                 f"(radius {rad[placed]:.6g}, {rad[placed] / rad[-1]:.4g} a) failed: {why}; "
                 f"{n_total - placed} disks left", placed=placed, radius=float(rad[placed]),
                 positions=pos[:placed].copy())
+            err.stats = stats
+            raise err
     bar.close()
     stats.wall_seconds = time.perf_counter() - t_start
     meta = {"protocol": "dt", "bc": bc, "triangulation": triangulation, "placement": placement,
             "rebuild_fraction": rebuild_fraction, "max_failures": int(max_failures),
             "triangulations": stats.triangulations, "attempts": stats.attempts}
+    if cells:
+        meta["sampler"] = sampler
     meta.update(attrs or {})
     return Packing(positions=pos, radii=rad.copy(), attrs=meta), stats
 

@@ -1,0 +1,455 @@
+"""DT placement sampler on refined cells (issue 28): RSA that does not slow near saturation.
+
+``dt.pack(..., sampler="cells")``. Each batch of :func:`fracpack.dt.pack` (the disks
+placed between two triangulations, radii r >= rho, rho the batch's smallest) starts
+from the triangles' free boxes for rho (``dt._free_boxes``), each a *cell*: a rectangle
+tied to its triangle T with an upper bound u of the clearance min_i (|p - c_i| - r_i)
+(and, zero BC, the wall distance) over the points p of the cell that lie in T.
+
+Disk k (radius r_k) draws a live cell with u >= r_k with probability proportional to its
+area, a uniform point in it, and keeps the point if it lies in T, inside the walls and
+clear of every placed disk (the exact test of ``dt._overlaps`` on the multi-level grid,
+with the disks placed since the triangulation). A rejected point *refines* its cell:
+the cell dies and its children (halves or quarters, clipped to T's bounding box) are
+kept unless proven empty for the whole batch: a child that misses T, or whose bound u
+(the smaller of its parent's and the farthest-corner distance to each vertex disk and
+each grid disk near it, minus that disk's radius) is below rho. Live cells only ever
+lose parts that are proven to hold no admissible centre for any disk of the batch, and
+the cells of one triangle are disjoint, so every admissible centre lies in exactly one
+live cell with u >= r_k and every such cell is sampled with the same density: accepted
+centres are uniform over the admissible region, the statistics of RSA, exactly.
+
+Near saturation the cells shrink onto the admissible region, so a disk's candidates do
+not grow with its index, and emptiness is decided exactly: the admissible region of
+disk k is empty when no live cell has u >= r_k, which the refinement of every failing
+cell reaches (a cell wholly covered by the exclusion disks r_i + r_k of its neighbours
+is split until each piece lies in one of them). The batch then ends with
+:data:`EMPTY`: a failure that no fresh triangulation could undo.
+
+The sampling structure, all flat arrays: the live cells of the last compaction sorted
+by u (descending) with their cumulative area (the eligible ones for r_k are a prefix),
+and the cells made since (appended, with their own cumulative area). Dead cells keep
+their area in the sums and a draw on one is a rejection (it holds no admissible point,
+so uniformity is kept); the arrays are compacted when dead or new cells make up too
+much of them, and, doubling the interval, while one disk keeps failing, which is what
+turns the last live eligible cell into a decided emptiness.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from .dt import _free_boxes, _grid_insert, _overlaps
+
+#: batch status: the admissible region of the disk is empty (decided exactly)
+EMPTY = 3
+_DONE, _STUCK = 0, 1
+
+#: cells narrower than this (box units) are not split further (a rejection there is
+#: only a rejection; the max_failures safety net then ends the disk)
+MIN_CELL = 1e-13
+#: levels of splitting at once when a point of a cell is rejected (up to 4^EAGER pieces)
+EAGER = 2
+#: most disks gathered to bound the pieces of one cell
+NEIGHBOURS = 256
+#: a disk's consecutive rejections at which the cells are first compacted (then 2x, 4x, ...)
+COMPACT_FAILS = 64
+
+#: radii of one run of the cell structure lie within this factor (dt.pack's batches,
+#: between triangulations, span up to 1.5^(1/D))
+SUB_RATIO = 1.03
+#: but a run has at least MIN_RUN disks, and a batch at most MAX_RUNS runs
+MIN_RUN, MAX_RUNS = 64, 16
+
+# columns of the cell array
+_X0, _Y0, _W, _H, _U = 0, 1, 2, 3, 4
+
+
+@njit(cache=True)
+def _rect_meets_triangle(x0, y0, x1, y1, txy, t):
+    """False only if the rectangle [x0, x1] x [y0, y1] certainly misses triangle t."""
+    ax, ay, bx, by, cx, cy = txy[t, 0], txy[t, 1], txy[t, 2], txy[t, 3], txy[t, 4], txy[t, 5]
+    det = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+    if det == 0.0:
+        return False
+    sgn = 1.0 if det > 0.0 else -1.0
+    size = (x1 - x0) + (y1 - y0)
+    for e in range(3):
+        px, py = txy[t, 2 * e], txy[t, 2 * e + 1]
+        f = (e + 1) % 3
+        ex, ey = txy[t, 2 * f] - px, txy[t, 2 * f + 1] - py
+        elen = np.hypot(ex, ey)
+        tol = 1e-10 * elen * (elen + size)
+        # all four corners strictly outside this edge: separated
+        out = True
+        for corner in range(4):
+            qx = x0 if corner % 2 == 0 else x1
+            qy = y0 if corner < 2 else y1
+            if sgn * (ex * (qy - py) - ey * (qx - px)) >= -tol:
+                out = False
+                break
+        if out:
+            return False
+    return True
+
+
+@njit(cache=True)
+def _gather(x0, y0, x1, y1, t, txy, tr, pos, rad, ncell, offset, head, nxt, level_r,
+            top_level, rho, periodic, nb):
+    """The disks that may cover part of the rectangle for radius rho: the triangle's three
+    vertex disks and the grid's disks with |q - c| - r < rho + h (q the centre, h the
+    half diagonal), periodic ones at their image nearest q, into nb (x, y, r); returns
+    how many. A grid level whose neighbourhood would be wider than 5 x 5 cells is left
+    out (large cells only) and so is any disk past nb's length: any subset of the disks
+    gives a valid upper bound of the clearance, the complete set a tight one."""
+    hw, hh = 0.5 * (x1 - x0), 0.5 * (y1 - y0)
+    qx, qy = x0 + hw, y0 + hh
+    h = np.hypot(hw, hh)
+    cap = nb.shape[0]
+    m = 0
+    for i in range(3):
+        nb[m, 0], nb[m, 1], nb[m, 2] = txy[t, 2 * i], txy[t, 2 * i + 1], tr[t, i]
+        m += 1
+    for level in range(top_level + 1):
+        n = ncell[level]
+        reach = (level_r[level] + rho + h) * n
+        if n > 5 and reach > 2.0:
+            continue
+        w = 1 if reach <= 1.0 else 2
+        full = n <= 2 * w + 1
+        cx = min(max(int(qx * n), 0), n - 1)
+        cy = min(max(int(qy * n), 0), n - 1)
+        lo_y, hi_y, lo_x, hi_x = cy - w, cy + w + 1, cx - w, cx + w + 1
+        if full:
+            lo_y, hi_y, lo_x, hi_x = 0, n, 0, n
+        for iy0 in range(lo_y, hi_y):
+            iy = iy0
+            if not full:
+                if periodic:
+                    iy %= n
+                elif iy < 0 or iy >= n:
+                    continue
+            for ix0 in range(lo_x, hi_x):
+                ix = ix0
+                if not full:
+                    if periodic:
+                        ix %= n
+                    elif ix < 0 or ix >= n:
+                        continue
+                j = head[offset[level] + iy * n + ix]
+                while j >= 0:
+                    dx = qx - pos[j, 0]
+                    dy = qy - pos[j, 1]
+                    if periodic:
+                        dx -= np.floor(dx + 0.5)
+                        dy -= np.floor(dy + 0.5)
+                    if m < cap and np.sqrt(dx * dx + dy * dy) - rad[j] < rho + h:
+                        nb[m, 0], nb[m, 1], nb[m, 2] = qx - dx, qy - dy, rad[j]
+                        m += 1
+                    j = nxt[j]
+    return m
+
+
+@njit(cache=True)
+def _rect_bound(x0, y0, x1, y1, nb, m, periodic):
+    """Upper bound of the clearance over the rectangle from the disks nb[:m] (farthest-
+    corner distance minus radius) and, zero BC, the walls."""
+    u = np.inf
+    for j in range(m):
+        dx = max(abs(x0 - nb[j, 0]), abs(x1 - nb[j, 0]))
+        dy = max(abs(y0 - nb[j, 1]), abs(y1 - nb[j, 1]))
+        u = min(u, np.sqrt(dx * dx + dy * dy) - nb[j, 2])
+    if not periodic:
+        u = min(u, min(min(x1, 1.0 - x0), min(y1, 1.0 - y0)))
+    # slack so that rounding never turns the bound into an underestimate
+    return u + 1e-12 * abs(u) + 1e-18
+
+
+@njit(cache=True)
+def _refine(x0, y0, x1, y1, u0, t, txy, nb, m, rho, periodic, depth, out, info):
+    """Split the rectangle ``depth`` times (halves or quarters by its aspect), keeping
+    the pieces not proven empty for radius rho (a piece that misses triangle t or whose
+    bound is below rho); the kept leaves go to out (x0, y0, w, h, u). Returns how many."""
+    tx0 = min(txy[t, 0], min(txy[t, 2], txy[t, 4]))
+    tx1 = max(txy[t, 0], max(txy[t, 2], txy[t, 4]))
+    ty0 = min(txy[t, 1], min(txy[t, 3], txy[t, 5]))
+    ty1 = max(txy[t, 1], max(txy[t, 3], txy[t, 5]))
+    # explicit stack of (x0, y0, x1, y1, u, level)
+    stack = np.empty((4 * depth + 4, 6))
+    stack[0, 0], stack[0, 1], stack[0, 2], stack[0, 3] = x0, y0, x1, y1
+    stack[0, 4], stack[0, 5] = u0, 0.0
+    top = 1
+    nout = 0
+    while top > 0:
+        top -= 1
+        a0, b0, a1, b1 = stack[top, 0], stack[top, 1], stack[top, 2], stack[top, 3]
+        up, lev = stack[top, 4], stack[top, 5]
+        w, hgt = a1 - a0, b1 - b0
+        nx = 1 if hgt > 2.0 * w else 2
+        ny = 1 if w > 2.0 * hgt else 2
+        cw, ch = w / nx, hgt / ny
+        for a in range(nx):
+            for b in range(ny):
+                c0 = a0 + a * cw
+                d0 = b0 + b * ch
+                c1 = a1 if a == nx - 1 else c0 + cw
+                d1 = b1 if b == ny - 1 else d0 + ch
+                c0, c1 = max(c0, tx0), min(c1, tx1)
+                d0, d1 = max(d0, ty0), min(d1, ty1)
+                if c1 <= c0 or d1 <= d0 or not _rect_meets_triangle(c0, d0, c1, d1, txy, t):
+                    info[4] += 1
+                    continue
+                u = min(up, _rect_bound(c0, d0, c1, d1, nb, m, periodic))
+                if u < rho:
+                    info[4] += 1
+                    continue
+                if lev + 1.0 < depth and max(c1 - c0, d1 - d0) >= MIN_CELL:
+                    stack[top, 0], stack[top, 1], stack[top, 2], stack[top, 3] = c0, d0, c1, d1
+                    stack[top, 4], stack[top, 5] = u, lev + 1.0
+                    top += 1
+                else:
+                    out[nout, 0], out[nout, 1] = c0, d0
+                    out[nout, 2], out[nout, 3], out[nout, 4] = c1 - c0, d1 - d0, u
+                    nout += 1
+    return nout
+
+
+@njit(cache=True)
+def _in_triangle_clear(x, y, rho, t, txy, tr):
+    """Is (x, y) in triangle t and clear of its three vertex disks?"""
+    x1, y1 = txy[t, 0], txy[t, 1]
+    ax, ay = txy[t, 2] - x1, txy[t, 3] - y1
+    bx, by = txy[t, 4] - x1, txy[t, 5] - y1
+    det = ax * by - ay * bx
+    if det == 0.0:
+        return False
+    u = ((x - x1) * by - (y - y1) * bx) / det
+    v = (ax * (y - y1) - ay * (x - x1)) / det
+    if u < 0.0 or v < 0.0 or u + v > 1.0:
+        return False
+    for i in range(3):
+        ddx = x - txy[t, 2 * i]
+        ddy = y - txy[t, 2 * i + 1]
+        s = rho + tr[t, i]
+        if ddx * ddx + ddy * ddy < s * s:
+            return False
+    return True
+
+
+@njit(cache=True)
+def _grow(cell, ctri, alive, pcum, need):
+    cap = cell.shape[0]
+    if need <= cap:
+        return cell, ctri, alive, pcum
+    cap = max(need, 2 * cap)
+    c2 = np.empty((cap, 5))
+    c2[:cell.shape[0]] = cell
+    t2 = np.empty(cap, dtype=np.int64)
+    t2[:ctri.shape[0]] = ctri
+    a2 = np.zeros(cap, dtype=np.bool_)
+    a2[:alive.shape[0]] = alive
+    p2 = np.empty(cap)
+    p2[:pcum.shape[0]] = pcum
+    return c2, t2, a2, p2
+
+
+@njit(cache=True)
+def _compact(cell, ctri, alive, nstat, ncells):
+    """Live cells sorted by u, descending: (cell, ctri, alive, n, cum_area).
+
+    Cells 0..nstat-1 are sorted already (the last compaction); the ones made since are
+    sorted and merged in after them where u ties, so the order depends on the cells only.
+    """
+    new = np.empty(ncells - nstat, dtype=np.int64)
+    p = 0
+    for i in range(nstat, ncells):
+        if alive[i]:
+            new[p] = i
+            p += 1
+    new = new[:p]
+    new = new[np.argsort(-cell[new, _U], kind="mergesort")]
+    cap = max(cell.shape[0], 16)
+    c2 = np.empty((cap, 5))
+    t2 = np.empty(cap, dtype=np.int64)
+    a2 = np.zeros(cap, dtype=np.bool_)
+    cum = np.empty(cap)
+    total = 0.0
+    n = 0
+    i, q = 0, 0
+    while True:
+        while i < nstat and not alive[i]:
+            i += 1
+        if i >= nstat and q >= p:
+            break
+        if q >= p or (i < nstat and cell[i, _U] >= cell[new[q], _U]):
+            src = i
+            i += 1
+        else:
+            src = new[q]
+            q += 1
+        c2[n] = cell[src]
+        t2[n] = ctri[src]
+        a2[n] = True
+        total += cell[src, _W] * cell[src, _H]
+        cum[n] = total
+        n += 1
+    return c2, t2, a2, n, cum
+
+
+@njit(cache=True)
+def place_cells(pos, rad, level_of, start, stop, txy, tr, neg_g, box, count, ncell, offset,
+                head, nxt, level_r, periodic, max_failures, rng, per_disk, info, eager):
+    """Place disks start..stop-1 with the cell sampler; see the module docstring.
+
+    ``txy, tr, neg_g``: the triangles sorted by bound (descending) and minus their bounds;
+    ``box``: the free boxes of triangles 0..count-1 for rho = rad[stop - 1]. Returns
+    (status, placed_until, candidates, cells made); ``per_disk[k]`` gets disk k's
+    candidates, ``info`` adds up the draws on dead cells (0), on cells with u < r (1),
+    the rejected points (2), the compactions (3) and the cells dropped as empty (4).
+    """
+    rho_min = rad[stop - 1]
+    zero_bc = not periodic
+    cap = max(16, 2 * count)
+    cell = np.empty((cap, 5))
+    ctri = np.empty(cap, dtype=np.int64)
+    alive = np.zeros(cap, dtype=np.bool_)
+    pcum = np.empty(cap)
+    ncells = 0
+    for t in range(count):
+        if box[t, 2] > 0.0 and box[t, 3] > 0.0:
+            cell[ncells, _X0], cell[ncells, _Y0] = box[t, 0], box[t, 1]
+            cell[ncells, _W], cell[ncells, _H] = box[t, 2], box[t, 3]
+            cell[ncells, _U] = -neg_g[t]
+            ctri[ncells] = t
+            alive[ncells] = True
+            ncells += 1
+    made = ncells
+    cell, ctri, alive, nstat, cum = _compact(cell, ctri, alive, 0, ncells)
+    ncells = nstat
+    neg_u = -cell[:nstat, _U].copy()
+    pcum_total = 0.0   # cumulative area of the cells made since the compaction
+    nb = np.empty((NEIGHBOURS, 3))
+    leaves = np.empty((4 ** eager, 5))
+    attempts = 0
+    ndead = 0          # cells dead since the compaction
+    k = start
+    while k < stop:
+        rho = rad[k]
+        top = level_of[k]
+        fails = 0
+        next_compact = max(COMPACT_FAILS, nstat // 8)
+        while True:
+            npend = ncells - nstat
+            if ndead + npend > nstat // 4 + 256 or fails >= next_compact:
+                cell, ctri, alive, nstat, cum = _compact(cell, ctri, alive, nstat, ncells)
+                info[3] += 1
+                info[9] += ncells
+                ncells = nstat
+                neg_u = -cell[:nstat, _U].copy()
+                pcum_total = 0.0
+                ndead = 0
+                npend = 0
+                if fails >= next_compact:
+                    next_compact *= 2
+            nc = np.searchsorted(neg_u[:nstat], -rho, side="right")
+            s_tot = cum[nc - 1] if nc > 0 else 0.0
+            total = s_tot + pcum_total
+            if total <= 0.0:
+                # no cell of the last compaction with u >= rho and none made since: every
+                # live cell is proven to hold no admissible centre of this disk
+                return EMPTY, k, attempts, made
+            if fails >= max_failures:
+                return _STUCK, k, attempts, made
+            attempts += 1
+            fails += 1
+            per_disk[k] += 1
+            x = rng.random() * total
+            if x < s_tot:
+                i = np.searchsorted(cum[:nc], x, side="right")
+                if i >= nc:
+                    i = nc - 1
+            else:
+                i = nstat + np.searchsorted(pcum[:npend], x - s_tot, side="right")
+                if i >= ncells:
+                    i = ncells - 1
+            if not alive[i]:
+                info[0] += 1
+                continue
+            if cell[i, _U] < rho:
+                info[1] += 1
+                continue
+            t = ctri[i]
+            px = cell[i, _X0] + rng.random() * cell[i, _W]
+            py = cell[i, _Y0] + rng.random() * cell[i, _H]
+            ok = True
+            if periodic:
+                if px >= 1.0 or py >= 1.0:
+                    ok = False
+            elif px < rho or px > 1.0 - rho or py < rho or py > 1.0 - rho:
+                ok = False
+            if ok and not _in_triangle_clear(px, py, rho, t, txy, tr):
+                ok = False
+                info[5] += 1
+            if ok and _overlaps(px, py, rho, pos, rad, ncell, offset, head, nxt, periodic):
+                ok = False
+                info[6] += 1
+            if ok:
+                pos[k, 0] = px
+                pos[k, 1] = py
+                _grid_insert(k, px, py, level_of[k], ncell, offset, head, nxt)
+                break
+            # refine the cell: children that may hold an admissible point of the batch
+            info[2] += 1
+            w, hgt = cell[i, _W], cell[i, _H]
+            if max(w, hgt) < MIN_CELL:
+                continue
+            alive[i] = False
+            ndead += 1
+            x0, y0 = cell[i, _X0], cell[i, _Y0]
+            m = _gather(x0, y0, x0 + w, y0 + hgt, t, txy, tr, pos, rad, ncell, offset, head,
+                        nxt, level_r, top, rho_min, periodic, nb)
+            info[8] += m
+            nout = _refine(x0, y0, x0 + w, y0 + hgt, cell[i, _U], t, txy, nb, m, rho_min,
+                           periodic, eager, leaves, info)
+            cell, ctri, alive, pcum = _grow(cell, ctri, alive, pcum, ncells + nout)
+            for c in range(nout):
+                cell[ncells] = leaves[c]
+                ctri[ncells] = t
+                alive[ncells] = True
+                pcum_total += leaves[c, _W] * leaves[c, _H]
+                pcum[ncells - nstat] = pcum_total
+                ncells += 1
+            made += nout
+        k += 1
+    return _DONE, k, attempts, made
+
+
+def place_batch(pos, rad, level_of, start, stop, txy, tr, neg_g, ncell, offset, head, nxt,
+                level_r, periodic, max_failures, rng, per_disk, info, sub_ratio=None):
+    """Place disks start..stop-1 on one triangulation, in runs of radii within a factor
+    ``sub_ratio`` (each run gets the triangles' free boxes for its own smallest radius):
+    (status, placed_until, candidates, cells made)."""
+    sub_ratio = SUB_RATIO if sub_ratio is None else sub_ratio
+    attempts = made = 0
+    k = start
+    while k < stop:
+        # the run: disks k..end-1 with radius >= rad[k] / sub_ratio
+        end = int(np.searchsorted(-rad, -rad[k] / sub_ratio, side="right"))
+        end = min(stop, max(end, k + max(MIN_RUN, (stop - start) // MAX_RUNS)))
+        rho = rad[end - 1]
+        count = int(np.searchsorted(neg_g, -rho, side="right"))
+        box = _free_boxes(txy, tr, count, rho, not periodic)
+        status, k, a, m = place_cells(pos, rad, level_of, k, end, txy, tr, neg_g, box, count,
+                                      ncell, offset, head, nxt, level_r, periodic,
+                                      max_failures, rng, per_disk, info, EAGER)
+        attempts += a
+        made += m
+        if status != _DONE:
+            return status, k, attempts, made
+    return _DONE, k, attempts, made
+
+
+def level_radii(R, ncell):
+    """Largest radius of each level of ``dt._grid``'s cell grid: R / 2^L."""
+    return R / 2.0 ** np.arange(len(ncell))
