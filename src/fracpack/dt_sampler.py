@@ -70,6 +70,9 @@ _X0, _Y0, _W, _H, _U = 0, 1, 2, 3, 4
 def _rect_meets_triangle(x0, y0, x1, y1, txy, t):
     """False only if the rectangle [x0, x1] x [y0, y1] certainly misses triangle t."""
     ax, ay, bx, by, cx, cy = txy[t, 0], txy[t, 1], txy[t, 2], txy[t, 3], txy[t, 4], txy[t, 5]
+    if (max(ax, max(bx, cx)) < x0 or min(ax, min(bx, cx)) > x1
+            or max(ay, max(by, cy)) < y0 or min(ay, min(by, cy)) > y1):
+        return False
     det = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
     if det == 0.0:
         return False
@@ -407,8 +410,10 @@ def place_cells(pos, rad, level_of, start, stop, txy, tr, neg_g, box, count, nce
             alive[i] = False
             ndead += 1
             x0, y0 = cell[i, _X0], cell[i, _Y0]
+            # the disks that may cover part of the cell for this disk (rho >= rho_min): they
+            # prove pieces empty for the batch (u < rho_min) and tighten u for this disk
             m = _gather(x0, y0, x0 + w, y0 + hgt, t, txy, tr, pos, rad, ncell, offset, head,
-                        nxt, level_r, top, rho_min, periodic, nb)
+                        nxt, level_r, top, rho, periodic, nb)
             info[8] += m
             nout = _refine(x0, y0, x0 + w, y0 + hgt, cell[i, _U], t, txy, nb, m, rho_min,
                            periodic, eager, leaves, info)
