@@ -9,6 +9,8 @@ every placed disk) on the same disk set.
 
     python benchmarks/bench_dt.py            # all tables -> benchmarks/results/dt.md
     python benchmarks/bench_dt.py --quick    # small sizes only
+    python benchmarks/bench_dt.py --samplers # only the box and cell samplers (same child):
+                                             # its section of benchmarks/results/dt.md
 """
 
 from __future__ import annotations
@@ -106,8 +108,91 @@ def run_one(spec: dict) -> dict:
     return out
 
 
-def run_child(spec: dict) -> dict:
-    proc = subprocess.run([sys.executable, __file__, "--one", json.dumps(spec)],
+def run_samplers(spec: dict) -> dict:
+    """The box sampler and the cell sampler (issue 28) on one disk set, in this process
+    (a child), each with its wall and CPU seconds, against one scipy Delaunay of N points."""
+    from scipy.spatial import Delaunay
+
+    from fracpack import dt
+    from fracpack.disks import power_law_disks
+
+    try:
+        os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
+    except (AttributeError, OSError):
+        pass
+    ds = power_law_disks(spec["D"], spec["N"], spec["phi"], ratio=spec.get("ratio"),
+                         m=spec.get("m"))
+    out = dict(spec, R_over_a=round(ds.ratio, 1), m=ds.m, load_start=os.getloadavg()[0])
+    small = power_law_disks(1.5, 500, 0.7, m=1)
+    for sampler in ("boxes", "cells"):
+        dt.pack(small.radii, spec["bc"], np.random.default_rng(0), sampler=sampler)
+    pts = np.random.default_rng(1).random((spec["N"], 2))
+    t0, c0 = time.perf_counter(), time.process_time()
+    Delaunay(pts)
+    out["delaunay_s"], out["delaunay_cpu"] = time.perf_counter() - t0, time.process_time() - c0
+    for sampler in spec.get("samplers", ("boxes", "cells")):
+        t0, c0 = time.perf_counter(), time.process_time()
+        try:
+            packing, st = dt.pack(ds.radii, spec["bc"], np.random.default_rng(spec.get("seed", 1)),
+                                  sampler=sampler)
+            placed = ds.N
+        except dt.PackingFailed as err:
+            st, placed = err.stats, err.placed
+        out[sampler] = dict(s=time.perf_counter() - t0, cpu=time.process_time() - c0,
+                            placed=placed, triangulations=st.triangulations,
+                            tri_s=st.triangulation_seconds,
+                            candidates_per_disk=st.attempts / max(placed, 1))
+    out["load_end"] = os.getloadavg()[0]
+    out["peak_rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    return out
+
+
+SAMPLER_CASES = [
+    dict(D=1.5, N=125000, ratio=292, bc="periodic", phi=0.955),
+    dict(D=1.5, N=125000, ratio=100, bc="zero", phi=0.95),
+    dict(D=1.5, N=125000, ratio=292, bc="periodic", phi=0.97),
+]
+
+
+def sampler_table(rows):
+    head = ("D", "N", "R/a", "BC", "phi", "Delaunay s (CPU s)", "sampler", "placed", "DT s",
+            "DT CPU s", "DT CPU / Delaunay CPU", "triangulations", "triangulation s",
+            "candidates/disk", "load start / end")
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for r in rows:
+        for sampler in r.get("samplers", ("boxes", "cells")):
+            x = r[sampler]
+            lines.append("| " + " | ".join([
+                f"{r['D']:g}", str(r["N"]), f"{r['R_over_a']:.0f}", r["bc"], f"{r['phi']:g}",
+                f"{r['delaunay_s']:.3f} ({r['delaunay_cpu']:.3f})", sampler,
+                str(x["placed"]), f"{x['s']:.2f}", f"{x['cpu']:.2f}",
+                f"{x['cpu'] / r['delaunay_cpu']:.1f}", str(x["triangulations"]),
+                f"{x['tri_s']:.2f}", f"{x['candidates_per_disk']:.1f}",
+                f"{r['load_start']:.1f} / {r['load_end']:.1f}"]) + " |")
+    return "\n".join(lines)
+
+
+SAMPLER_HEAD = "## Samplers: triangulation boxes (before issue 28) and refined cells"
+
+
+def sampler_section(cases, flags):
+    rows = []
+    for spec in cases:
+        rows.append(run_child(spec, "--two"))
+        print(sampler_table(rows[-1:]).splitlines()[-1], flush=True)
+    return "\n".join([
+        SAMPLER_HEAD, "",
+        f"`python benchmarks/bench_dt.py{flags}`, {time.strftime('%Y-%m-%d %H:%M')}, "
+        f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores shared with "
+        f"other work (load average at the start and end of each row: the wall times are "
+        f"noisy, CPU seconds less so). One child process a row, pinned to one core: one "
+        f"scipy Delaunay of N uniform points, then the same disk set and seed with "
+        f"`dt.pack(sampler=\"boxes\")` and `sampler=\"cells\"`.", "",
+        sampler_table(rows), ""])
+
+
+def run_child(spec: dict, what="--one") -> dict:
+    proc = subprocess.run([sys.executable, __file__, what, json.dumps(spec)],
                           capture_output=True, text=True)
     if proc.returncode:
         raise RuntimeError(proc.stderr[-2000:])
@@ -144,11 +229,29 @@ COLS = [
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--one", help=argparse.SUPPRESS)
+    parser.add_argument("--two", help=argparse.SUPPRESS)
+    parser.add_argument("--samplers", action="store_true",
+                        help="only the box and cell samplers: their section of --out")
+    parser.add_argument("--big", action="store_true",
+                        help="with --samplers: also N = 1e6, R/a = 100, zero BC, phi 0.95")
     parser.add_argument("--quick", action="store_true", help="small sizes only")
     parser.add_argument("--out", default=str(HERE / "results" / "dt.md"))
     args = parser.parse_args()
     if args.one:
         print(json.dumps(run_one(json.loads(args.one))))
+        return
+    if args.two:
+        print(json.dumps(run_samplers(json.loads(args.two))))
+        return
+    if args.samplers:
+        cases = SAMPLER_CASES + ([dict(D=1.5, N=1000000, ratio=100, bc="zero", phi=0.95,
+                                       samplers=["cells"])] if args.big else [])
+        section = sampler_section(cases, f" --samplers{' --big' if args.big else ''}")
+        out = Path(args.out)
+        old = out.read_text() if out.exists() else "# DT benchmark\n"
+        old = old.split(SAMPLER_HEAD)[0].rstrip("\n")
+        out.write_text(old + "\n\n" + section)
+        print("wrote", out)
         return
     sizes = [1000, 10000] if args.quick else [1000, 10000, 100000, 1000000]
     vs_n = [run_child(dict(D=1.5, N=n, ratio=100, bc="periodic", phi=0.9)) for n in sizes]
@@ -186,6 +289,8 @@ def main():
                        ("placement", lambda r: r.get("placement", "uniform"))]
         lines += ["## The study's DT cases (docs/methods.md section 7), one trial each", "",
                   table(study_rows, cols), ""]
+    if not args.quick:
+        lines += [sampler_section(SAMPLER_CASES, "")]
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     Path(args.out).write_text("\n".join(lines))
     print("\n".join(lines))

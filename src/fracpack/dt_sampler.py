@@ -1,23 +1,29 @@
 """DT placement sampler on refined cells (issue 28): RSA that does not slow near saturation.
 
-``dt.pack(..., sampler="cells")``. Each batch of :func:`fracpack.dt.pack` (the disks
-placed between two triangulations, radii r >= rho, rho the batch's smallest) starts
-from the triangles' free boxes for rho (``dt._free_boxes``), each a *cell*: a rectangle
-tied to its triangle T with an upper bound u of the clearance min_i (|p - c_i| - r_i)
-(and, zero BC, the wall distance) over the points p of the cell that lie in T.
+``dt.pack(..., sampler="cells")``. Within a batch of :func:`fracpack.dt.pack` (the disks
+placed between two triangulations) the disks go in *runs* of radii within a factor
+SUB_RATIO. A run of radii r >= rho starts from the triangles' free boxes for rho
+(``dt._free_boxes``), each a *cell*: a rectangle tied to its triangle T with an upper
+bound u of the clearance min_i (|p - c_i| - r_i) (and, zero BC, the wall distance)
+over the points p of the cell that lie in T.
 
-Disk k (radius r_k) draws a live cell with u >= r_k with probability proportional to its
-area, a uniform point in it, and keeps the point if it lies in T, inside the walls and
-clear of every placed disk (the exact test of ``dt._overlaps`` on the multi-level grid,
-with the disks placed since the triangulation). A rejected point *refines* its cell:
-the cell dies and its children (halves or quarters, clipped to T's bounding box) are
-kept unless proven empty for the whole batch: a child that misses T, or whose bound u
-(the smaller of its parent's and the farthest-corner distance to each vertex disk and
-each grid disk near it, minus that disk's radius) is below rho. Live cells only ever
-lose parts that are proven to hold no admissible centre for any disk of the batch, and
-the cells of one triangle are disjoint, so every admissible centre lies in exactly one
-live cell with u >= r_k and every such cell is sampled with the same density: accepted
-centres are uniform over the admissible region, the statistics of RSA, exactly.
+Disk k (radius r_k) first draws up to BOX_DRAWS candidates as the box sampler does
+(a box by area, a uniform point in it; cheap where the boxes are mostly free). If none
+is admissible it draws a live cell with u >= r_k with probability proportional to its
+area and a uniform point in it, and keeps the point if it lies in T, inside the walls
+and clear of every placed disk (the exact test of ``dt._overlaps`` on the multi-level
+grid, with the disks placed since the triangulation). A rejected point *refines* its
+cell: the cell dies and its pieces (split EAGER times into halves or quarters by their
+aspect, clipped to T's bounding box) are kept unless proven empty for the whole run: a
+piece that misses T, or whose bound u (the smaller of its parent's and the farthest-
+corner distance to each vertex disk and each grid disk near it, minus that disk's
+radius) is below rho. Live cells only ever lose parts that are proven to hold no
+admissible centre for any disk of the run, and the cells of one triangle are disjoint,
+so every admissible centre lies in exactly one live cell with u >= r_k and every such
+cell is sampled with the same density: an accepted centre is uniform over the
+admissible region. So is one accepted from the boxes, and a disk's centre comes from
+the one or, after BOX_DRAWS rejections that do not depend on where the admissible
+region is, from the other: the statistics of RSA, exactly.
 
 Near saturation the cells shrink onto the admissible region, so a disk's candidates do
 not grow with its index, and emptiness is decided exactly: the admissible region of
@@ -30,9 +36,10 @@ The sampling structure, all flat arrays: the live cells of the last compaction s
 by u (descending) with their cumulative area (the eligible ones for r_k are a prefix),
 and the cells made since (appended, with their own cumulative area). Dead cells keep
 their area in the sums and a draw on one is a rejection (it holds no admissible point,
-so uniformity is kept); the arrays are compacted when dead or new cells make up too
-much of them, and, doubling the interval, while one disk keeps failing, which is what
-turns the last live eligible cell into a decided emptiness.
+so uniformity is kept); the arrays are compacted when dead or new cells make up a
+quarter of them and, at doubling intervals, while one disk keeps failing, which is
+what turns the last live eligible cell into a decided emptiness. Cost: O(cells log
+cells) a run at most; no pairwise loops.
 """
 
 from __future__ import annotations
@@ -40,7 +47,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .dt import _free_boxes, _grid_insert, _overlaps
+from .dt import _free_boxes, _grid_insert, _overlaps, _uniform_candidate
 
 #: batch status: the admissible region of the disk is empty (decided exactly)
 EMPTY = 3
@@ -49,6 +56,8 @@ _DONE, _STUCK = 0, 1
 #: cells narrower than this (box units) are not split further (a rejection there is
 #: only a rejection; the max_failures safety net then ends the disk)
 MIN_CELL = 1e-13
+#: candidates a disk draws from the batch's free boxes (the box sampler) before the cells
+BOX_DRAWS = 32
 #: levels of splitting at once when a point of a cell is rejected (up to 4^EAGER pieces)
 EAGER = 2
 #: most disks gathered to bound the pieces of one cell
@@ -103,9 +112,9 @@ def _gather(x0, y0, x1, y1, t, txy, tr, pos, rad, ncell, offset, head, nxt, leve
     """The disks that may cover part of the rectangle for radius rho: the triangle's three
     vertex disks and the grid's disks with |q - c| - r < rho + h (q the centre, h the
     half diagonal), periodic ones at their image nearest q, into nb (x, y, r); returns
-    how many. A grid level whose neighbourhood would be wider than 5 x 5 cells is left
-    out (large cells only) and so is any disk past nb's length: any subset of the disks
-    gives a valid upper bound of the clearance, the complete set a tight one."""
+    how many. A grid level whose neighbourhood would be wider than about 6 x 6 cells is
+    left out (large cells only) and so is any disk past nb's length: any subset of the
+    disks gives a valid upper bound of the clearance, the complete set a tight one."""
     hw, hh = 0.5 * (x1 - x0), 0.5 * (y1 - y0)
     qx, qy = x0 + hw, y0 + hh
     h = np.hypot(hw, hh)
@@ -116,30 +125,23 @@ def _gather(x0, y0, x1, y1, t, txy, tr, pos, rad, ncell, offset, head, nxt, leve
         m += 1
     for level in range(top_level + 1):
         n = ncell[level]
-        reach = (level_r[level] + rho + h) * n
-        if n > 5 and reach > 2.0:
+        reach = level_r[level] + rho + h
+        if reach * n > 2.5 and n > 5:
             continue
-        w = 1 if reach <= 1.0 else 2
-        full = n <= 2 * w + 1
-        cx = min(max(int(qx * n), 0), n - 1)
-        cy = min(max(int(qy * n), 0), n - 1)
-        lo_y, hi_y, lo_x, hi_x = cy - w, cy + w + 1, cx - w, cx + w + 1
+        # the grid cells within reach of q (a disk of this level farther away cannot
+        # cover any of the rectangle); the whole level where that is all of it
+        lo_x, hi_x = int(np.floor((qx - reach) * n)), int(np.floor((qx + reach) * n)) + 1
+        lo_y, hi_y = int(np.floor((qy - reach) * n)), int(np.floor((qy + reach) * n)) + 1
+        full = hi_x - lo_x >= n or hi_y - lo_y >= n
         if full:
             lo_y, hi_y, lo_x, hi_x = 0, n, 0, n
+        elif not periodic:
+            lo_x, hi_x = max(lo_x, 0), min(hi_x, n)
+            lo_y, hi_y = max(lo_y, 0), min(hi_y, n)
         for iy0 in range(lo_y, hi_y):
-            iy = iy0
-            if not full:
-                if periodic:
-                    iy %= n
-                elif iy < 0 or iy >= n:
-                    continue
+            iy = iy0 % n
             for ix0 in range(lo_x, hi_x):
-                ix = ix0
-                if not full:
-                    if periodic:
-                        ix %= n
-                    elif ix < 0 or ix >= n:
-                        continue
+                ix = ix0 % n
                 j = head[offset[level] + iy * n + ix]
                 while j >= 0:
                     dx = qx - pos[j, 0]
@@ -301,45 +303,98 @@ def _compact(cell, ctri, alive, nstat, ncells):
 
 
 @njit(cache=True)
-def place_cells(pos, rad, level_of, start, stop, txy, tr, neg_g, box, count, ncell, offset,
-                head, nxt, level_r, periodic, max_failures, rng, per_disk, info, eager):
-    """Place disks start..stop-1 with the cell sampler; see the module docstring.
-
-    ``txy, tr, neg_g``: the triangles sorted by bound (descending) and minus their bounds;
-    ``box``: the free boxes of triangles 0..count-1 for rho = rad[stop - 1]. Returns
-    (status, placed_until, candidates, cells made); ``per_disk[k]`` gets disk k's
-    candidates, ``info`` adds up the draws on dead cells (0), on cells with u < r (1),
-    the rejected points (2), the compactions (3) and the cells dropped as empty (4).
-    """
-    rho_min = rad[stop - 1]
-    zero_bc = not periodic
+def _root_cells(txy, tr, neg_g, rho, periodic):
+    """The cells of a run: the free boxes for rho of the triangles with bound >= rho, in
+    the triangles' order (bound descending): (cell, ctri, alive, pcum, n, cum_area)."""
+    count = np.searchsorted(neg_g, -rho, side="right")
+    box = _free_boxes(txy, tr, count, rho, not periodic)
     cap = max(16, 2 * count)
     cell = np.empty((cap, 5))
     ctri = np.empty(cap, dtype=np.int64)
     alive = np.zeros(cap, dtype=np.bool_)
     pcum = np.empty(cap)
-    ncells = 0
+    cum = np.empty(cap)
+    n = 0
+    total = 0.0
     for t in range(count):
         if box[t, 2] > 0.0 and box[t, 3] > 0.0:
-            cell[ncells, _X0], cell[ncells, _Y0] = box[t, 0], box[t, 1]
-            cell[ncells, _W], cell[ncells, _H] = box[t, 2], box[t, 3]
-            cell[ncells, _U] = -neg_g[t]
-            ctri[ncells] = t
-            alive[ncells] = True
-            ncells += 1
-    made = ncells
-    cell, ctri, alive, nstat, cum = _compact(cell, ctri, alive, 0, ncells)
-    ncells = nstat
-    neg_u = -cell[:nstat, _U].copy()
+            cell[n, _X0], cell[n, _Y0] = box[t, 0], box[t, 1]
+            cell[n, _W], cell[n, _H] = box[t, 2], box[t, 3]
+            cell[n, _U] = -neg_g[t]
+            ctri[n] = t
+            alive[n] = True
+            total += box[t, 2] * box[t, 3]
+            cum[n] = total
+            n += 1
+    return cell, ctri, alive, pcum, n, cum
+
+
+@njit(cache=True)
+def place_cells(pos, rad, level_of, start, stop, txy, tr, neg_g, box_b, cum_b, ncell, offset,
+                head, nxt, level_r, periodic, max_failures, rng, per_disk, info, eager,
+                box_draws):
+    """Place disks start..stop-1 (a run); see the module docstring.
+
+    ``txy, tr, neg_g``: the triangles sorted by bound (descending) and minus their bounds;
+    ``box_b, cum_b``: the free boxes of the batch (for a radius <= rad[stop - 1]) and
+    their cumulative area. Each disk first draws up to ``box_draws`` candidates from the
+    boxes as the box sampler does (cheap where the boxes are mostly free), then, if none
+    was admissible, from the run's cells, made at the first such disk. Either way an
+    accepted centre is uniform over the disk's admissible region. Returns (status,
+    placed_until, candidates, cells made); ``per_disk[k]`` gets disk k's candidates,
+    ``info`` adds up the draws on dead cells (0), on cells with u < r (1), the rejected
+    points of cells (2), the compactions (3), the pieces proven empty (4), the rejected
+    points in the triangle or its vertex disks (5), overlapping a grid disk (6), the
+    disks placed from the boxes (7).
+    """
+    rho_min = rad[stop - 1]
+    built = False
+    cell = np.empty((1, 5))
+    ctri = np.empty(1, dtype=np.int64)
+    alive = np.zeros(1, dtype=np.bool_)
+    pcum = np.empty(1)
+    cum = np.empty(1)
+    nstat = ncells = made = 0
+    neg_u = np.empty(0)
     pcum_total = 0.0   # cumulative area of the cells made since the compaction
     nb = np.empty((NEIGHBOURS, 3))
     leaves = np.empty((4 ** eager, 5))
     attempts = 0
     ndead = 0          # cells dead since the compaction
+    nbox = cum_b.shape[0]
     k = start
     while k < stop:
         rho = rad[k]
         top = level_of[k]
+        # the box sampler's draws first
+        nt = min(nbox, np.searchsorted(neg_g, -rho, side="right"))
+        done = False
+        if nt > 0 and cum_b[nt - 1] > 0.0:
+            for _ in range(box_draws):
+                attempts += 1
+                per_disk[k] += 1
+                t = np.searchsorted(cum_b, rng.random() * cum_b[nt - 1], side="right")
+                if t >= nt:
+                    t = nt - 1
+                ok, px, py = _uniform_candidate(t, box_b, txy, tr, rho, periodic, rng)
+                if ok and not _overlaps(px, py, rho, pos, rad, ncell, offset, head, nxt,
+                                        periodic):
+                    pos[k, 0] = px
+                    pos[k, 1] = py
+                    _grid_insert(k, px, py, level_of[k], ncell, offset, head, nxt)
+                    info[7] += 1
+                    done = True
+                    break
+        if done:
+            k += 1
+            continue
+        if not built:
+            cell, ctri, alive, pcum, nstat, cum = _root_cells(txy, tr, neg_g, rho_min, periodic)
+            ncells = made = nstat
+            neg_u = -cell[:nstat, _U].copy()
+            built = True
+            info[10] += 1
+            info[11] += nstat
         fails = 0
         next_compact = max(COMPACT_FAILS, nstat // 8)
         while True:
@@ -431,23 +486,22 @@ def place_cells(pos, rad, level_of, start, stop, txy, tr, neg_g, box, count, nce
 
 
 def place_batch(pos, rad, level_of, start, stop, txy, tr, neg_g, ncell, offset, head, nxt,
-                level_r, periodic, max_failures, rng, per_disk, info, sub_ratio=None):
+                level_r, periodic, max_failures, rng, per_disk, info):
     """Place disks start..stop-1 on one triangulation, in runs of radii within a factor
-    ``sub_ratio`` (each run gets the triangles' free boxes for its own smallest radius):
+    SUB_RATIO (each run gets its own cells, from the free boxes for its smallest radius):
     (status, placed_until, candidates, cells made)."""
-    sub_ratio = SUB_RATIO if sub_ratio is None else sub_ratio
+    count = int(np.searchsorted(neg_g, -rad[stop - 1], side="right"))
+    box = _free_boxes(txy, tr, count, rad[stop - 1], not periodic)
+    cum = np.cumsum(box[:, 2] * box[:, 3])
     attempts = made = 0
     k = start
     while k < stop:
-        # the run: disks k..end-1 with radius >= rad[k] / sub_ratio
-        end = int(np.searchsorted(-rad, -rad[k] / sub_ratio, side="right"))
+        # the run: disks k..end-1 with radius >= rad[k] / SUB_RATIO
+        end = int(np.searchsorted(-rad, -rad[k] / SUB_RATIO, side="right"))
         end = min(stop, max(end, k + max(MIN_RUN, (stop - start) // MAX_RUNS)))
-        rho = rad[end - 1]
-        count = int(np.searchsorted(neg_g, -rho, side="right"))
-        box = _free_boxes(txy, tr, count, rho, not periodic)
-        status, k, a, m = place_cells(pos, rad, level_of, k, end, txy, tr, neg_g, box, count,
+        status, k, a, m = place_cells(pos, rad, level_of, k, end, txy, tr, neg_g, box, cum,
                                       ncell, offset, head, nxt, level_r, periodic,
-                                      max_failures, rng, per_disk, info, EAGER)
+                                      max_failures, rng, per_disk, info, EAGER, BOX_DRAWS)
         attempts += a
         made += m
         if status != _DONE:
