@@ -9,6 +9,8 @@ times and their ratio (new / old).
 
     python benchmarks/bench_phi_highest.py            # -> benchmarks/results/phi-highest.md
     python benchmarks/bench_phi_highest.py --quick    # the small cases only
+    python benchmarks/bench_phi_highest.py --samplers # the search with the box and the cell
+                                                      # sampler: its section of the results
 """
 
 from __future__ import annotations
@@ -108,12 +110,85 @@ def run(case):
     return rows
 
 
+SAMPLER_HEAD = "## The search with the box sampler and with the cell sampler (issue 28)"
+#: (label, D, N, m, bc, phi, phi_step, seed)
+SAMPLER_CASES = [
+    ("default scene dtcp-34", 1.5, 2000, 10, "periodic", 0.955, 0.005, 4),
+    ("sweep-dt shape, D = 1.8, R/a = 50", 1.8, 19431, 17, "zero", 0.98, 0.005, 1301),
+]
+
+
+def run_samplers(case):
+    """pack_power_law(policy="highest") with each sampler, same process, and one packing of
+    the same disks at phi 0.955 with each (the yardstick of issue 28)."""
+    label, D, N, m, bc, phi, step, seed = case
+    disks = power_law_disks(D, N, phi, m=m)
+    make = (lambda: trial_rng(seed, 0))
+    rows = []
+    for sampler in ("boxes", "cells"):
+        fresh = []
+        pack = dt.pack
+
+        def counting(*a, **k):
+            fresh.append(k.get("placed_positions") is None)
+            return pack(*a, sampler=sampler, **k)
+
+        dt.pack = counting
+        try:
+            t0, c0 = time.perf_counter(), time.process_time()
+            got = dt.pack_power_law(disks, bc, make, policy="highest", phi_step=step)
+            wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+        finally:
+            dt.pack = pack
+        c0 = time.process_time()
+        dt.pack(disks.radii * np.sqrt(0.955 / phi), bc, make(), sampler=sampler)
+        one_955 = time.process_time() - c0
+        c0 = time.process_time()
+        dt.pack(disks.radii * np.sqrt(got.phi / phi), bc, make(), sampler=sampler)
+        one_found = time.process_time() - c0
+        rows.append((label, f"{D:g}", N, f"{disks.ratio:.0f}", bc, f"{phi:g}", sampler,
+                     f"{got.phi:.4f}", f"{sum(fresh)} + {len(fresh) - sum(fresh)}",
+                     f"{wall:.1f}", f"{cpu:.1f}", f"{one_955:.2f}", f"{one_found:.2f}",
+                     f"{cpu / one_955:.1f}", f"{os.getloadavg()[0]:.1f}"))
+        print(" | ".join(map(str, rows[-1])), flush=True)
+    return rows
+
+
+def samplers_section(out):
+    head = ("case", "D", "N", "R/a", "bc", "phi target", "sampler", "phi found",
+            "packings (from scratch + continued)", "search s", "search CPU s",
+            "one packing at 0.955, CPU s", "one packing at the phi found, CPU s",
+            "search CPU / one at 0.955", "load")
+    rows = []
+    for case in SAMPLER_CASES:
+        rows += run_samplers(case)
+    text = [SAMPLER_HEAD, "",
+            f"`python benchmarks/bench_phi_highest.py --samplers`, "
+            f"{time.strftime('%Y-%m-%d %H:%M')}, {platform.processor() or platform.machine()}, "
+            f"{os.cpu_count()} cores shared with other work (load average after each row). "
+            f"Trial 0 of each case; the search as it is (continued guess, confirmation from "
+            f"scratch), with `dt.pack(sampler=...)` for every packing it makes. The box "
+            f"sampler fails a disk after max_failures rejections in a row (fresh "
+            f"triangulation), the cell sampler where its admissible region is empty.", "",
+            "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    text += ["| " + " | ".join(map(str, r)) + " |" for r in rows]
+    path = Path(out)
+    old = path.read_text().split(SAMPLER_HEAD)[0].rstrip("\n") if path.exists() else ""
+    path.write_text(old + "\n\n" + "\n".join(text) + "\n")
+    print("wrote", path)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="small cases only")
+    ap.add_argument("--samplers", action="store_true",
+                    help="the search with each sampler: its section of --out")
     ap.add_argument("--out", default=str(HERE / "results" / "phi-highest.md"))
     args = ap.parse_args()
     logging.basicConfig(level=logging.ERROR)
+    if args.samplers:
+        samplers_section(args.out)
+        return
     head = ("case", "D", "N", "R/a", "bc", "phi target", "phi_step", "trial", "phi old",
             "phi new", "same bits", "packings old", "packings new (+ continued)",
             "candidates old (1e6)", "candidates new (1e6)", "candidates new / old", "old s",

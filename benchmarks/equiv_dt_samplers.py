@@ -1,0 +1,111 @@
+"""Statistical equivalence of DT's two uniform samplers (issue 28): boxes and cells.
+
+The same disk set, the same trial streams (different bits: the samplers draw
+differently), T trials each: M(r) on a log grid, D_f (slope of M over the fit range),
+the nearest surface gap of each disk (in units of a) and the fraction of disks within
+0.01 a of a neighbour. For each, the difference of the trial means in units of its
+standard error (z); with the same distribution, |z| > 3 is rare.
+
+    python benchmarks/equiv_dt_samplers.py          # -> benchmarks/results/dt-samplers-equiv.md
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from fracpack import dt
+from fracpack.disks import power_law_disks, trial_rng
+from fracpack.fit import power_law_fit
+from fracpack.structure import mass_radius
+
+HERE = Path(__file__).resolve().parent
+
+
+def nearest_gaps(pos, rad, bc):
+    """Per disk, the smallest surface gap to another disk (box units)."""
+    tree = cKDTree(pos, boxsize=1.0 if bc == "periodic" else None)
+    reach = 2.0 * rad.max()
+    out = np.full(len(rad), np.inf)
+    for i, j in tree.query_pairs(reach + 1e-12, output_type="ndarray"):
+        d = pos[i] - pos[j]
+        if bc == "periodic":
+            d -= np.round(d)
+        g = np.hypot(*d) - rad[i] - rad[j]
+        out[i] = min(out[i], g)
+        out[j] = min(out[j], g)
+    return out
+
+
+def observables(packing, bc, r, fit):
+    a = packing.radii.min()
+    M = mass_radius(packing.positions, r, bc)
+    Df = power_law_fit(r, M, *fit).slope
+    gaps = nearest_gaps(packing.positions, packing.radii, bc) / a
+    return M, Df, float(np.mean(np.minimum(gaps, 10.0))), float(np.mean(gaps < 0.01))
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--N", type=int, default=10000)
+    ap.add_argument("--ratio", type=float, default=100)
+    ap.add_argument("--bc", default="periodic")
+    ap.add_argument("--phi", type=float, default=0.92)
+    ap.add_argument("--trials", type=int, default=20)
+    ap.add_argument("--seed", type=int, default=28)
+    ap.add_argument("--out", default=str(HERE / "results" / "dt-samplers-equiv.md"))
+    args = ap.parse_args()
+    ds = power_law_disks(1.5, args.N, args.phi, ratio=args.ratio)
+    a, R = ds.radii[-1], ds.radii[0]
+    r = np.geomspace(2 * a, 0.25, 24)
+    fit = (4 * a, 0.1)
+    res, cost = {}, {}
+    for sampler in ("boxes", "cells"):
+        rows = []
+        c0 = time.process_time()
+        for t in range(args.trials):
+            p, _ = dt.pack(ds.radii, args.bc, trial_rng(args.seed, t), sampler=sampler)
+            rows.append(observables(p, args.bc, r, fit))
+        cost[sampler] = time.process_time() - c0
+        res[sampler] = rows
+        print(sampler, "done", round(cost[sampler], 1), "CPU s", flush=True)
+
+    def stat(sampler, k):
+        v = np.array([row[k] for row in res[sampler]], dtype=float)
+        return v.mean(axis=0), v.std(axis=0, ddof=1) / np.sqrt(len(v))
+
+    lines = ["# DT samplers, boxes against cells: the same distribution?", "",
+             f"`python benchmarks/equiv_dt_samplers.py`, {time.strftime('%Y-%m-%d %H:%M')}: "
+             f"D = 1.5, N = {args.N}, R/a = {ds.ratio:.0f}, {args.bc}, phi = {args.phi}, "
+             f"{args.trials} trials each (trial_rng({args.seed}, t)), load average "
+             f"{os.getloadavg()[0]:.1f}; CPU s for all trials of each sampler (packing and "
+             f"analysis): boxes {cost['boxes']:.1f}, cells {cost['cells']:.1f}. z: the "
+             f"difference of the trial means over its standard error.", "",
+             "| observable | boxes | cells | z |", "|---|---|---|---|"]
+    for k, name in ((1, f"D_f (M(r) over r/a {fit[0] / a:.0f} to {fit[1] / a:.0f})"),
+                    (2, "mean nearest surface gap / a (capped at 10)"),
+                    (3, "fraction of disks within 0.01 a of a neighbour")):
+        (mb, sb), (mc, sc) = stat("boxes", k), stat("cells", k)
+        z = (mc - mb) / np.hypot(sb, sc)
+        lines.append(f"| {name} | {mb:.4f} ± {sb:.4f} | {mc:.4f} ± {sc:.4f} | {z:+.2f} |")
+    (mb, sb), (mc, sc) = stat("boxes", 0), stat("cells", 0)
+    z = (mc - mb) / np.hypot(sb, sc)
+    lines += ["", f"M(r) at {len(r)} radii from 2 a to 0.25 box: largest |z| = "
+              f"{np.nanmax(np.abs(z)):.2f} (at r/a = {r[np.nanargmax(np.abs(z))] / a:.1f}); "
+              f"|z| > 2 at {int(np.sum(np.abs(z) > 2))} of {len(r)} radii (neighbouring radii "
+              f"are correlated).", "",
+              "| r/a | M boxes | M cells | z |", "|---|---|---|---|"]
+    for i in range(0, len(r), 3):
+        lines.append(f"| {r[i] / a:.1f} | {mb[i]:.3f} ± {sb[i]:.3f} | {mc[i]:.3f} ± {sc[i]:.3f} "
+                     f"| {z[i]:+.2f} |")
+    Path(args.out).write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()
