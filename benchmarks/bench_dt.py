@@ -114,7 +114,7 @@ def run_samplers(spec: dict) -> dict:
     (a child), each with its wall and CPU seconds, against one scipy Delaunay of N points."""
     from scipy.spatial import Delaunay
 
-    from fracpack import dt
+    from fracpack.dt import place as dt
     from fracpack.disks import power_law_disks
 
     try:

@@ -128,24 +128,24 @@ def run_samplers(case):
     rows = []
     for sampler in ("boxes", "cells"):
         fresh = []
-        pack = dt.pack
+        pack = highest.pack
 
         def counting(*a, **k):
             fresh.append(k.get("placed_positions") is None)
             return pack(*a, sampler=sampler, **k)
 
-        dt.pack = counting
+        highest.pack = counting
         try:
             t0, c0 = time.perf_counter(), time.process_time()
-            got = dt.pack_power_law(disks, bc, make, policy="highest", phi_step=step)
+            got = highest.pack_power_law(disks, bc, make, policy="highest", phi_step=step)
             wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         finally:
-            dt.pack = pack
+            highest.pack = pack
         c0 = time.process_time()
-        dt.pack(disks.radii * np.sqrt(0.955 / phi), bc, make(), sampler=sampler)
+        place.pack(disks.radii * np.sqrt(0.955 / phi), bc, make(), sampler=sampler)
         one_955 = time.process_time() - c0
         c0 = time.process_time()
-        dt.pack(disks.radii * np.sqrt(got.phi / phi), bc, make(), sampler=sampler)
+        place.pack(disks.radii * np.sqrt(got.phi / phi), bc, make(), sampler=sampler)
         one_found = time.process_time() - c0
         rows.append((label, f"{D:g}", N, f"{disks.ratio:.0f}", bc, f"{phi:g}", sampler,
                      f"{got.phi:.4f}", f"{sum(fresh)} + {len(fresh) - sum(fresh)}",

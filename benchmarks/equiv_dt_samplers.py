@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial import cKDTree
 
-from fracpack import dt
+from fracpack.dt import place as dt
 from fracpack.disks import power_law_disks, trial_rng
 from fracpack.fit import power_law_fit
 from fracpack.structure import mass_radius

@@ -19,7 +19,7 @@ import time
 
 import numpy as np
 
-from fracpack import dt
+from fracpack.dt import place as dt
 from fracpack.disks import power_law_disks
 
 

@@ -1,15 +1,16 @@
-"""The cell sampler of DT's uniform placement (fracpack.dt_sampler, dt.pack(sampler="cells"))."""
+"""The cell sampler of DT's uniform placement (fracpack.dt.cell_sampler, place.pack(sampler="cells"))."""
 
 import numpy as np
 import pytest
 from scipy import stats
 
-from fracpack import dt, dt_sampler
+from fracpack.dt import cell_sampler, place
+from fracpack.errors import PackingFailed
 from fracpack.disks import power_law_disks, trial_rng
 
 
 def _cells(radii, bc, rng, **kw):
-    return dt.pack(radii, bc, rng, sampler="cells", **kw)
+    return place.pack(radii, bc, rng, sampler="cells", **kw)
 
 
 def _admissible_fraction(fixed, rfix, rho, bc, bins, fine=1600):
@@ -80,7 +81,7 @@ def test_a_tiny_admissible_region_is_found():
 
 def test_no_admissible_region_is_reported_empty_at_once():
     fixed, radii = _square_lattice(HOLE * (1 + 1e-6))
-    with pytest.raises(dt.PackingFailed, match="admissible region is empty") as err:
+    with pytest.raises(PackingFailed, match="admissible region is empty") as err:
         _cells(radii, "periodic", np.random.default_rng(0), placed_positions=fixed)
     assert err.value.placed == 4
     # decided by refinement, not by max_failures rejections (and without a rebuild)
@@ -92,7 +93,7 @@ def test_a_failure_is_a_real_saturation():
     # R/a = 11.7 at phi 0.97, zero BC: RSA saturates. Where the cell sampler declares
     # the failing disk's admissible region empty, no point of a fine lattice is admissible
     ds = power_law_disks(1.5, 1000, 0.97, m=25)
-    with pytest.raises(dt.PackingFailed, match="admissible region is empty") as err:
+    with pytest.raises(PackingFailed, match="admissible region is empty") as err:
         _cells(ds.radii, "zero", np.random.default_rng(0))
     n, rho = err.value.placed, err.value.radius
     pos, rad = err.value.positions, ds.radii[:n]
@@ -193,7 +194,7 @@ def test_rect_meets_triangle_never_drops_a_touching_rectangle():
         lo = p - rng.random(2) * 0.2
         hi = p + rng.random(2) * 0.2
         # a rectangle holding a point of the triangle is never reported as missing it
-        assert dt_sampler._rect_meets_triangle(lo[0], lo[1], hi[0], hi[1], txy, 0)
+        assert cell_sampler._rect_meets_triangle(lo[0], lo[1], hi[0], hi[1], txy, 0)
         # one beyond an edge's far side, clear of the triangle's bounding box, is
-        far += not dt_sampler._rect_meets_triangle(2.0, 2.0, 2.1, 2.1, txy, 0)
+        far += not cell_sampler._rect_meets_triangle(2.0, 2.0, 2.1, 2.1, txy, 0)
     assert far == 3000

@@ -58,7 +58,7 @@ class DTStats:
     per_disk: np.ndarray | None = None
     cells: int = 0
     #: sampler "cells": draws on dead cells, on cells too tight for the disk, rejected
-    #: points, compactions, cells proven empty (:func:`fracpack.dt_sampler.place_cells`)
+    #: points, compactions, cells proven empty (:func:`fracpack.cell_sampler.place_cells`)
     cell_info: np.ndarray | None = None
 
 
@@ -608,7 +608,7 @@ def pack(radii, bc, rng, *, rebuild_fraction=0.5, max_failures=MAX_FAILURES,
         How ``placement="uniform"`` draws its candidates: ``boxes``, uniform points of
         the triangles' free boxes (a disk fails after ``max_failures`` rejections in a
         row on a fresh triangulation); ``cells``, the refined cells of
-        :mod:`fracpack.dt_sampler` (the same statistics, other bits; a disk fails when
+        :mod:`fracpack.dt.cell_sampler` (the same statistics, other bits; a disk fails when
         its admissible region is empty, decided exactly).
 
     Returns
@@ -643,11 +643,11 @@ def pack(radii, bc, rng, *, rebuild_fraction=0.5, max_failures=MAX_FAILURES,
     level_of, ncell, offset, head, nxt = _grid(rad)
     stats = DTStats()
     if cells:
-        from . import dt_sampler
+        from . import cell_sampler
 
         stats.per_disk = np.zeros(n_total, dtype=np.int64)
         stats.cell_info = np.zeros(12, dtype=np.int64)
-        level_r = dt_sampler.level_radii(rad[0], ncell)
+        level_r = cell_sampler.level_radii(rad[0], ncell)
     t_start = time.perf_counter()
     placed = 0
     if placed_positions is not None:
@@ -668,7 +668,7 @@ def pack(radii, bc, rng, *, rebuild_fraction=0.5, max_failures=MAX_FAILURES,
         count = int(np.searchsorted(neg_g, -rad[stop - 1], side="right"))
         if cells:
             t1 = time.perf_counter()
-            status, new_placed, attempts, made = dt_sampler.place_batch(
+            status, new_placed, attempts, made = cell_sampler.place_batch(
                 pos, rad, level_of, placed, stop, txy, tr, neg_g, ncell, offset, head, nxt,
                 level_r, periodic, int(max_failures), rng, stats.per_disk, stats.cell_info)
             stats.cells += made
@@ -691,7 +691,7 @@ def pack(radii, bc, rng, *, rebuild_fraction=0.5, max_failures=MAX_FAILURES,
         bar.update(new_placed - placed)
         placed = new_placed
         # the cell sampler's EMPTY is exact: a fresh triangulation would not change it
-        if (status in (_STUCK, _NO_GAP) and fresh) or (cells and status == dt_sampler.EMPTY):
+        if (status in (_STUCK, _NO_GAP) and fresh) or (cells and status == cell_sampler.EMPTY):
             bar.close()
             why = ("no gap of the triangulation can hold it" if status == _NO_GAP else
                    "its admissible region is empty" if status != _STUCK else

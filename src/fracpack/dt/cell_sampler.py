@@ -47,7 +47,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .dt import _free_boxes, _grid_insert, _overlaps, _uniform_candidate
+from .place import _free_boxes, _grid_insert, _overlaps, _uniform_candidate
 
 #: batch status: the admissible region of the disk is empty (decided exactly)
 EMPTY = 3
