@@ -19,6 +19,7 @@ import time
 
 import numpy as np
 
+from fracpack.dt import grid
 from fracpack.dt import place as dt
 from fracpack.disks import power_law_disks
 
@@ -30,7 +31,7 @@ def boxes_per_disk(radii, bc, rng, rebuild_fraction=0.5, max_failures=200_000,
     n_total = len(rad)
     periodic = bc == "periodic"
     pos = np.zeros((n_total, 2))
-    level_of, ncell, offset, head, nxt = dt._grid(rad)
+    level_of, ncell, offset, head, nxt = grid._grid(rad)
     per_disk = np.zeros(n_total, dtype=np.int64)
     log = []
     placed = 0

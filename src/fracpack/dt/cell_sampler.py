@@ -11,7 +11,7 @@ Disk k (radius r_k) first draws up to BOX_DRAWS candidates as the box sampler do
 (a box by area, a uniform point in it; cheap where the boxes are mostly free). If none
 is admissible it draws a live cell with u >= r_k with probability proportional to its
 area and a uniform point in it, and keeps the point if it lies in T, inside the walls
-and clear of every placed disk (the exact test of ``dt._overlaps`` on the multi-level
+and clear of every placed disk (the exact test of ``dt.grid._overlaps`` on the multi-level
 grid, with the disks placed since the triangulation). A rejected point *refines* its
 cell: the cell dies and its pieces (split EAGER times into halves or quarters by their
 aspect, clipped to T's bounding box) are kept unless proven empty for the whole run: a
@@ -47,7 +47,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .place import _free_boxes, _grid_insert, _overlaps, _uniform_candidate
+from .grid import _grid_insert, _overlaps
+from .place import _free_boxes, _uniform_candidate
 
 #: batch status: the admissible region of the disk is empty (decided exactly)
 EMPTY = 3
@@ -510,5 +511,5 @@ def place_batch(pos, rad, level_of, start, stop, txy, tr, neg_g, ncell, offset, 
 
 
 def level_radii(R, ncell):
-    """Largest radius of each level of ``dt._grid``'s cell grid: R / 2^L."""
+    """Largest radius of each level of ``dt.grid._grid``'s cell grid: R / 2^L."""
     return R / 2.0 ** np.arange(len(ncell))
