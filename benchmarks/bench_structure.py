@@ -27,7 +27,13 @@ import numpy as np
 from numba import njit, prange
 from scipy.special import j0 as sj0
 
-from fracpack import dt, structure
+from fracpack import dt
+from fracpack.structure.mass_radius import mass_radius
+from fracpack.structure.periodic import (shell_edges, shell_strides, shell_vectors,
+                                         structure_factor_periodic)
+from fracpack.structure.references import (mass_radius_exact, structure_factor_debye,
+                                           structure_factor_direct)
+from fracpack.structure.zero_bc import structure_factor_zero
 from fracpack.disks import power_law_disks, trial_rng
 
 FIT_QR = (5.0, 300.0)
@@ -89,12 +95,12 @@ def fft_periodic_S(pos, q, grid, max_vectors):
             w = (f[:, 0] if dx else 1 - f[:, 0]) * (f[:, 1] if dy else 1 - f[:, 1])
             np.add.at(rho, ((i0[:, 0] + dx) % g, (i0[:, 1] + dy) % g), w)
     F = np.fft.fft2(rho)
-    edges = structure.shell_edges(q)
+    edges = shell_edges(q)
     S = np.full(q.size, np.nan)
     nmax = g // 2
-    strides = structure.shell_strides(edges, max_vectors)
+    strides = shell_strides(edges, max_vectors)
     for k in range(q.size):
-        qx, qy = structure.shell_vectors(edges[k], edges[k + 1], strides[k])
+        qx, qy = shell_vectors(edges[k], edges[k + 1], strides[k])
         nx = np.rint(qx / (2 * np.pi)).astype(np.int64)
         ny = np.rint(qy / (2 * np.pi)).astype(np.int64)
         ok = (np.abs(nx) < nmax) & (np.abs(ny) < nmax)
@@ -131,23 +137,23 @@ def _scene(N, m, bc, nq):
 def bench_S_zero(rows, N, m, nq, n_exact_sub, log):
     pos, R, qR, q, nthr = _scene(N, m, "zero", nq)
     log(f"S zero N={N}: R={R:.4f}, q_max={q[-1]:.3g}")
-    structure.structure_factor_debye(pos[:50], q[:2])  # compile
+    structure_factor_debye(pos[:50], q[:2])  # compile
     if n_exact_sub is None:
-        ref, t_ex = timed(structure.structure_factor_debye, pos, q)
+        ref, t_ex = timed(structure_factor_debye, pos, q)
         t_ex_full, note = t_ex, ""
         sub = np.arange(nq)
     else:
         sub = np.unique(np.concatenate([
             np.searchsorted(qR, np.geomspace(FIT_QR[0], FIT_QR[1], n_exact_sub - 2)),
             [nq // 10, nq - 1]]))
-        refs, t_ex = timed(structure.structure_factor_debye, pos, q[sub])
+        refs, t_ex = timed(structure_factor_debye, pos, q[sub])
         ref = np.full(nq, np.nan)
         ref[sub] = refs
         t_ex_full, note = t_ex * nq / sub.size, f" (from {sub.size} q, scaled)"
     rows.append(["zero", N, "exact Debye (numba)", nthr, fmt(t_ex_full, ".1f") + note,
                  fmt(t_ex_full * nthr, ".1f"), "0 (reference)", "0 (reference)", "1"])
     for eps in (1e-4, 1e-6, 1e-9):
-        (S, nang), t = timed(structure.structure_factor_zero, pos, q, eps=eps, nthreads=1)
+        (S, nang), t = timed(structure_factor_zero, pos, q, eps=eps, nthreads=1)
         rows.append(["zero", N, f"NUFFT polar, eps {eps:g}", 1, fmt(t, ".2f"), fmt(t, ".2f"),
                      fmt(relerr(S, ref, qR)), fmt(relerr(S, ref, qR, *FIT_QR)),
                      fmt(t_ex_full * nthr / t, ".0f")])
@@ -163,25 +169,25 @@ def bench_S_periodic(rows, N, m, nq, n_direct_sub, log):
     pos, R, qR, q, nthr = _scene(N, m, "periodic", nq)
     mv = 20000
     log(f"S periodic N={N}: R={R:.4f}")
-    edges = structure.shell_edges(q)
+    edges = shell_edges(q)
     sub = np.unique(np.searchsorted(qR, np.geomspace(FIT_QR[0], 3000, n_direct_sub)).clip(0, nq - 1))
-    structure.structure_factor_direct(pos[:10], np.ones((2, 2)))
+    structure_factor_direct(pos[:10], np.ones((2, 2)))
     ref = np.full(nq, np.nan)
     t_dir, nvec_sub = 0.0, 0
-    strides = structure.shell_strides(edges, mv)
+    strides = shell_strides(edges, mv)
     for k in sub:
-        qx, qy = structure.shell_vectors(edges[k], edges[k + 1], strides[k])
+        qx, qy = shell_vectors(edges[k], edges[k + 1], strides[k])
         if qx.size:
-            v, t = timed(structure.structure_factor_direct, pos, np.stack([qx, qy], 1))
+            v, t = timed(structure_factor_direct, pos, np.stack([qx, qy], 1))
             ref[k], t_dir, nvec_sub = v.mean(), t_dir + t, nvec_sub + qx.size
-    (S12, nvec), _ = timed(structure.structure_factor_periodic, pos, q, eps=1e-12,
+    (S12, nvec), _ = timed(structure_factor_periodic, pos, q, eps=1e-12,
                            max_vectors=mv, nthreads=1)
     t_dir_full = t_dir * nvec.sum() / max(nvec_sub, 1)
     rows.append(["periodic", N, "direct lattice sum (numba)", nthr,
                  fmt(t_dir_full, ".1f") + f" (from {sub.size} shells, scaled)",
                  fmt(t_dir_full * nthr, ".1f"), "0 (reference)", "0 (reference)", "1"])
     for eps in (1e-4, 1e-6, 1e-9):
-        (S, _), t = timed(structure.structure_factor_periodic, pos, q, eps=eps, max_vectors=mv,
+        (S, _), t = timed(structure_factor_periodic, pos, q, eps=eps, max_vectors=mv,
                           nthreads=1)
         rows.append(["periodic", N, f"folded type-1 NUFFT, eps {eps:g} "
                      f"(all q vs eps 1e-12: {relerr(S, S12, qR):.1e})", 1, fmt(t, ".2f"),
@@ -215,8 +221,8 @@ def bench_S_freud(rows, N, nq, log):
     _, t = timed(sf.compute, (box, pts))
     k = np.asarray(sf.k_values, dtype=np.float64)
     qR = k * R
-    ref, t_ex = timed(structure.structure_factor_debye, pos, k)
-    (S, _), t_nu = timed(structure.structure_factor_zero, pos, k, eps=1e-6)
+    ref, t_ex = timed(structure_factor_debye, pos, k)
+    (S, _), t_nu = timed(structure_factor_zero, pos, k, eps=1e-6)
     nthr = numba.get_num_threads()
     for name, val, tt, thr in ((f"freud {freud.__version__} StaticStructureFactorDebye",
                                 np.asarray(sf.S_k, dtype=np.float64), t, nthr),
@@ -234,11 +240,11 @@ def bench_M(rows, label, pos, R, bc, rmax_R, exact, log):
 
     r = np.geomspace(1e-4, rmax_R, 300) * R
     nthr = numba.get_num_threads()
-    structure.mass_radius(pos[:100], r[:5], bc)
-    M, t = timed(structure.mass_radius, pos, r, bc)
+    mass_radius(pos[:100], r[:5], bc)
+    M, t = timed(mass_radius, pos, r, bc)
     row = [label, len(pos), bc, f"{rmax_R:g}", nthr, fmt(t, ".2f")]
     if exact:
-        Me, te = timed(structure.mass_radius_exact, pos, r, bc)
+        Me, te = timed(mass_radius_exact, pos, r, bc)
         row += [fmt(te, ".1f"), "yes" if np.array_equal(M, Me) else "NO"]
         if bc == "zero":
             tree = cKDTree(pos)

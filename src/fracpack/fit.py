@@ -11,7 +11,7 @@ range that allows no fit is an error naming the field when the user gave it,
 an explicit :class:`NoRange` when the code derived it. alpha is minus the slope of
 S(q), D_f the slope of M(r). Fit ranges of a case are given in units of the
 largest radius R: q*R in [Rq_min, Rq_max] and r/R in [r_min/R, r_max/R]. The
-spread of the per-trial slopes (:func:`fracpack.structure.trial_spread`, NaN
+spread of the per-trial slopes (:func:`fracpack.stats.trial_spread`, NaN
 for one trial) is reported beside the error of the slope of the mean curve.
 """
 
@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .disks import ConfigError
-from .structure import trial_spread
+from .stats import trial_spread
 
 log = logging.getLogger(__name__)
 

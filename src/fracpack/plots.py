@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from .io import output_set
-from .structure import defined_q
+from .structure.curves import defined_q
 
 
 #: the one look of fracpack's figures (matplotlib rcParams, applied by :func:`styled`)

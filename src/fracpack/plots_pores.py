@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from .plots import draw_fit, fit_legend, log_band, pyplot, save, shift_label, styled
-from .structure import trial_mean
+from .stats import trial_mean
 from .tables import read_alpha, write_pores as write_pores_table  # noqa: F401 (callers)
 
 

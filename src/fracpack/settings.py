@@ -496,7 +496,7 @@ class StructureSettings(Settings):
 
     def sigma_r_for(self, protocol: str) -> float:
         """The smoothing width for a packing of ``protocol``: the given one, or the study's."""
-        from .structure import default_sigma_r
+        from .structure.smoothing import default_sigma_r
 
         return self.sigma_r if self.sigma_r is not None else default_sigma_r(protocol)
 
@@ -534,7 +534,8 @@ class FitSettings(Settings):
     def check_defined(self, grid: StructureSettings, R: float, bc: str) -> None:
         """Periodic BC: the q range must lie where the shells hold lattice vectors."""
         from .fit import check_defined
-        from .structure import UNDEFINED_PERIODIC, log_grid, shell_defined
+        from .structure.grids import log_grid
+        from .structure.periodic import UNDEFINED_PERIODIC, shell_defined
 
         if bc != "periodic" or self.q is None:
             return

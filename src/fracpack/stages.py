@@ -162,11 +162,13 @@ def trim(packing_path, out, settings: TrimSettings, *, gsd: Path | None = None) 
 
 def structure(packing_path, out, settings: StructureSettings, *, threads: int = 1) -> dict:
     """S(q), smoothed S(q) and M(r) of one packing (docs/methods.md section 5); the curves' attrs."""
-    from . import structure as st
+    from .structure.curves import analyse
+    from .structure.grids import log_grid
+    from .structure.periodic import UNDEFINED_PERIODIC
 
     s = settings.validated()
-    qR = st.log_grid(s.qR_min, s.qR_max, s.nq)
-    rR = st.log_grid(s.rR_min, s.rR_max, s.nr)
+    qR = log_grid(s.qR_min, s.qR_max, s.nq)
+    rR = log_grid(s.rR_min, s.rR_max, s.nr)
     use_threads(threads)
     io.check_outputs({"packing": packing_path}, {"--out": out})
     packing = read_packing(packing_path)
@@ -174,15 +176,15 @@ def structure(packing_path, out, settings: StructureSettings, *, threads: int = 
     R = float(packing.radii.max())
     s.check_packing(R, packing.bc)
     sigma_r = s.sigma_r_for(str(packing.attrs.get("protocol", "")))
-    res = st.analyse(packing.positions, packing.radii, packing.bc, qR=qR, rR=rR,
-                     sigma_r=sigma_r, eps=s.eps, max_vectors=s.max_vectors, nthreads=threads)
+    res = analyse(packing.positions, packing.radii, packing.bc, qR=qR, rR=rR,
+                  sigma_r=sigma_r, eps=s.eps, max_vectors=s.max_vectors, nthreads=threads)
     attrs = dict(packing.attrs, R=R, sigma_r=sigma_r, eps=s.eps, max_vectors=s.max_vectors,
                  packing=str(packing_path))
     undefined = ~res["S_defined"]
     if undefined.any():
-        attrs["S_undefined"] = st.UNDEFINED_PERIODIC
+        attrs["S_undefined"] = UNDEFINED_PERIODIC
         log.info("S(q) is undefined at %d of %d q values, q*R up to %.4g: %s", undefined.sum(),
-                 undefined.size, qR[undefined].max(), st.UNDEFINED_PERIODIC)
+                 undefined.size, qR[undefined].max(), UNDEFINED_PERIODIC)
     io.write_curves(out, {k: v for k, v in res.items() if k != "R"}, attrs)
     log.info("wrote %s", out)
     return attrs
@@ -200,7 +202,7 @@ def average(curve_paths, out, fit: FitSettings, *, case: str | None = None) -> d
     over trials, each trial's value kept as ``<key>_trials``; the per-trial labels
     (trial, seed, packing) are dropped.
     """
-    from .structure import average_trials
+    from .structure.curves import average_trials
 
     fit.validated()
     io.check_outputs({"curves": list(curve_paths)}, {"--out": out})

@@ -38,7 +38,7 @@ import numpy as np
 from .disks import ConfigError
 from .fit import case_exponents
 from .io import InvalidFile, output_set
-from .structure import defined_q
+from .structure.curves import defined_q
 
 #: significant digits of the numbers in a CSV table
 CSV_DIGITS = 6

@@ -12,7 +12,8 @@ from fracpack.io import read_h5
 from fracpack.scene import read_scene
 from fracpack.settings import (DTSettings, FitSettings, GapSettings, PoreSettings,
                                StructureSettings, TrimSettings)
-from fracpack.structure import log_grid, shell_vectors, shell_edges
+from fracpack.structure.grids import log_grid
+from fracpack.structure.periodic import shell_edges, shell_vectors
 
 ZERO = DTSettings(D=1.5, N=300, m=1, bc="zero", phi=0.7, seed=5)
 PERIODIC = DTSettings(D=1.5, N=300, m=1, bc="periodic", phi=0.7, seed=5)
@@ -153,7 +154,7 @@ def test_fits_refuse_a_q_range_beyond_the_defined_s(periodic_case, tmp_path, cap
 
 def test_config_refuses_a_periodic_fit_range_with_undefined_q():
     from fracpack.disks import power_law_disks
-    from fracpack.structure import shell_defined
+    from fracpack.structure.periodic import shell_defined
 
     case = {"id": "p", "protocol": "dt", "D": 1.5, "N": 300, "m": 1, "bc": "periodic",
             "phi": 0.7, "structure": {"rR_max": 0.4}, "fit": {"q": [0.2, 30.0], "r": [0.05, 0.3]}}

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from fracpack import fit, structure
+from fracpack import fit, stats
 from fracpack.disks import ConfigError
 
 
@@ -117,8 +117,8 @@ def test_trial_slopes_and_spread():
     ys = x[None, :] ** true[:, None]
     s = fit.trial_slopes(x, ys, 1, 100)
     assert np.allclose(s, true, atol=1e-12)
-    assert structure.trial_spread(s) == pytest.approx(np.std(true, ddof=1), rel=1e-10)
-    assert np.isnan(structure.trial_spread(s[:1]))
+    assert stats.trial_spread(s) == pytest.approx(np.std(true, ddof=1), rel=1e-10)
+    assert np.isnan(stats.trial_spread(s[:1]))
 
 
 def test_case_exponents_units_of_R():

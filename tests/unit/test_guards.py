@@ -132,7 +132,7 @@ def test_largest_seed_is_stored_and_read_back(tmp_path):
 def test_long_pair_counts_are_announced_and_chunked(monkeypatch, caplog):
     import logging
 
-    from fracpack import structure as st
+    from fracpack.structure import mass_radius as st
 
     rng = np.random.default_rng(3)
     pos = rng.random((3000, 2))

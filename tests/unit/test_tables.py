@@ -4,7 +4,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from fracpack import plots, plots_pores, structure, tables
+from fracpack import plots, plots_pores, stats, tables
+from fracpack.structure.curves import average_trials
 from fracpack.disks import ConfigError
 
 
@@ -18,7 +19,7 @@ def synthetic_case(alpha=1.5, D_f=1.45, trials=4, seed=0):
             "S_smooth": qR**-alpha * np.exp(0.01 * rng.standard_normal(qR.size)),
             "M": 1e4 * rR**D_f * np.exp(0.01 * rng.standard_normal(rR.size))}
            for _ in range(trials)]
-    data = structure.average_trials(per)
+    data = average_trials(per)
     attrs = {"protocol": "dt", "bc": "periodic", "phi": 0.955, "D": 1.5, "ratio": 292.0,
              "N": 125000.0, "R": R, "trials": trials, "fit_q": np.array([5.0, 60.0]),
              "fit_r": np.array([0.01, 0.1])}
@@ -33,22 +34,22 @@ def test_average_trials():
     bad = [{"qR": np.ones(3), "rR": np.ones(2), "q": 1, "r": 1, "S": 1, "S_smooth": 1, "M": 1},
            {"qR": np.ones(4), "rR": np.ones(2), "q": 1, "r": 1, "S": 1, "S_smooth": 1, "M": 1}]
     with pytest.raises(ConfigError, match="qR"):
-        structure.average_trials(bad)
+        average_trials(bad)
 
 
 def test_one_trial_rule():
     # the one rule: plain mean, std(ddof=1)/sqrt(T); one trial: NaN error (not 0)
     v = np.array([[1.0, 2.0, np.nan], [3.0, 6.0, 1.0], [5.0, 7.0, 2.0]])
-    mean, sem = structure.trial_mean(v)
+    mean, sem = stats.trial_mean(v)
     assert np.allclose(mean[:2], [3.0, 5.0]) and np.isnan(mean[2])   # NaN in a trial stays
     assert np.allclose(sem[:2], [2.0 / np.sqrt(3), np.sqrt(7.0) / np.sqrt(3)])
-    m1, s1 = structure.trial_mean(v[:1, :2])
+    m1, s1 = stats.trial_mean(v[:1, :2])
     assert np.array_equal(m1, [1.0, 2.0]) and np.isnan(s1).all()
-    assert np.isnan(structure.trial_spread([4.2]))
-    m, s = structure.trial_mean([1.0, 2.0])                # per-trial scalars, shape (T,)
+    assert np.isnan(stats.trial_spread([4.2]))
+    m, s = stats.trial_mean([1.0, 2.0])                # per-trial scalars, shape (T,)
     assert m == 1.5 and s == pytest.approx(0.5)
     with pytest.raises(ConfigError, match="ntrials >= 1"):
-        structure.trial_mean(np.empty((0, 3)))
+        stats.trial_mean(np.empty((0, 3)))
 
 
 def md_cells(text):

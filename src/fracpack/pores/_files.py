@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..disks import ConfigError, check_range
-from ..structure import trial_mean
+from ..stats import trial_mean
 from .exact import exact_pores
 from .metrics import CURVE_POINTS, PARAMETERS, distributions, pore_parameters, pore_set
 from .pixels import find_pores
@@ -92,7 +92,7 @@ def summarize(pore_files, packing_files) -> tuple[dict, dict]:
         ``Np`` and ``Nc`` (T, CURVE_POINTS) per-trial N_p and N + N_p.
     attrs : dict
         ``<param>`` trial mean and ``<param>_sem`` its standard error, by
-        :func:`fracpack.structure.trial_mean` (NaN for one trial; a parameter
+        :func:`fracpack.stats.trial_mean` (NaN for one trial; a parameter
         NaN in any trial, e.g. a D_p without a fit range, is NaN), for every
         parameter; ``trials``; the labels of the first trial, and of its
         packing those that name the protocol's options (``LABEL_ATTRS``).
