@@ -25,6 +25,7 @@ import numpy as np
 
 from .disks import ConfigError
 from .stats import trial_spread
+from .structure.curves import defined_q
 
 log = logging.getLogger(__name__)
 
@@ -298,3 +299,32 @@ def case_exponents(q, S_mean, S_trials, r, M_mean, M_trials, R, fit_q, fit_r, *,
                          alpha_spread=float(trial_spread(sa)),
                          D_f=fm.slope, D_f_err=fm.stderr, D_f_spread=float(trial_spread(sm)),
                          qR_range=(qlo, qhi), rR_range=(rlo, rhi), n_q=fs.n, n_r=fm.n)
+
+
+def curves_exponents(data: dict, attrs: dict) -> CaseExponents:
+    """Exponents of one case from its curves file (``fracpack average``'s output).
+
+    Parameters
+    ----------
+    data : dict
+        The file's datasets: ``q``, ``S_smooth``, ``S_smooth_trials``, ``r``, ``M``,
+        ``M_trials`` and, where written, ``S_defined``.
+    attrs : dict
+        Its attributes: ``R``, the fit ranges ``fit_q`` and ``fit_r``, and
+        ``S_undefined`` (why S has no value at some q) where written.
+
+    Raises
+    ------
+    ConfigError
+        If the file has no fit ranges, or a range holds too few grid points
+        (:func:`case_exponents`).
+    """
+    for key in ("fit_q", "fit_r"):
+        if key not in attrs:
+            raise ConfigError(f"curves file has no {key} attribute "
+                              f"(set fit: {{q: [..], r: [..]}} for the case)")
+    return case_exponents(data["q"], data["S_smooth"], data["S_smooth_trials"], data["r"],
+                          data["M"], data["M_trials"], float(attrs["R"]),
+                          tuple(np.ravel(attrs["fit_q"])), tuple(np.ravel(attrs["fit_r"])),
+                          S_defined=defined_q(data),
+                          undefined_reason=str(attrs.get("S_undefined", "S is NaN")))

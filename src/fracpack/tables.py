@@ -1,7 +1,7 @@
 """The study's tables, each rendered from rows and one column specification to CSV, Markdown, LaTeX.
 
 Table I (:func:`write_exponents`): exponents alpha and D_f per case, fitted by
-:func:`fracpack.fit.case_exponents` over the fit ranges stored in the case
+:func:`fracpack.fit.curves_exponents` over the fit ranges stored in the case
 curve files (``results/{case}/curves.h5``). Table II (:func:`write_pores`): the
 pore parameters of the case summaries (``results/{case}/pores-summary.h5``,
 see :func:`fracpack.pores.summarize`), with alpha from Table I's CSV.
@@ -36,9 +36,8 @@ from typing import Callable
 import numpy as np
 
 from .disks import ConfigError
-from .fit import case_exponents
+from .fit import curves_exponents
 from .io import InvalidFile, output_set
-from .structure.curves import defined_q
 
 #: significant digits of the numbers in a CSV table
 CSV_DIGITS = 6
@@ -233,17 +232,8 @@ def exponent_row(case_id: str, data: dict, attrs: dict) -> dict:
     ConfigError
         If the file has no fit ranges or a range holds too few grid points.
     """
-    for key in ("fit_q", "fit_r"):
-        if key not in attrs:
-            raise ConfigError(f"case {case_id}: curves file has no {key} attribute "
-                              f"(set fit: {{q: [..], r: [..]}} for the case)")
-    R = float(attrs["R"])
     try:
-        res = case_exponents(data["q"], data["S_smooth"], data["S_smooth_trials"], data["r"],
-                             data["M"], data["M_trials"], R,
-                             tuple(np.ravel(attrs["fit_q"])), tuple(np.ravel(attrs["fit_r"])),
-                             S_defined=defined_q(data),
-                             undefined_reason=str(attrs.get("S_undefined", "S is NaN")))
+        res = curves_exponents(data, attrs)
     except ConfigError as err:
         raise ConfigError(f"case {case_id}: {err}") from None
     return {"case": case_id, "D": float(attrs.get("D", np.nan)),
