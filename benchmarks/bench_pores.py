@@ -159,7 +159,7 @@ def convergence_section(path, pixels, title="Convergence: pixels vs the exact co
     ex = pores.exact_pores(pk.positions, pk.radii, pk.bc)
     t_exact = time.perf_counter() - t
     c, rho = ex.pores()
-    exact_set = pores.pore_set(c, rho, pk.radii, bc=pk.bc, count="exact")
+    exact_set = pores.pore_set(c, rho, pk.radii, bc=pk.bc, reading="exact")
     a = pk.radii.min()
     rows = [("exact", "", exact_set, None)]
     for P in pixels:

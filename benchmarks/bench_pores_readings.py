@@ -41,7 +41,7 @@ pores.find_pores(pk.positions[:50], pk.radii[:50] * 0.1, pk.bc, 64, 8,
 w = time.perf_counter()
 if count == "exact":
     c, r = pores.exact_pores(pk.positions, pk.radii, pk.bc).pores()
-    ps = pores.pore_set(c, r, pk.radii, bc=pk.bc, count="exact")
+    ps = pores.pore_set(c, r, pk.radii, bc=pk.bc, reading="exact")
 else:
     ps = pores.find_pores(pk.positions, pk.radii, pk.bc, P, 8, count)
 out = {"wall": time.perf_counter() - w,

@@ -29,7 +29,7 @@ import shlex
 from dataclasses import dataclass
 
 from .disks import BOUNDARY_CONDITIONS, SEED_MAX, ConfigError, check_range, resolve_counts
-from .pores import COUNTS, EROSION_DEFAULTS, MAX_PIXELS, NEIGHBOURHOODS
+from .pores import COUNTS, EROSION_DEFAULTS, MAX_PIXELS, NEIGHBOURHOODS, READINGS
 
 #: kinds of a field besides the Python types float, int, str, bool
 PAIR = "pair"      # (lo, hi) fit range; hi may be None ('auto' on the command line)
@@ -41,8 +41,6 @@ PHI_POLICIES = ("target", "highest")
 #: most trials of one case: Snakemake's DAG holds a few jobs per trial (a dry run of one
 #: case took 18 s at 3000 trials and did not finish in 190 s, 1.2 GB, at 30000)
 MAX_TRIALS = 1000
-#: readings of the erosion pores: the pixel counts and the exact (continuum) pores
-READINGS = COUNTS + ("exact",)
 #: most points of an S(q) or M(r) grid (the default is 300; the pair counter keeps
 #: 8 * threads * 4 histogram bins per r value)
 MAX_GRID = 100_000

@@ -317,8 +317,32 @@ def sweep_table(case_curves, stem, *, sweep: str, axes, values, pore_summaries=N
 # ---------------------------------------------------------------- pores
 
 
+#: packing attributes copied into the pores file (labels for tables and plots)
+PORE_COPIED_ATTRS = ("protocol", "bc", "D", "ratio", "N", "m", "seed", "trial")
+#: packing attributes copied into a case's pore summary besides: the protocol's options,
+#: for its label in Table II (:func:`fracpack.tables.protocol_label`)
+PORE_LABEL_ATTRS = ("placement", "trim")
+
+
+def _pore_fit_range(rng):
+    """A D_p or D_c fit range (lo, hi or None) in units of a, as floats (checked by the
+    settings). Whether it holds enough radii depends on the pores found: not an error,
+    a "no range" result (:func:`fracpack.pores.pore_parameters`)."""
+    if rng is None:
+        return None
+    lo, hi = rng
+    return float(lo), None if hi is None else float(hi)
+
+
 def pores(packing_path, out, settings: PoreSettings, *, threads: int | None = None) -> dict:
-    """The pores of one packing and their parameters (docs/methods.md section 6); the attrs."""
+    """The pores of one packing and their parameters (docs/methods.md section 6); the attrs.
+
+    The reading (:attr:`PoreSettings.reading`: ``exact``, or the erosion's count) picks
+    the continuum pores (:func:`fracpack.pores.exact_pores`, either bc) or the pixels
+    (:func:`fracpack.pores.find_pores`). The pores file's attributes: the pore set's
+    (its ``count`` is the reading), the parameters, a, R, ``exact`` and the packing's
+    labels (:data:`PORE_COPIED_ATTRS`).
+    """
     from . import pores as pr
 
     s = settings.validated()
@@ -326,22 +350,89 @@ def pores(packing_path, out, settings: PoreSettings, *, threads: int | None = No
     io.check_outputs({"packing": packing_path}, {"--out": out})
     packing = read_packing(packing_path)
     s.check_packing(float(packing.radii.min()))
-    ps, attrs = pr.analyse_packing(packing, pixels=s.pixels,
-                                   neighbourhood=s.neighbourhood, count=s.count,
-                                   p_range=s.p_range, c_range=s.c_range, exact=s.exact)
+    radii = packing.radii
+    reading = s.reading
+    if reading == "exact":
+        centres, rho = pr.exact_pores(packing.positions, radii, packing.bc).pores()
+        ps = pr.pore_set(centres, rho, radii, bc=packing.bc, reading="exact")
+    else:
+        ps = pr.find_pores(packing.positions, radii, packing.bc, s.pixels, s.neighbourhood,
+                           reading)
+    par = pr.pore_parameters(ps, radii, p_range=_pore_fit_range(s.p_range),
+                             c_range=_pore_fit_range(s.c_range))
+    attrs = {k: packing.attrs[k] for k in PORE_COPIED_ATTRS if k in packing.attrs}
+    attrs.update(ps.attrs())
+    attrs.update(par)
+    attrs.update(a=float(radii.min()), R=float(radii.max()), exact=reading == "exact")
     io.write_pores(out, ps.centers, ps.radii, attrs)
     log.info("wrote %s: %d pore disks, F_p = %.4g, d/a = %.4g, D_p = %.3f, D_c = %.3f",
              out, attrs["K"], attrs["F_p"], attrs["d_over_a"], attrs["D_p"], attrs["D_c"])
     return attrs
 
 
-def pores_summary(pores_paths, packing_paths, out, *, case: str) -> dict:
-    """Trial means and standard errors of one case's pore parameters; the attrs."""
-    from . import pores as pr
+def summarize_pores(pore_files, packing_files) -> tuple[dict, dict]:
+    """Trial means and standard errors of one case's pore parameters.
 
+    Parameters
+    ----------
+    pore_files, packing_files : sequences of paths, one per trial, same order
+
+    Returns
+    -------
+    datasets : dict
+        ``trial_<param>`` (T,) per-trial values, ``r_over_a`` (CURVE_POINTS,),
+        ``Np`` and ``Nc`` (T, CURVE_POINTS) per-trial N_p and N + N_p.
+    attrs : dict
+        ``<param>`` trial mean and ``<param>_sem`` its standard error, by
+        :func:`fracpack.stats.trial_mean` (NaN for one trial; a parameter
+        NaN in any trial, e.g. a D_p without a fit range, is NaN), for every
+        parameter; ``trials``; the labels of the first trial, and of its
+        packing those that name the protocol's options (:data:`PORE_LABEL_ATTRS`).
+    """
+    from .pores import CURVE_POINTS, PARAMETERS, distributions
+    from .stats import trial_mean
+
+    layout = io.PORES.with_attrs(*(io.Attr(k, "number") for k in PARAMETERS))
+
+    if len(pore_files) != len(packing_files) or not pore_files:
+        raise ConfigError("summarize_pores needs one packing per pores file, at least one")
+    rows, Np, Nc = [], [], []
+    first = None
+    for pf, kf in zip(pore_files, packing_files):
+        data, attrs = io.read_h5(pf, layout)
+        packing = read_packing(kf)
+        radii = packing.radii
+        if first is None:
+            first = attrs
+            labels = {k: packing.attrs[k] for k in PORE_LABEL_ATTRS if k in packing.attrs}
+            eps_over_a = 1.0 / (attrs["pixels"] * attrs["a"]) if attrs["pixels"] else 1.0
+            r_over_a = np.geomspace(0.5 * min(1.0, eps_over_a), 2.0 * attrs["R"] / attrs["a"],
+                                    CURVE_POINTS)
+        rows.append([float(attrs[k]) for k in PARAMETERS])
+        n_p, n_c = distributions(data["radii"], attrs["F_p"], radii, r_over_a * attrs["a"])
+        Np.append(n_p)
+        Nc.append(n_c)
+    rows = np.array(rows)
+    mean, sem = trial_mean(rows)
+    out_attrs = {k: first[k] for k in PORE_COPIED_ATTRS + ("pixels", "neighbourhood", "count",
+                                                           "a", "R", "p_lo", "p_hi", "c_lo",
+                                                           "c_hi")
+                 if k in first}
+    out_attrs.update(labels, trials=len(rows))
+    for k, m, s in zip(PARAMETERS, mean, sem):
+        out_attrs[k] = float(m)
+        out_attrs[k + "_sem"] = float(s)
+    datasets = {f"trial_{k}": rows[:, i] for i, k in enumerate(PARAMETERS)}
+    datasets.update(r_over_a=r_over_a, Np=np.array(Np), Nc=np.array(Nc))
+    return datasets, out_attrs
+
+
+def pores_summary(pores_paths, packing_paths, out, *, case: str) -> dict:
+    """Trial means and standard errors of one case's pore parameters (:func:`summarize_pores`)
+    written to ``out``; the attrs."""
     io.check_outputs({"pores": list(pores_paths), "--packings": list(packing_paths)},
                      {"--out": out})
-    data, attrs = pr.summarize(list(map(str, pores_paths)), list(map(str, packing_paths)))
+    data, attrs = summarize_pores(list(map(str, pores_paths)), list(map(str, packing_paths)))
     attrs = dict(attrs, case=case)
     io.write_h5(out, data, attrs)
     log.info("wrote %s from %d trials: D_p = %.3f, D_c = %.3f", out, len(pores_paths),
@@ -447,7 +538,7 @@ def figure_erosion(packing_path, outs, erosion: ErosionSettings, *,
     packing = read_packing(packing_path)
     win = pr.erosion_window(packing.positions, packing.radii, packing.bc,
                             neighbourhood=neighbourhood, pixels=e.pixels, size=e.size,
-                            count=count)
+                            reading=count)
     name = case or trial_case(packing_path)
     title = (f"erosion of {name}, $P$ = {e.pixels}: the {e.size} x {e.size} pixel window "
              f"with the most pore disks")

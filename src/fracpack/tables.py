@@ -4,7 +4,7 @@ Table I (:func:`write_exponents`): exponents alpha and D_f per case, fitted by
 :func:`fracpack.fit.curves_exponents` over the fit ranges stored in the case
 curve files (``results/{case}/curves.h5``). Table II (:func:`write_pores`): the
 pore parameters of the case summaries (``results/{case}/pores-summary.h5``,
-see :func:`fracpack.pores.summarize`), with alpha from Table I's CSV.
+see :func:`fracpack.stages.summarize_pores`), with alpha from Table I's CSV.
 
 Conventions, the same for both tables
 -------------------------------------
@@ -423,7 +423,7 @@ def write_pores(summaries, csv_path, md_path, tex_path, alpha=None) -> None:
     Parameters
     ----------
     summaries : list of (case_id, attrs)
-        ``attrs`` of ``pores-summary.h5`` (see :func:`fracpack.pores.summarize`).
+        ``attrs`` of ``pores-summary.h5`` (see :func:`fracpack.stages.summarize_pores`).
     csv_path, md_path, tex_path : path
     alpha : dict, optional
         case id -> (alpha, alpha_err), e.g. from :func:`read_alpha`.

@@ -682,7 +682,7 @@ def test_pore_fit_reported_only_over_a_range():
 
 @pytest.mark.parametrize("kw,field", [({"pixels": 4}, "pixels"), ({"pixels": 100.5}, "pixels"),
                                       ({"neighbourhood": 6}, "neighbourhood"),
-                                      ({"bc": "open"}, "bc"), ({"count": "all"}, "count")])
+                                      ({"bc": "open"}, "bc"), ({"reading": "all"}, "reading")])
 def test_bad_input_names_the_field(kw, field):
     args = {"positions": [[0.5, 0.5]], "radii": [0.1], "bc": "periodic", "pixels": 64}
     args.update(kw)
@@ -698,7 +698,7 @@ def test_periodic_image_without_mass_is_an_error():
 # --- files: CLI, case summary, Table II ---------------------------------------------------
 
 def test_cli_summary_and_table_round_trip(packing, tmp_path):
-    from fracpack import cli, io, plots_pores
+    from fracpack import cli, io, plots_pores, stages
 
     pos, r = packing
     files = []
@@ -715,12 +715,12 @@ def test_cli_summary_and_table_round_trip(packing, tmp_path):
     assert data["centers"].shape == (attrs["K"], 2) and data["radii"].shape == (attrs["K"],)
     assert attrs["pixels"] == 512 and np.isclose(attrs["phi"], np.pi * np.sum(r**2))
     assert np.isclose(attrs["F_p"], np.pi * np.sum(data["radii"] ** 2) / (1 - attrs["phi"]))
-    sdata, sattrs = pores.summarize([f[0] for f in files], [f[1] for f in files])
+    sdata, sattrs = stages.summarize_pores([f[0] for f in files], [f[1] for f in files])
     per_trial = [io.read_h5(f[0])[1]["S_pcov"] for f in files]
     assert np.isclose(sattrs["S_pcov"], np.mean(per_trial))
     assert np.isclose(sattrs["S_pcov_sem"], np.std(per_trial, ddof=1) / np.sqrt(2))
     assert sdata["Np"].shape == (2, pores.CURVE_POINTS)
-    _, one = pores.summarize([files[0][0]], [files[0][1]])      # one trial: no error (NaN)
+    _, one = stages.summarize_pores([files[0][0]], [files[0][1]])      # one trial: no error (NaN)
     assert one["S_pcov"] == per_trial[0] and np.isnan(one["S_pcov_sem"])
     out = [tmp_path / f"t.{e}" for e in ("csv", "md", "tex")]
     plots_pores.write_pores_table([("c1", sattrs)], *out, alpha={"c1": (1.49, 0.01)})

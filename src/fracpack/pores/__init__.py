@@ -13,33 +13,31 @@ Submodules
 :mod:`.metrics`
     :class:`PoreSet`, the distributions N_p(r) and N(r) + N_p(r) and the pore
     parameters (S_pcov, F_p, d, N_p(d), <r>_p/d, S_d, D_p, D_c).
-:mod:`._files`
-    The only part that works on packings and files (one packing to its pores
-    file attributes, a case's pores files to a summary); it is to move into
-    the stage layer.
-
-The science submodules take arrays and return arrays or small dataclasses.
+The submodules take arrays and return arrays or small dataclasses; the file work
+(a packing to its pores file, a case's pores files to a summary) is
+:func:`fracpack.stages.pores` and :func:`fracpack.stages.pores_summary`. A pore
+reading is one of :data:`READINGS` (config keys ``pores.count`` and ``pores.exact``,
+the pores file's ``count`` attribute).
 Every public name is importable from :mod:`fracpack.pores` itself.
 """
 
-from ._files import COPIED_ATTRS, analyse_packing, summarize
 from .exact import WALLS, ExactPores, exact_pores
 from .metrics import (CURVE_POINTS, FIT_MIN_RADII, FIT_MIN_SPAN, FIT_POINTS, FIT_TOP_COUNT,
                       PARAMETERS, PoreSet, combined_distribution, cumulative_count,
                       distributions, exponent_fit, mean_gap, pore_distribution, pore_parameters,
                       pore_set)
 # the private names are for the CLI (_check_pixels) and benchmarks/bench_pores.py
-from .pixels import (COUNTS, EROSION_DEFAULTS, MAX_PIXELS, NEIGHBOURHOODS, _check_pixels,
+from .pixels import (COUNTS, EROSION_DEFAULTS, MAX_PIXELS, NEIGHBOURHOODS, READINGS, _check_pixels,
                      _local_maxima, _raster_kernel, _transform_checked, distance_transform,
                      ErosionWindow, densest_window, erosion_pores, erosion_pores_literal,
                      erosion_window, find_pores, rasterize, window_starts)
 
-__all__ = ["COPIED_ATTRS", "COUNTS", "CURVE_POINTS", "EROSION_DEFAULTS", "ErosionWindow",
+__all__ = ["COUNTS", "CURVE_POINTS", "EROSION_DEFAULTS", "ErosionWindow",
            "ExactPores",
            "FIT_MIN_RADII", "FIT_MIN_SPAN", "FIT_POINTS", "FIT_TOP_COUNT", "MAX_PIXELS",
-           "NEIGHBOURHOODS", "PARAMETERS", "PoreSet", "WALLS", "analyse_packing",
+           "NEIGHBOURHOODS", "PARAMETERS", "PoreSet", "READINGS", "WALLS",
            "combined_distribution", "cumulative_count", "densest_window", "distance_transform",
            "distributions",
            "erosion_pores", "erosion_pores_literal", "erosion_window", "exact_pores",
            "exponent_fit", "find_pores", "mean_gap", "pore_distribution", "pore_parameters",
-           "pore_set", "rasterize", "summarize", "window_starts"]
+           "pore_set", "rasterize", "window_starts"]

@@ -67,9 +67,9 @@ class PoreSet:
     neighbourhood : int
         8 or 4 (0 for the exact continuum pores).
     bc : str
-    count : str
+    reading : str
         "pixels", "islands" or "sequential" (see :func:`erosion_pores`),
-        "exact" for the continuum pores.
+        "exact" for the continuum pores (written as the pores file's ``count``).
     """
 
     centers: np.ndarray
@@ -81,12 +81,12 @@ class PoreSet:
     pixels: int
     neighbourhood: int
     bc: str
-    count: str = "pixels"
+    reading: str = "pixels"
 
     def attrs(self) -> dict:
         return {"pixels": self.pixels, "F_p": self.F_p, "S_pcov": self.S_pcov,
                 "d": self.d, "phi": self.phi, "neighbourhood": self.neighbourhood,
-                "bc": self.bc, "count": self.count, "K": len(self.radii)}
+                "bc": self.bc, "count": self.reading, "K": len(self.radii)}
 
 
 def covered_area(radii) -> float:
@@ -109,7 +109,7 @@ def mean_gap(radii) -> float:
 
 
 def pore_set(centers, radii, disk_radii, *, pixels=0, neighbourhood=0, bc="periodic",
-             count="exact") -> PoreSet:
+             reading="exact") -> PoreSet:
     """Wrap pore disks with the normalisation of section 6.
 
     Parameters
@@ -126,7 +126,7 @@ def pore_set(centers, radii, disk_radii, *, pixels=0, neighbourhood=0, bc="perio
     S_pcov = covered_area(radii)
     return PoreSet(centers=np.asarray(centers, dtype=np.float64).reshape(-1, 2), radii=radii,
                    phi=phi, S_pcov=S_pcov, F_p=S_pcov / (1.0 - phi), d=mean_gap(disk_radii),
-                   pixels=int(pixels), neighbourhood=int(neighbourhood), bc=bc, count=count)
+                   pixels=int(pixels), neighbourhood=int(neighbourhood), bc=bc, reading=reading)
 
 
 # ----------------------------------------------------------------------------

@@ -26,7 +26,7 @@ of dt. Plateaus therefore count pixel by pixel, exactly as in the erosion
 height one disk per ridge pixel). ``erosion_pores_literal`` performs the
 erosion step by step and is the test reference for ``erosion_pores``.
 
-Choice ``count`` (the spec's parenthesis "an island vanishing" and the
+Choice ``reading`` (config key ``pores.count``) (the spec's parenthesis "an island vanishing" and the
 study's wording admit several readings). "pixels" (default, the rule as
 written): every pixel above. On a packing, ridges of the distance map
 between nearly touching disks are plateaus, so the number of pore disks and
@@ -460,22 +460,24 @@ def _islands(dt, ys, xs, ns, eight, periodic):
 
 
 COUNTS = ("pixels", "islands", "sequential")
+#: every pore reading: the erosion's (:data:`COUNTS`) and the exact continuum pores
+READINGS = COUNTS + ("exact",)
 
 
-def _check_count(count) -> str:
-    if count not in COUNTS:
-        raise ConfigError(f"count = {count!r} is not allowed; choose one of {COUNTS}")
-    return count
+def _check_reading(reading) -> str:
+    if reading not in COUNTS:
+        raise ConfigError(f"reading = {reading!r} is not allowed; choose one of {COUNTS}")
+    return reading
 
 
-def _pores_of_map(dt, eight, periodic, count):
-    ys, xs, ns = _local_maxima(dt, eight, periodic, count == "sequential")
-    if count == "islands":
+def _pores_of_map(dt, eight, periodic, reading):
+    ys, xs, ns = _local_maxima(dt, eight, periodic, reading == "sequential")
+    if reading == "islands":
         return _islands(dt, ys, xs, ns, eight, periodic)
     return ys.astype(np.float64), xs.astype(np.float64), ns
 
 
-def erosion_pores(image, neighbourhood: int = 8, bc: str = "periodic", count: str = "pixels"):
+def erosion_pores(image, neighbourhood: int = 8, bc: str = "periodic", reading: str = "pixels"):
     """The erosion's pore disks of an image, in one pass.
 
     Parameters
@@ -484,7 +486,7 @@ def erosion_pores(image, neighbourhood: int = 8, bc: str = "periodic", count: st
         Nonzero = pore, 0 = mass.
     neighbourhood : {8, 4}
     bc : {"periodic", "zero"}
-    count : {"pixels", "islands", "sequential"}
+    reading : {"pixels", "islands", "sequential"}
         "pixels" (the spec's rule read pixel by pixel): every removed pixel
         with no pore neighbour left is a pore disk, so a plateau gives one
         disk per pixel. "islands": one disk per connected island that
@@ -504,10 +506,10 @@ def erosion_pores(image, neighbourhood: int = 8, bc: str = "periodic", count: st
     """
     eight = _check_neighbourhood(neighbourhood) == 8
     bc = check_bc(bc)
-    count = _check_count(count)
+    reading = _check_reading(reading)
     dt = _as_distance_map(image)
     _transform_checked(dt, eight, bc)
-    return _pores_of_map(dt, eight, bc == "periodic", count)
+    return _pores_of_map(dt, eight, bc == "periodic", reading)
 
 
 # ----------------------------------------------------------------------------
@@ -558,12 +560,12 @@ def _label(mask, eight, periodic):
 
 
 def erosion_pores_literal(image, neighbourhood: int = 8, bc: str = "periodic",
-                          count: str = "pixels", return_steps: bool = False):
+                          reading: str = "pixels", return_steps: bool = False):
     """The spec's erosion performed step by step (test reference; small images).
 
     Parameters
     ----------
-    image, neighbourhood, bc, count
+    image, neighbourhood, bc, reading
         As in :func:`erosion_pores`; islands are labelled at every step;
         "sequential" removes the step's pixels one at a time.
     return_steps : bool
@@ -578,7 +580,7 @@ def erosion_pores_literal(image, neighbourhood: int = 8, bc: str = "periodic",
     """
     eight = _check_neighbourhood(neighbourhood) == 8
     periodic = check_bc(bc) == "periodic"
-    count = _check_count(count)
+    reading = _check_reading(reading)
     pore = np.asarray(image) != 0
     if pore.ndim != 2 or pore.shape[0] != pore.shape[1] or pore.shape[0] < 3:
         raise ConfigError(f"image must be a square 2-d array with edge >= 3, "
@@ -594,7 +596,7 @@ def erosion_pores_literal(image, neighbourhood: int = 8, bc: str = "periodic",
         n += 1
         touches_mass = _neighbour_any(~pore, eight, periodic, outside=True)
         removed = pore & touches_mass
-        if count == "islands":
+        if reading == "islands":
             lab = _label(pore, eight, periodic)
             left = np.unique(lab[pore & ~removed])
             for lb in np.setdiff1d(np.unique(lab[pore]), left):
@@ -607,7 +609,7 @@ def erosion_pores_literal(image, neighbourhood: int = 8, bc: str = "periodic",
                 if periodic:
                     y, x = y % P, x % P
                 found.append((iy[0] * P + ix[0], y, x, n))
-        if count == "sequential":
+        if reading == "sequential":
             # the step's pixels leave one by one, in row-major order
             for iy, ix in zip(*np.nonzero(removed)):
                 pore[iy, ix] = False
@@ -619,7 +621,7 @@ def erosion_pores_literal(image, neighbourhood: int = 8, bc: str = "periodic",
             pore = pore & ~removed
             recorded |= removed & ~_neighbour_any(pore, eight, periodic, outside=False)
         steps[removed] = n
-    if count == "islands":
+    if reading == "islands":
         found.sort()
         arr = np.array(found, dtype=np.float64).reshape(-1, 4)
         res = (arr[:, 1], arr[:, 2], arr[:, 3].astype(np.int32))
@@ -634,7 +636,7 @@ def erosion_pores_literal(image, neighbourhood: int = 8, bc: str = "periodic",
 # ----------------------------------------------------------------------------
 
 def find_pores(positions, radii, bc: str = "periodic", pixels: int = 2048,
-               neighbourhood: int = 8, count: str = "pixels") -> PoreSet:
+               neighbourhood: int = 8, reading: str = "pixels") -> PoreSet:
     """The erosion pores of a packing (section 6), rasterised at ``pixels``.
 
     The packing is rasterised straight into a uint16 distance map (2 bytes
@@ -651,7 +653,7 @@ def find_pores(positions, radii, bc: str = "periodic", pixels: int = 2048,
     pixels : int
         Raster edge P, 8 <= P <= 32768 (eps = 1/P).
     neighbourhood : {8, 4}
-    count : {"pixels", "islands", "sequential"}
+    reading : {"pixels", "islands", "sequential"}
         See :func:`erosion_pores`.
 
     Returns
@@ -662,7 +664,7 @@ def find_pores(positions, radii, bc: str = "periodic", pixels: int = 2048,
     P = _check_pixels(pixels)
     bc = check_bc(bc)
     eight = _check_neighbourhood(neighbourhood) == 8
-    count = _check_count(count)
+    reading = _check_reading(reading)
     positions, radii = _check_disks(positions, radii)
     packing_fraction(radii)               # checked before the P x P work
     t0 = time.perf_counter()
@@ -671,17 +673,17 @@ def find_pores(positions, radii, bc: str = "periodic", pixels: int = 2048,
     t1 = time.perf_counter()
     _transform_checked(dt, eight, bc)
     t2 = time.perf_counter()
-    y, x, n = _pores_of_map(dt, eight, bc == "periodic", count)
+    y, x, n = _pores_of_map(dt, eight, bc == "periodic", reading)
     del dt
     log.info("pores: raster %.2f s, distance transform %.2f s, maxima %.2f s",
              t1 - t0, t2 - t1, time.perf_counter() - t2)
     centers = np.column_stack([(x + 0.5) / P, (y + 0.5) / P])
     if bc == "periodic":            # an island centroid within half a pixel of the seam
         centers %= 1.0
-    log.info("pores: P=%d neighbourhood=%d bc=%s count=%s: %d pore disks", P, neighbourhood,
-             bc, count, len(n))
+    log.info("pores: P=%d neighbourhood=%d bc=%s reading=%s: %d pore disks", P, neighbourhood,
+             bc, reading, len(n))
     return pore_set(centers, n / P, radii, pixels=P, neighbourhood=neighbourhood, bc=bc,
-                    count=count)
+                    reading=reading)
 
 
 #: raster edge and window size of :func:`erosion_window` (the workflow's config may override)
@@ -784,11 +786,11 @@ class ErosionWindow:
 
 def erosion_window(positions, radii, bc: str = "periodic",
                    pixels: int = EROSION_DEFAULTS["pixels"], size: int = EROSION_DEFAULTS["size"],
-                   neighbourhood: int = 8, count: str = "pixels") -> ErosionWindow:
+                   neighbourhood: int = 8, reading: str = "pixels") -> ErosionWindow:
     """The ``size`` x ``size`` window of the distance map that holds the most pore disks.
 
     For the erosion picture: the packing is rasterised at ``pixels``, its
-    erosion pores found (:func:`erosion_pores`, reading ``count``) and the
+    erosion pores found (:func:`erosion_pores`, ``reading``) and the
     window chosen by :func:`densest_window` on the pores' centre pixels, so it
     shows the pores rather than the inside of a large disk.
     """
@@ -796,12 +798,12 @@ def erosion_window(positions, radii, bc: str = "periodic",
     size = int(check_range("size", size, 3, P, low_open=False, high_open=False))
     bc = check_bc(bc)
     eight = _check_neighbourhood(neighbourhood) == 8
-    count = _check_count(count)
+    reading = _check_reading(reading)
     positions, radii = _check_disks(positions, radii)
     dt = np.full((P, P), _INF, dtype=np.uint16)
     _raster_kernel(dt, positions, radii, bc == "periodic")
     _transform_checked(dt, eight, bc)
-    y, x, n = _pores_of_map(dt, eight, bc == "periodic", count)
+    y, x, n = _pores_of_map(dt, eight, bc == "periodic", reading)
     cy = np.floor(y + 0.5).astype(np.int64) % P     # island centroids: the nearest pixel
     cx = np.floor(x + 0.5).astype(np.int64) % P
     (y0, x0), _, _ = densest_window(cy, cx, P, size, bc)
