@@ -4,33 +4,38 @@ Submodules
 ----------
 :mod:`.pixels`
     Rasterisation, the chessboard / city-block distance transform and the
-    erosion's pore disks (its readings ``count = "pixels"``, ``"islands"``
-    and ``"sequential"``), the literal step-by-step erosion (test reference)
-    and the erosion window.
+    erosion's pore disks (its readings ``"pixels"``, ``"islands"`` and
+    ``"sequential"``).
+:mod:`.literal`
+    The literal step-by-step erosion (the test reference of :mod:`.pixels`).
+:mod:`.window`
+    The erosion picture's window, where the pores are densest.
 :mod:`.exact`
     The exact, pixel-free continuum pores: local maxima of the Euclidean
-    clearance (circles tangent to three disks or walls).
+    clearance; :mod:`.tangent` solves for the circles tangent to three disks or walls.
 :mod:`.metrics`
     :class:`PoreSet`, the distributions N_p(r) and N(r) + N_p(r) and the pore
     parameters (S_pcov, F_p, d, N_p(d), <r>_p/d, S_d, D_p, D_c).
+
 The submodules take arrays and return arrays or small dataclasses; the file work
 (a packing to its pores file, a case's pores files to a summary) is
-:func:`fracpack.stages.pores` and :func:`fracpack.stages.pores_summary`. A pore
-reading is one of :data:`READINGS` (config keys ``pores.count`` and ``pores.exact``,
-the pores file's ``count`` attribute).
-Every public name is importable from :mod:`fracpack.pores` itself.
+:func:`fracpack.stages.pores` and :func:`fracpack.stages.summarize_pores`. A pore
+reading is one of :data:`READINGS` (config keys ``pores.count`` and ``pores.exact``;
+the pores file's ``count`` attribute). Every public name is importable from
+:mod:`fracpack.pores` itself.
 """
 
 from .exact import WALLS, ExactPores, exact_pores
+from .literal import erosion_pores_literal
 from .metrics import (CURVE_POINTS, FIT_MIN_RADII, FIT_MIN_SPAN, FIT_POINTS, FIT_TOP_COUNT,
                       PARAMETERS, PoreSet, combined_distribution, cumulative_count,
                       distributions, exponent_fit, mean_gap, pore_distribution, pore_parameters,
                       pore_set)
 # the private names are for the CLI (_check_pixels) and benchmarks/bench_pores.py
-from .pixels import (COUNTS, EROSION_DEFAULTS, MAX_PIXELS, NEIGHBOURHOODS, READINGS, _check_pixels,
+from .pixels import (COUNTS, MAX_PIXELS, NEIGHBOURHOODS, READINGS, _check_pixels,
                      _local_maxima, _raster_kernel, _transform_checked, distance_transform,
-                     ErosionWindow, densest_window, erosion_pores, erosion_pores_literal,
-                     erosion_window, find_pores, rasterize, window_starts)
+                     erosion_pores, find_pores, rasterize)
+from .window import EROSION_DEFAULTS, ErosionWindow, densest_window, erosion_window, window_starts
 
 __all__ = ["COUNTS", "CURVE_POINTS", "EROSION_DEFAULTS", "ErosionWindow",
            "ExactPores",

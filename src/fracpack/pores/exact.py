@@ -15,6 +15,7 @@ from numba import njit, prange
 
 from ..disks import ConfigError, check_bc, check_range
 from .metrics import _check_disks
+from .tangent import apollonius, wall_line
 
 log = logging.getLogger(__name__)
 
@@ -30,19 +31,6 @@ def _min_image(dx, dy, periodic):
         dx -= round(dx)
         dy -= round(dy)
     return dx, dy
-
-
-@njit(cache=True, inline="always")
-def _wall_line(w):
-    # Wall w (index into WALLS) as the tangency condition n.p - rho = d, with n
-    # its inward unit normal: rho is the distance of p from the wall line.
-    if w == 0:
-        return 1.0, 0.0, 0.0
-    if w == 1:
-        return -1.0, 0.0, -1.0
-    if w == 2:
-        return 0.0, 1.0, 0.0
-    return 0.0, -1.0, -1.0
 
 
 @njit(cache=True)
@@ -102,101 +90,6 @@ def _clearance_ok(x, y, rho, positions, radii, offsets, items, G, tol, periodic)
     return True
 
 
-@njit(cache=True)
-def _apollonius(g, c, radii):
-    # Circles externally tangent to three generators: g[v] < N is disk g[v]
-    # with centre c[v] (all in one unwrapped frame), g[v] >= N wall g[v] - N.
-    # Unknowns q = (x, y, rho), x and y relative to a reference disk (centre o,
-    # radius r0). Each other disk minus the reference gives a linear equation
-    # 2 c'.p' + 2 (r - r0) rho = |c'|^2 - r^2 + r0^2, each wall one
-    # n.p' - rho = d - n.o; the two planes meet in the line q0 + t w, and the
-    # reference's |p'|^2 = (rho + r0)^2 is a quadratic in t. Unlike solving for
-    # p(rho), this has no singular case for collinear centres or for two disks
-    # in line with a wall normal. Rows (x, y, rho, is_max), NaN where none;
-    # is_max: the directions from the centre to the three tangency points
-    # surround it (0 inside their triangle), so the clearance falls every way.
-    N = radii.shape[0]
-    out = np.full((2, 4), np.nan)
-    # the smallest disk as the reference: about a large one the quadratic
-    # loses digits (2e-13 on a circle of 1e-4 between disks of 0.06 and 2e-4)
-    ref = -1
-    for v in range(3):
-        if g[v] < N and (ref < 0 or radii[g[v]] < radii[g[ref]]):
-            ref = v
-    if ref < 0:
-        return out                  # three walls: the inscribed circle, see exact_pores
-    ox, oy = c[ref, 0], c[ref, 1]
-    r0 = radii[g[ref]]
-    a = np.empty((2, 3))
-    b = np.empty(2)
-    m = 0
-    for v in range(3):
-        if v == ref:
-            continue
-        if g[v] < N:
-            px, py, rv = c[v, 0] - ox, c[v, 1] - oy, radii[g[v]]
-            a[m, 0], a[m, 1], a[m, 2] = 2.0 * px, 2.0 * py, 2.0 * (rv - r0)
-            b[m] = px * px + py * py - rv * rv + r0 * r0
-        else:
-            nx, ny, d = _wall_line(g[v] - N)
-            a[m, 0], a[m, 1], a[m, 2] = nx, ny, -1.0
-            b[m] = d - nx * ox - ny * oy
-        m += 1
-    wx = a[0, 1] * a[1, 2] - a[0, 2] * a[1, 1]
-    wy = a[0, 2] * a[1, 0] - a[0, 0] * a[1, 2]
-    wz = a[0, 0] * a[1, 1] - a[0, 1] * a[1, 0]
-    ww = wx * wx + wy * wy + wz * wz
-    n0 = a[0, 0] ** 2 + a[0, 1] ** 2 + a[0, 2] ** 2
-    n1 = a[1, 0] ** 2 + a[1, 1] ** 2 + a[1, 2] ** 2
-    if ww <= 1e-28 * n0 * n1:                 # parallel planes: no line of solutions
-        return out
-    # q0 = (b0 (a1 x w) + b1 (w x a0)) / |w|^2 solves both planes
-    q0x = (b[0] * (a[1, 1] * wz - a[1, 2] * wy) + b[1] * (wy * a[0, 2] - wz * a[0, 1])) / ww
-    q0y = (b[0] * (a[1, 2] * wx - a[1, 0] * wz) + b[1] * (wz * a[0, 0] - wx * a[0, 2])) / ww
-    q0z = (b[0] * (a[1, 0] * wy - a[1, 1] * wx) + b[1] * (wx * a[0, 1] - wy * a[0, 0])) / ww
-    n = math.sqrt(ww)
-    wx, wy, wz = wx / n, wy / n, wz / n
-    sz = q0z + r0
-    A = wx * wx + wy * wy - wz * wz
-    B = 2.0 * (q0x * wx + q0y * wy - sz * wz)
-    C = q0x * q0x + q0y * q0y - sz * sz
-    roots = np.full(2, np.nan)
-    if abs(A) < 1e-12:
-        if B != 0.0:
-            roots[0] = -C / B
-    else:
-        disc = B * B - 4.0 * A * C
-        if disc >= 0.0:
-            sq = math.sqrt(disc)
-            q = -0.5 * (B + sq) if B >= 0.0 else -0.5 * (B - sq)
-            roots[0] = q / A
-            if q != 0.0:
-                roots[1] = C / q
-    ux = np.empty(3)
-    uy = np.empty(3)
-    for i in range(2):
-        t = roots[i]
-        rho = q0z + t * wz
-        if not rho > 0.0:
-            continue
-        x, y = q0x + t * wx, q0y + t * wy
-        for v in range(3):
-            if g[v] < N:
-                ux[v], uy[v] = c[v, 0] - ox - x, c[v, 1] - oy - y
-            else:
-                nx, ny, d = _wall_line(g[v] - N)
-                ux[v], uy[v] = -nx, -ny
-        s0 = ux[0] * uy[1] - uy[0] * ux[1]
-        s1 = ux[1] * uy[2] - uy[1] * ux[2]
-        s2 = ux[2] * uy[0] - uy[2] * ux[0]
-        out[i, 0] = ox + x
-        out[i, 1] = oy + y
-        out[i, 2] = rho
-        out[i, 3] = 1.0 if (s0 > 0 and s1 > 0 and s2 > 0) or (s0 < 0 and s1 < 0 and s2 < 0) \
-            else 0.0
-    return out
-
-
 @njit(cache=True, parallel=True)
 def _tangent_circles(tgen, tcen, positions, radii, offsets, items, G, periodic):
     # For each candidate triple of distinct generators (ids tgen[t], disk
@@ -205,7 +98,7 @@ def _tangent_circles(tgen, tcen, positions, radii, offsets, items, G, periodic):
     M = tgen.shape[0]
     res = np.full((M, 2, 7), np.nan)
     for t in prange(M):
-        sol = _apollonius(tgen[t], tcen[t], radii)
+        sol = apollonius(tgen[t], tcen[t], radii)
         for s in range(2):
             rho = sol[s, 2]
             if not rho > 0.0:
@@ -439,7 +332,7 @@ def _intrudes(x, y, rho, gen, positions, radii, tol, periodic):
     # Whether generator ``gen`` comes closer than rho - tol to (x, y).
     N = radii.shape[0]
     if gen >= N:
-        nx, ny, d = _wall_line(gen - N)
+        nx, ny, d = wall_line(gen - N)
         return nx * x + ny * y - d < rho - tol
     dx, dy = _min_image(x - positions[gen, 0], y - positions[gen, 1], periodic)
     return math.sqrt(dx * dx + dy * dy) - radii[gen] < rho - tol
@@ -460,7 +353,7 @@ def _try_third(l, k, g, c, x0, y0, rho0, ex, ey, side, best, positions, radii, o
     if l < N:
         dx, dy = _min_image(positions[l, 0] - x0, positions[l, 1] - y0, periodic)
         c[2, 0], c[2, 1] = x0 + dx, y0 + dy
-    sol = _apollonius(g, c, radii)
+    sol = apollonius(g, c, radii)
     same = _same_place(rho0)
     for s in range(2):
         rho = sol[s, 2]
@@ -491,7 +384,7 @@ def _gradient(gen, c, x, y, radii):
     # Gradient of the distance to generator gen (disk centre c) at (x, y).
     N = radii.shape[0]
     if gen >= N:
-        nx, ny, _ = _wall_line(gen - N)
+        nx, ny, _ = wall_line(gen - N)
         return nx, ny
     dx, dy = x - c[0], y - c[1]
     h = math.sqrt(dx * dx + dy * dy)
@@ -520,7 +413,7 @@ def _edge_end(i, j, k, x0, y0, rho0, positions, radii, offsets, items, G, period
             dx, dy = _min_image(positions[g[v], 0] - x0, positions[g[v], 1] - y0, periodic)
             c[v, 0], c[v, 1] = x0 + dx, y0 + dy
     if j >= N:
-        nx, ny, _ = _wall_line(j - N)
+        nx, ny, _ = wall_line(j - N)
         ex, ey = -ny, nx
     else:
         ex, ey = -(c[1, 1] - c[0, 1]), c[1, 0] - c[0, 0]
@@ -568,7 +461,7 @@ def _gap(d, l, positions, radii, periodic):
     # from d's centre towards it.
     N = radii.shape[0]
     if l >= N:
-        nx, ny, w = _wall_line(l - N)
+        nx, ny, w = wall_line(l - N)
         return nx * positions[d, 0] + ny * positions[d, 1] - w - radii[d], -nx, -ny
     dx, dy = _min_image(positions[l, 0] - positions[d, 0], positions[l, 1] - positions[d, 1],
                         periodic)

@@ -23,8 +23,8 @@ so "no neighbour is pore after step n" means "no neighbour has dt = n + 1",
 i.e. ``dt[p] >= dt[q]`` for every neighbour q: the *non-strict* local maxima
 of dt. Plateaus therefore count pixel by pixel, exactly as in the erosion
 (a 2 x 2 block of equal maxima gives four pore disks, a ridge of constant
-height one disk per ridge pixel). ``erosion_pores_literal`` performs the
-erosion step by step and is the test reference for ``erosion_pores``.
+height one disk per ridge pixel). ``erosion_pores_literal`` (:mod:`.literal`)
+performs the erosion step by step and is the test reference for ``erosion_pores``.
 
 Choice ``reading`` (config key ``pores.count``) (the spec's parenthesis "an island vanishing" and the
 study's wording admit several readings). "pixels" (default, the rule as
@@ -61,7 +61,6 @@ from __future__ import annotations
 import logging
 import math
 import time
-from dataclasses import dataclass
 
 import numpy as np
 from numba import njit, prange
@@ -513,126 +512,7 @@ def erosion_pores(image, neighbourhood: int = 8, bc: str = "periodic", reading: 
 
 
 # ----------------------------------------------------------------------------
-# the literal erosion, step by step (the test reference)
-# ----------------------------------------------------------------------------
-
-def _neighbour_any(mask, eight, periodic, outside):
-    """For each pixel: is any neighbour True (outside the image: ``outside``)."""
-    P = mask.shape[0]
-    if periodic:
-        ext = np.pad(mask, 1, mode="wrap")
-    else:
-        ext = np.pad(mask, 1, mode="constant", constant_values=outside)
-    out = np.zeros_like(mask)
-    for dy in (-1, 0, 1):
-        for dx in (-1, 0, 1):
-            if (dy == 0 and dx == 0) or (not eight and dy != 0 and dx != 0):
-                continue
-            out |= ext[1 + dy:1 + dy + P, 1 + dx:1 + dx + P]
-    return out
-
-
-def _label(mask, eight, periodic):
-    """Connected components (scipy), joined across the seams when periodic."""
-    from scipy import ndimage
-
-    structure = np.ones((3, 3), bool) if eight else ndimage.generate_binary_structure(2, 1)
-    lab, nl = ndimage.label(mask, structure=structure)
-    if periodic and nl:
-        parent = np.arange(nl + 1)
-
-        def find(i):
-            while parent[i] != i:
-                i = parent[i]
-            return i
-
-        P = mask.shape[0]
-        shifts = (-1, 0, 1) if eight else (0,)
-        for k in range(P):
-            for s in shifts:
-                for a, b in ((lab[k, 0], lab[(k + s) % P, P - 1]),
-                             (lab[0, k], lab[P - 1, (k + s) % P])):
-                    if a and b:
-                        ra, rb = find(a), find(b)
-                        parent[max(ra, rb)] = min(ra, rb)
-        lab = np.array([find(i) for i in range(nl + 1)])[lab]
-    return lab
-
-
-def erosion_pores_literal(image, neighbourhood: int = 8, bc: str = "periodic",
-                          reading: str = "pixels", return_steps: bool = False):
-    """The spec's erosion performed step by step (test reference; small images).
-
-    Parameters
-    ----------
-    image, neighbourhood, bc, reading
-        As in :func:`erosion_pores`; islands are labelled at every step;
-        "sequential" removes the step's pixels one at a time.
-    return_steps : bool
-        Also return the map of the step at which each pixel was removed.
-
-    Returns
-    -------
-    y, x, n : ndarray, shape (K,)
-        As :func:`erosion_pores`.
-    steps : ndarray, shape (P, P), int32, only if ``return_steps``
-        0 on mass, n on pixels removed at step n.
-    """
-    eight = _check_neighbourhood(neighbourhood) == 8
-    periodic = check_bc(bc) == "periodic"
-    reading = _check_reading(reading)
-    pore = np.asarray(image) != 0
-    if pore.ndim != 2 or pore.shape[0] != pore.shape[1] or pore.shape[0] < 3:
-        raise ConfigError(f"image must be a square 2-d array with edge >= 3, "
-                          f"got shape {pore.shape}")
-    if periodic and pore.all():
-        raise ConfigError("the periodic image has no mass pixel: the erosion never ends")
-    P = pore.shape[0]
-    steps = np.zeros(pore.shape, dtype=np.int32)
-    recorded = np.zeros(pore.shape, dtype=bool)
-    found = []                                   # islands: (first pixel, y, x, n)
-    n = 0
-    while pore.any():
-        n += 1
-        touches_mass = _neighbour_any(~pore, eight, periodic, outside=True)
-        removed = pore & touches_mass
-        if reading == "islands":
-            lab = _label(pore, eight, periodic)
-            left = np.unique(lab[pore & ~removed])
-            for lb in np.setdiff1d(np.unique(lab[pore]), left):
-                iy, ix = np.nonzero(lab == lb)   # row-major: the first is the root
-                dy, dx = iy - iy[0], ix - ix[0]
-                if periodic:
-                    dy = (dy + P // 2) % P - P // 2
-                    dx = (dx + P // 2) % P - P // 2
-                y, x = iy[0] + dy.mean(), ix[0] + dx.mean()
-                if periodic:
-                    y, x = y % P, x % P
-                found.append((iy[0] * P + ix[0], y, x, n))
-        if reading == "sequential":
-            # the step's pixels leave one by one, in row-major order
-            for iy, ix in zip(*np.nonzero(removed)):
-                pore[iy, ix] = False
-                one = np.zeros_like(pore)
-                one[iy, ix] = True
-                recorded[iy, ix] = not (_neighbour_any(one, eight, periodic, outside=False)
-                                        & pore).any()
-        else:
-            pore = pore & ~removed
-            recorded |= removed & ~_neighbour_any(pore, eight, periodic, outside=False)
-        steps[removed] = n
-    if reading == "islands":
-        found.sort()
-        arr = np.array(found, dtype=np.float64).reshape(-1, 4)
-        res = (arr[:, 1], arr[:, 2], arr[:, 3].astype(np.int32))
-    else:
-        iy, ix = np.nonzero(recorded)
-        res = (iy.astype(np.float64), ix.astype(np.float64), steps[iy, ix].astype(np.int32))
-    return res + (steps,) if return_steps else res
-
-
-# ----------------------------------------------------------------------------
-# a packing's erosion pores, and the erosion picture's window
+# a packing's erosion pores
 # ----------------------------------------------------------------------------
 
 def find_pores(positions, radii, bc: str = "periodic", pixels: int = 2048,
@@ -684,132 +564,3 @@ def find_pores(positions, radii, bc: str = "periodic", pixels: int = 2048,
              bc, reading, len(n))
     return pore_set(centers, n / P, radii, pixels=P, neighbourhood=neighbourhood, bc=bc,
                     reading=reading)
-
-
-#: raster edge and window size of :func:`erosion_window` (the workflow's config may override)
-EROSION_DEFAULTS = {"pixels": 4096, "size": 96}
-
-
-def densest_window(iy, ix, pixels: int, size: int, bc: str = "periodic",
-                   stride: int | None = None):
-    """The ``size`` x ``size`` pixel window holding the most of the given points.
-
-    Candidate windows start at every multiple of ``stride`` (periodic: around
-    the seam too; zero BC: inside the raster, the last start ``P - size``
-    included); each point counts in every candidate window that contains it,
-    so the count of each candidate is exact.
-
-    Parameters
-    ----------
-    iy, ix : ndarray of int, shape (K,)
-        Pixel indices (rows, columns) of the points, in [0, P).
-    pixels : int
-        Raster edge P.
-    size : int
-        Window edge in pixels, 1 <= size <= P.
-    bc : {"periodic", "zero"}
-    stride : int, optional
-        Spacing of the candidate starts; default ``max(1, size // 8)``.
-
-    Returns
-    -------
-    origin : (int, int)
-        (iy0, ix0) of the chosen window's first pixel.
-    count : int
-        Points in it.
-    counts : ndarray of int64, shape (ny, nx)
-        Points in each candidate window, candidate (j, k) starting at the
-        j-th and k-th start (:func:`window_starts`).
-    """
-    P, size = int(pixels), int(size)
-    stride = max(1, size // 8) if stride is None else int(stride)
-    iy = np.asarray(iy, dtype=np.int64)
-    ix = np.asarray(ix, dtype=np.int64)
-    starts = window_starts(P, size, bc, stride)
-    n = starts.size
-    # each point lies in the windows whose start is within size - 1 below it
-    counts = np.zeros(n * n, dtype=np.int64)
-    offsets = range(min(size // stride + 2, n))      # distinct starts, also around the seam
-    cols = []
-    for v in (iy, ix):
-        rows = []
-        base = np.searchsorted(starts, v, side="right") - 1      # last start <= v
-        for j in offsets:
-            k = base - j
-            if bc == "periodic":
-                k = k % n
-            ok = (k >= 0) & ((v - starts[np.clip(k, 0, n - 1)]) % P < size)
-            rows.append((np.clip(k, 0, n - 1), ok))
-        cols.append(rows)
-    for ky, oky in cols[0]:
-        for kx, okx in cols[1]:
-            ok = oky & okx
-            counts += np.bincount(ky[ok] * n + kx[ok], minlength=n * n)
-    counts = counts.reshape(n, n)
-    j, k = np.unravel_index(int(np.argmax(counts)), counts.shape)
-    return (int(starts[j]), int(starts[k])), int(counts[j, k]), counts
-
-
-def window_starts(pixels: int, size: int, bc: str, stride: int) -> np.ndarray:
-    """First pixels of the candidate windows of :func:`densest_window`, shape (n,)."""
-    P = int(pixels)
-    if check_bc(bc) == "periodic":
-        return np.arange(0, P, stride, dtype=np.int64)
-    return np.unique(np.append(np.arange(0, P - size + 1, stride), P - size)).astype(np.int64)
-
-
-@dataclass(frozen=True)
-class ErosionWindow:
-    """A window of the distance map where the pores are densest, with its pores.
-
-    Attributes
-    ----------
-    map : ndarray, shape (size, size), uint16
-        The distance map: the step at which each pixel is removed (0 on mass).
-    origin : (int, int)
-        (iy, ix) of the window's first pixel in the P x P map.
-    pixels : int
-        Raster edge P.
-    pore_yx : ndarray, shape (K, 2), float64
-        Centres of the pore disks in the window, in window pixel indices
-        (row, column; pixel (i, j) is at (i, j)).
-    pore_steps : ndarray, shape (K,)
-        Their radii in pixels (the erosion step).
-    """
-
-    map: np.ndarray
-    origin: tuple
-    pixels: int
-    pore_yx: np.ndarray
-    pore_steps: np.ndarray
-
-
-def erosion_window(positions, radii, bc: str = "periodic",
-                   pixels: int = EROSION_DEFAULTS["pixels"], size: int = EROSION_DEFAULTS["size"],
-                   neighbourhood: int = 8, reading: str = "pixels") -> ErosionWindow:
-    """The ``size`` x ``size`` window of the distance map that holds the most pore disks.
-
-    For the erosion picture: the packing is rasterised at ``pixels``, its
-    erosion pores found (:func:`erosion_pores`, ``reading``) and the
-    window chosen by :func:`densest_window` on the pores' centre pixels, so it
-    shows the pores rather than the inside of a large disk.
-    """
-    P = _check_pixels(pixels)
-    size = int(check_range("size", size, 3, P, low_open=False, high_open=False))
-    bc = check_bc(bc)
-    eight = _check_neighbourhood(neighbourhood) == 8
-    reading = _check_reading(reading)
-    positions, radii = _check_disks(positions, radii)
-    dt = np.full((P, P), _INF, dtype=np.uint16)
-    _raster_kernel(dt, positions, radii, bc == "periodic")
-    _transform_checked(dt, eight, bc)
-    y, x, n = _pores_of_map(dt, eight, bc == "periodic", reading)
-    cy = np.floor(y + 0.5).astype(np.int64) % P     # island centroids: the nearest pixel
-    cx = np.floor(x + 0.5).astype(np.int64) % P
-    (y0, x0), _, _ = densest_window(cy, cx, P, size, bc)
-    rows, cols = np.arange(y0, y0 + size) % P, np.arange(x0, x0 + size) % P
-    dy, dx = (cy - y0) % P, (cx - x0) % P
-    inside = (dy < size) & (dx < size)
-    yx = np.column_stack([dy[inside] + (y - cy)[inside], dx[inside] + (x - cx)[inside]])
-    return ErosionWindow(map=dt[np.ix_(rows, cols)], origin=(int(y0), int(x0)), pixels=P,
-                         pore_yx=yx, pore_steps=np.asarray(n)[inside])

@@ -25,7 +25,6 @@ def check_positions(positions, bc):
     return pos
 
 
-
 def check_grid(name, values, low, *, strict_increasing=True, low_open=True):
     """``values`` as a 1-d float64 array, finite, above ``low``, strictly increasing."""
     v = np.ascontiguousarray(values, dtype=np.float64).ravel()
