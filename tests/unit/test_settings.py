@@ -10,9 +10,9 @@ from fracpack.cli import build_parser
 from fracpack.cp import CPParams
 from fracpack.disks import ConfigError
 from fracpack.scene import CaseSettings
-from fracpack.settings import (NAMES, PAIR, DTSettings, ErosionSettings, FitSettings,
+from fracpack.settings import (DTSettings, ErosionSettings, FitSettings,
                                GapSettings, PoreSettings, ReportSettings, StructureSettings,
-                               TrimSettings, _meta)
+                               TrimSettings)
 
 VALID = {
     DTSettings: DTSettings(D=1.5, N=1000, bc="zero", phi=0.8, ratio=100.0),
@@ -27,33 +27,100 @@ VALID = {
 }
 
 
-def _bad_values(m):
-    """Values outside a field's rule, built from the rule (not from the code under test)."""
-    kind = m["kind"]
-    if m["choices"] is not None:
-        return ["nope", True]
-    if kind is bool:
-        return ["yes", 1]
-    if kind is str:
-        return [5]
-    if kind == NAMES:
-        return ["a", [1]]
-    if kind == PAIR:
-        return [(1.0,), ("a", 2.0), (2.0, 1.0), (m["low"], 1.0) if math.isfinite(m["low"])
-                else (-math.inf, 1.0)]
-    out = ["x", math.nan, True]
-    if kind is int:
-        out.append(1.5)
-    for bound, step, is_open in ((m["low"], -1, m["low_open"]), (m["high"], 1, m["high_open"])):
-        if math.isfinite(bound):
-            out.append(bound if (is_open and kind is float) else bound + step)
-    if kind is float and not math.isfinite(m["low"]):
-        out.append(-math.inf)
-    return out
+NAN, INF = math.nan, math.inf
+NUMBER = ["x", NAN, True]                 # not a number (a bool is not one either)
+INT = NUMBER + [1.5]                      # not an integer
+
+#: values each field must refuse and values at its edges it must accept, written by hand
+#: from the documented ranges (docs/methods.md: 0 < D < 2, phi a packing fraction, the
+#: unit box; README: trials <= 1000, seed < 2^64; the `--help` of each command as of this
+#: table), NOT from the rules under test: a rule that drifts from them fails here.
+#: {class: {field: (bad values, edge values that are allowed)}}
+TABLE = {
+    DTSettings: {
+        "D": (NUMBER + [0.0, -0.5, 2.0, 2.5, -INF], []),     # edges: N must suit m(D)
+        "N": (INT + [0, -3], [1000]),
+        "bc": (["open", "Zero", "", True, 5], ["zero", "periodic"]),
+        "phi": (NUMBER + [0.0, 1.0, 1.2, -0.1], [0.01, 0.999]),   # above phi_step
+        "ratio": (NUMBER + [1.0, 0.5, INF], []),
+        "m": (INT + [0, -1], []),
+        "seed": (INT + [-1, 2**64], [0, 2**64 - 1]),
+        "trial": (INT + [-1, 2**64], [0, 2**64 - 1]),
+        "phi_policy": (["max", "", True], ["target", "highest"]),
+        "phi_step": (NUMBER + [0.0, -0.005, INF], [1e-4]),
+        "triangulation": (["voronoi", True], ["power", "delaunay"]),
+        "placement": (["random", True], ["uniform", "contact"]),
+        "rebuild_fraction": (NUMBER + [0.0, 10.0, -1.0], [1e-3, 9.9]),
+        "max_failures": (INT + [0, -1], [1]),
+    },
+    TrimSettings: {
+        "trim": (NUMBER + [0.0, 1.01, -0.5], [1e-3, 1.0]),
+    },
+    GapSettings: {
+        "ratio": (NUMBER + [1.0, 0.5, INF], [1.5]),
+        "n1": (INT + [-1], [0]),
+        "n2": (INT + [-1], [0]),
+        "window_side": (NUMBER + [0.0, 1.01, -0.2], [1.0]),
+        "window_x": (NUMBER + [INF, -INF], [0.0, -0.3]),
+        "window_y": (NUMBER + [-0.01, 1.01], [0.5]),
+        "keep": (["outside", True], ["inside", "centre"]),
+    },
+    StructureSettings: {
+        "nq": (INT + [1, 0, 100001], [2, 100000]),
+        "qR_min": (NUMBER + [0.0, -1.0, INF], [1e-3]),
+        "qR_max": (NUMBER + [0.0, -1.0, INF], [1e4]),
+        "nr": (INT + [1, 0, 100001], [2, 100000]),
+        "rR_min": (NUMBER + [0.0, -1.0, INF], [1e-6]),
+        "rR_max": (NUMBER + [0.0, -1.0, INF], [2.0]),
+        "eps": (NUMBER + [1e-15, 1e-16, 0.1, 0.5, 0.0], [1e-14, 0.09]),
+        "max_vectors": (INT + [0, -5], [1]),
+        "sigma_r": (NUMBER + [0.0, -0.2, 10.0, 12.0], [1e-3, 9.9]),
+    },
+    FitSettings: {
+        "q": ([(1.0,), ("a", 2.0), (2.0, 1.0), (0.0, 1.0), (-1.0, 1.0), (1.0, None), 5],
+              [(1e-3, 2.0)]),
+        "r": ([(1.0,), ("a", 2.0), (0.5, 0.1), (0.0, 0.5), (0.1, None), 5], [(1e-3, 0.5)]),
+    },
+    PoreSettings: {
+        "pixels": (INT + [7, 0, 32769], [8, 32768]),
+        "neighbourhood": ([6, 0, "8", True], [4, 8]),
+        # "exact" is a reading, not a count (the --exact flag, pores.readings)
+        "count": (["exact", "all", "Pixels", True], ["pixels", "islands", "sequential"]),
+        "p_range": ([(1.0,), ("a", 2.0), (2.0, 1.0), (0.0, 1.0), (-1.0, None), 5],
+                    [(1e-3, None), (0.5, 2.0)]),
+        "c_range": ([(1.0,), ("a", 2.0), (40.0, 1.0), (0.0, 1.0), (-1.0, None), 5],
+                    [(1e-3, None), (0.5, 40.0)]),
+        "exact": (["yes", 1, 0], [True, False]),
+        "trials": (INT + [0, -1, 1001], [1, 1000]),
+        "readings": (["exact", [1], ["exakt"], ["Exact"]], [["exact"], ["islands", "exact"]]),
+    },
+    ErosionSettings: {
+        "pixels": (INT + [7, 0, 32769], [128]),
+        "size": (INT + [2, 0, -1], [3]),
+    },
+    ReportSettings: {
+        "packing_figures": (["a", [1], 5], [["a", "b"], []]),
+    },
+    CaseSettings: {
+        "id": ([5, True], ["dt-100"]),
+        # "dt+cp" is the packing files' protocol attribute, not a config protocol
+        "protocol": (["dt+cp", "DT", "rsa", True], ["dt", "trim", "cp", "dtcp", "gap"]),
+        "trials": (INT + [0, -1, 1001], [1, 1000]),
+        "pores": (["yes", 1], [True, False]),
+        "source": ([5, True], ["dt-100"]),
+    },
+}
+
+CASES = [(cls, name, bad) for cls, fields in TABLE.items() for name, (bads, _) in fields.items()
+         for bad in bads]
+EDGES = [(cls, name, ok) for cls, fields in TABLE.items() for name, (_, oks) in fields.items()
+         for ok in oks]
 
 
-CASES = [(cls, f.name, bad) for cls, valid in VALID.items() for f in dataclasses.fields(cls)
-         for bad in _bad_values(_meta(f))]
+def test_the_table_has_a_row_for_every_field():
+    assert set(TABLE) == set(VALID)
+    for cls, fields in TABLE.items():
+        assert set(fields) == {f.name for f in dataclasses.fields(cls)}, cls.__name__
 
 
 @pytest.mark.parametrize("cls,name,bad", CASES, ids=[f"{c.__name__}.{n}={b!r}" for c, n, b in CASES])
@@ -62,6 +129,11 @@ def test_every_field_is_refused_outside_its_rule_naming_it(cls, name, bad):
     with pytest.raises(ConfigError) as err:
         dataclasses.replace(valid, **{name: bad}).validated()
     assert cls.field_name(name) in str(err.value)
+
+
+@pytest.mark.parametrize("cls,name,ok", EDGES, ids=[f"{c.__name__}.{n}={v!r}" for c, n, v in EDGES])
+def test_every_field_takes_the_edges_of_its_range(cls, name, ok):
+    dataclasses.replace(VALID[cls].validated(), **{name: ok}).validated()
 
 
 def test_every_field_has_help_and_a_rule_or_choices():
