@@ -1,3 +1,7 @@
+import shlex
+import subprocess
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -18,3 +22,51 @@ def assert_valid_packing(positions, radii, bc, rel_tol=1e-9, walls=True):
 @pytest.fixture
 def valid_packing():
     return assert_valid_packing
+
+
+# ---------------------------------------------------------------------------- test tiers
+# Markers (registered in pyproject.toml): `lammps` (launches LAMMPS), `workflow` (runs
+# Snakemake: every test under tests/workflow), `slurm` (needs a Slurm: tests/cluster),
+# `slow` (the rest of the heavy ones). Each of lammps, workflow and slurm implies slow,
+# so `python -m pytest -m "not slow"` is the fast tier and `python -m pytest` everything.
+TESTS = Path(__file__).resolve().parent
+TIERS = ("lammps", "workflow", "slurm")
+
+
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        top = Path(str(item.fspath)).resolve().relative_to(TESTS).parts[0]
+        if top == "workflow":
+            item.add_marker(pytest.mark.workflow)
+        elif top == "cluster":
+            item.add_marker(pytest.mark.slurm)
+        if any(item.get_closest_marker(m) for m in TIERS):
+            item.add_marker(pytest.mark.slow)
+
+
+def _launches_lammps(args) -> bool:
+    """A command line that runs LAMMPS: lmp or an MPI launcher, or `fracpack pack cp`."""
+    argv = shlex.split(args) if isinstance(args, str) else [str(a) for a in args]
+    names = [Path(a).name for a in argv]
+    if any(n.startswith("lmp") or n in ("mpiexec", "mpirun", "mpiexec.hydra") for n in names):
+        return True
+    return any(a == "pack" and b == "cp" for a, b in zip(argv, argv[1:]))
+
+
+@pytest.fixture(autouse=True)
+def _lammps_only_in_tests_marked_lammps(request, monkeypatch):
+    """A test that launches LAMMPS must say so (marker `lammps`), or the fast tier would
+    run it: unmarked, its launch fails. (LAMMPS started by a module-scoped fixture, before
+    this guard, is not seen: mark the tests that use such a fixture by hand.)"""
+    if any(request.node.get_closest_marker(m) for m in TIERS):
+        return
+    real = subprocess.Popen
+
+    class Guarded(real):
+        def __init__(self, args, *a, **kw):
+            if _launches_lammps(args):
+                raise AssertionError(f"{request.node.nodeid} launches LAMMPS ({args!r}) but "
+                                     "is not marked lammps (tests/conftest.py)")
+            super().__init__(args, *a, **kw)
+
+    monkeypatch.setattr(subprocess, "Popen", Guarded)

@@ -57,6 +57,7 @@ def cp_run(tmp_path_factory):
     return start, result, root
 
 
+@pytest.mark.lammps
 def test_tiny_run_reaches_the_target_pressure(cp_run):
     start, result, root = cp_run
     p = read_packing(root / "packing.h5")
@@ -70,6 +71,7 @@ def test_tiny_run_reaches_the_target_pressure(cp_run):
     assert p.attrs["cp_ke_per_disk"] < FAST.ke_threshold
 
 
+@pytest.mark.lammps
 def test_tiny_run_geometry(cp_run):
     start, result, root = cp_run
     p = read_packing(root / "packing.h5")
@@ -85,6 +87,7 @@ def test_tiny_run_geometry(cp_run):
     assert p.N == start.N
 
 
+@pytest.mark.lammps
 def test_masses_read_back_are_disk_masses(cp_run):
     _, result, _ = cp_run
     _, _, cols = cp.read_dump(result.workdir / cp.DUMP_NAME)
@@ -92,6 +95,7 @@ def test_masses_read_back_are_disk_masses(cp_run):
     assert cols["radius"].min() == pytest.approx(1.0, rel=1e-12)  # a = 1 in LAMMPS units
 
 
+@pytest.mark.lammps
 def test_attributes_and_files(cp_run):
     start, result, root = cp_run
     p = read_packing(root / "packing.h5")
@@ -172,6 +176,7 @@ def test_bad_start_refused_before_lammps(tmp_path, monkeypatch):
         cp.pack_file(tmp_path / "zero.h5", tmp_path / "p.h5", cp.CPParams(), protocol="dtcp")
 
 
+@pytest.mark.lammps
 def test_lammps_failure_names_its_log(tmp_path, monkeypatch):
     broken = cp._template().replace("pair_coeff      * *", "pair_coeff      * * nonsense")
     monkeypatch.setattr(cp, "_template", lambda: broken)
@@ -179,6 +184,7 @@ def test_lammps_failure_names_its_log(tmp_path, monkeypatch):
         cp.run_cp(rsa_start(n=60, m=3, phi=0.3), cp.CPParams(), tmp_path / "w")
 
 
+@pytest.mark.lammps
 def test_step_cap_is_an_error(tmp_path):
     with pytest.raises(cp.CPError, match="max_steps = 2000.*log.lammps"):
         cp.run_cp(rsa_start(n=60, m=3, phi=0.3), cp.CPParams(max_steps=2000), tmp_path / "w")
@@ -238,6 +244,7 @@ def test_granular_pressure_two_disks():
         2 * np.pi * (50 * u) ** 2 / (2 * L * L), rel=1e-12)
 
 
+@pytest.mark.lammps
 def test_cli_pack_cp(tmp_path, monkeypatch):
     from fracpack import cli
 
@@ -261,6 +268,7 @@ def test_cli_pack_cp(tmp_path, monkeypatch):
         assert exc.value.code == 2
 
 
+@pytest.mark.lammps
 def test_same_start_same_bits(tmp_path):
     start = rsa_start(n=60, m=3, phi=0.5)
     runs = [cp.run_cp(start, FAST, tmp_path / f"w{k}") for k in range(2)]
@@ -330,6 +338,7 @@ def _no_lammps_left(work, seconds=5.0):
 RESUMABLE = cp.CPParams(ke_threshold=1e-8, restart_every=5000)
 
 
+@pytest.mark.lammps
 @pytest.mark.parametrize("signum", [9, 15])
 def test_killed_run_leaves_no_lammps_and_resumes(tmp_path, caplog, signum):
     rng = np.random.default_rng(signum)
@@ -355,6 +364,7 @@ def test_killed_run_leaves_no_lammps_and_resumes(tmp_path, caplog, signum):
     assert cp.restart_files(work) == [] and not (work / cp.FINGERPRINT_NAME).exists()
 
 
+@pytest.mark.lammps
 def test_corrupt_newest_restart_falls_back_to_the_previous(tmp_path, caplog):
     start, out, work = _interrupted_run(tmp_path, 60000, RESUMABLE)
     (newest, path), (previous, _) = cp.restart_files(work)[:2]
@@ -367,6 +377,7 @@ def test_corrupt_newest_restart_falls_back_to_the_previous(tmp_path, caplog):
     assert read_packing(out).attrs["cp_resumed_from_step"] == previous
 
 
+@pytest.mark.lammps
 def test_restart_with_a_garbled_body_is_skipped(tmp_path, caplog):
     start, out, work = _interrupted_run(tmp_path, 60000, RESUMABLE)
     (newest, path), (previous, _) = cp.restart_files(work)[:2]
@@ -379,6 +390,7 @@ def test_restart_with_a_garbled_body_is_skipped(tmp_path, caplog):
     assert read_packing(out).attrs["cp_resumed_from_step"] == previous
 
 
+@pytest.mark.lammps
 def test_restarts_of_another_run_are_not_resumed(tmp_path, caplog):
     start, out, work = _interrupted_run(tmp_path, 30000, RESUMABLE)
     assert cp.restart_files(work)
@@ -395,6 +407,7 @@ def test_restart_every_must_divide_into_checks():
         cp.CPParams(restart_every=1500).validated()
 
 
+@pytest.mark.lammps
 def test_two_mpi_ranks_give_a_valid_packing(tmp_path):
     start = rsa_start()
     result = cp.run_cp(start, dataclasses.replace(FAST, ranks=2), tmp_path / "w")
@@ -409,6 +422,7 @@ def test_two_mpi_ranks_give_a_valid_packing(tmp_path):
 # ------------------------------------------------------------------ failures in words
 
 
+@pytest.mark.lammps
 def test_barostat_blow_up_is_explained(tmp_path):
     with pytest.raises(cp.CPError, match=r"barostat diverged after step 0.*raise cp.pdamp"):
         cp.run_cp(rsa_start(n=60, m=3, phi=0.3), cp.CPParams(pdamp=1e-5), tmp_path / "w")
@@ -455,6 +469,7 @@ def test_bad_lammps_command_refused_before_the_workdir(tmp_path, monkeypatch, en
     assert not (tmp_path / "w").exists()
 
 
+@pytest.mark.lammps
 @pytest.mark.parametrize("signum", [9, 15])
 def test_killed_fracpack_leaves_no_lammps_in_a_long_run(tmp_path, signum):
     # a threshold no run reaches: LAMMPS would go on for minutes if it outlived fracpack

@@ -77,6 +77,7 @@ def _free_points(c, r, rho, npts, rng):
     return p, clear
 
 
+@pytest.mark.slow
 def test_triangle_bound_is_an_upper_bound():
     rng = _rng(5)
     gaps = []
@@ -101,6 +102,7 @@ def test_tangent_circle_is_solved_exactly():
         assert got == pytest.approx(t, rel=1e-9)
 
 
+@pytest.mark.slow
 def test_free_box_contains_every_free_point():
     rng = _rng(6)
     nonempty = 0
@@ -150,6 +152,7 @@ def _observables(pos, radii, bc):
     return np.array(out), wall
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("bc", ["zero", "periodic"])
 def test_dt_has_the_statistics_of_brute_force_rsa(bc):
     ds = power_law_disks(1.5, 200, 0.6, m=1)

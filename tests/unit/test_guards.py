@@ -48,6 +48,7 @@ def _packing(tmp_path, N=300, bc="zero"):
 PEAK_KB = 600_000  # the interpreter with numpy, numba and h5py is about 150-250 MB
 
 
+@pytest.mark.slow
 def test_a_packing_too_large_for_memory_is_refused_before_allocating(tmp_path):
     rc, peak, err = _cli(["pack", "dt", "--D", "1.5", "--N", "1000000000000", "--ratio", "100",
                           "--bc", "zero", "--phi", "0.9", "--out", str(tmp_path / "p.h5")])
@@ -58,6 +59,7 @@ def test_a_packing_too_large_for_memory_is_refused_before_allocating(tmp_path):
     assert not list(tmp_path.iterdir())
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("option, field", [("--nq", "structure.nq"), ("--nr", "structure.nr")])
 def test_structure_grids_have_an_upper_limit(tmp_path, option, field):
     p = _packing(tmp_path)
@@ -68,6 +70,7 @@ def test_structure_grids_have_an_upper_limit(tmp_path, option, field):
     assert peak < PEAK_KB
 
 
+@pytest.mark.slow
 def test_structure_too_large_for_memory_is_refused_before_allocating(tmp_path):
     p = _packing(tmp_path)
     # a q grid up to qR = 1e9 needs ~1e12 wavevectors on the polar grid of a zero-BC packing
@@ -110,6 +113,7 @@ def test_trials_and_seed_limits_at_config_parse_time():
     assert scene.cases["z"].dt.seed == 2**64 - 1
 
 
+@pytest.mark.slow
 def test_a_seed_of_2_64_is_refused_before_packing(tmp_path):
     rc, _, err = _cli(["pack", "dt", "--D", "1.5", "--N", "300", "--m", "1", "--bc", "zero",
                        "--phi", "0.5", "--seed", str(2**64), "--out", str(tmp_path / "p.h5")])

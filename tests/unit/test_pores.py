@@ -53,6 +53,7 @@ def same(a, b):
 
 # --- one pass == literal erosion -------------------------------------------------
 
+@pytest.mark.slow
 @settings(max_examples=80, deadline=None)
 @given(P=st.integers(3, 18), density=st.floats(0.3, 0.995), seed=st.integers(0, 2**31),
        nb=st.sampled_from([8, 4]), bc=st.sampled_from(["zero", "periodic"]),
@@ -100,6 +101,7 @@ def sequential_erosion(img, nb, bc):
     return found
 
 
+@pytest.mark.slow
 @settings(max_examples=150, deadline=None)
 @given(P=st.integers(3, 14), density=st.floats(0.5, 1.0), seed=st.integers(0, 2**31),
        nb=st.sampled_from([8, 4]), bc=st.sampled_from(["zero", "periodic"]))
@@ -209,6 +211,7 @@ def test_mass_of_disk_set_gives_the_disks():
 
 # --- packings ------------------------------------------------------------------------
 
+@pytest.mark.slow
 def test_normalisation_and_raster_area(packing):
     pos, r = packing
     phi = np.pi * np.sum(r**2)
@@ -263,6 +266,7 @@ def clearance(x, pos, r):
     return np.hypot(d[:, 0], d[:, 1]) - r
 
 
+@pytest.mark.slow
 def test_exact_pores_are_tangent_empty_complete_maxima(packing):
     pos, r = packing
     ex = pores.exact_pores(pos, r)
@@ -300,6 +304,7 @@ def test_exact_and_pixel_radii_agree_for_small_gaps():
         assert np.hypot(*(ps.centers[j] - c0)) * P <= 1.5
 
 
+@pytest.mark.slow
 def test_pixel_radii_bracket_exact_radii(packing):
     # chessboard <= Euclidean <= city-block, up to a pixel: a check of both
     pos, r = packing
@@ -494,6 +499,7 @@ def small_zero_packing():
     return small_packing("zero", 60, 0.6, 3, 2, brute_force_tangent_circles)
 
 
+@pytest.mark.slow
 def test_exact_zero_bc_matches_brute_force_enumeration(small_zero_packing):
     pos, r, ref = small_zero_packing
     ex = pores.exact_pores(pos, r, "zero")
@@ -545,6 +551,7 @@ def sorted_rows(a):
     return a[np.lexsort(np.round(a, 9).T[::-1])]
 
 
+@pytest.mark.slow
 def test_exact_periodic_matches_brute_force_enumeration(small_periodic_packing):
     pos, r, ref = small_periodic_packing
     ex = pores.exact_pores(pos, r)
@@ -553,6 +560,7 @@ def test_exact_periodic_matches_brute_force_enumeration(small_periodic_packing):
                                sorted_rows(ref), rtol=0, atol=1e-12)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("bc", ["periodic", "zero"])
 def test_exact_edge_following_alone_finds_every_vertex(bc, small_periodic_packing,
                                                        small_zero_packing, monkeypatch):

@@ -99,6 +99,7 @@ def test_pore_summary_is_the_trial_mean(case):
     assert attrs["case"] == "tiny" and attrs["pixels"] == 256
 
 
+@pytest.mark.slow
 def test_figures(case, tmp_path):
     outs = [tmp_path / "f.png", tmp_path / "f.pdf"]
     stages.figure_curves([case / "curves.h5"], "M", outs)

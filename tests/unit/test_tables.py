@@ -144,6 +144,7 @@ def test_protocol_label_names_the_options(tmp_path, extra, label):
     assert f"| x | 1.5 | {label} | periodic |" in (tmp_path / "e.md").read_text()
 
 
+@pytest.mark.slow
 def test_figures_are_written(tmp_path):
     cases = [("a", *synthetic_case(seed=1)), ("b", *synthetic_case(alpha=1.7, seed=2))]
     for kind in ("S", "M"):
@@ -155,6 +156,7 @@ def test_figures_are_written(tmp_path):
     assert out[0].stat().st_size > 1000
 
 
+@pytest.mark.slow
 def test_pore_figures_share_the_one_saver(tmp_path):
     from PIL import Image
 

@@ -8,10 +8,14 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pytest
 import yaml
 
 from fracpack import cp
 from fracpack.io import read_packing
+
+#: LAMMPS through the workflow (tests/conftest.py adds workflow and slow)
+pytestmark = pytest.mark.lammps
 
 REPO = Path(__file__).resolve().parents[2]
 

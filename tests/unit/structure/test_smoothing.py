@@ -29,6 +29,7 @@ def test_smoothing_keeps_power_law_exponent():
                                                               rel=(dlnq * alpha) ** 2 / 8)
 
 
+@pytest.mark.slow
 def test_smoothing_is_linear_and_unbiased_for_noise():
     # exponential noise (a shell of one lattice vector) around a power law: the
     # smoothed mean over many draws equals the smoothed power law
