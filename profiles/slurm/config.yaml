@@ -11,7 +11,7 @@ latency-wait: 60
 # the next invocation remakes them instead of stopping
 rerun-incomplete: true
 # job states from squeue, which works without Slurm accounting (slurmdbd), as on the
-# local test Slurm of cluster/local-slurm.sh. The plugin itself falls back to sacct when
+# local test Slurm of scripts/local-slurm.sh. The plugin itself falls back to sacct when
 # the cluster's MinJobAge is too short for squeue to still list finished jobs; where
 # slurmdbd runs, `--slurm-status-command sacct` (the plugin's default) works too.
 slurm-status-command: squeue

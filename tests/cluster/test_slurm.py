@@ -1,5 +1,5 @@
 """The workflow through a real Slurm: tests/cluster/scene.yaml run with profiles/slurm
-against the one-node Slurm of cluster/local-slurm.sh, compared with a local run.
+against the one-node Slurm of scripts/local-slurm.sh, compared with a local run.
 
 One module-scoped scenario (about 20 jobs of work): a local `snakemake --cores 2` run
 and a Slurm run start together; the Slurm run's CP job is cancelled with scancel while
@@ -49,7 +49,7 @@ def slurm_problem():
     if not nodes or nodes[0][0].rstrip("*~#") not in UP_STATES:
         return f"the Slurm node is not up: sinfo says {proc.stdout.strip()!r}"
     if not JOBCOMP.parent.is_dir():
-        return f"this Slurm is not the one of cluster/local-slurm.sh (no {JOBCOMP.parent})"
+        return f"this Slurm is not the one of scripts/local-slurm.sh (no {JOBCOMP.parent})"
     return None
 
 
@@ -57,7 +57,7 @@ def slurm_problem():
 def node_cpus():
     problem = slurm_problem()
     if problem:
-        message = f"{problem}; start it with `bash cluster/local-slurm.sh start`"
+        message = f"{problem}; start it with `bash scripts/local-slurm.sh start`"
         if os.environ.get("CI"):
             pytest.fail(f"CI: the local Slurm is not reachable: {message}")
         pytest.skip(f"no local Slurm: {message}")

@@ -2,9 +2,9 @@
 # A one-node Slurm on this machine, to run and test the workflow's Slurm profile
 # (profiles/slurm) without a cluster. Debian's slurm-wlm and munge, run as root.
 #
-#   bash cluster/local-slurm.sh start    install when missing, configure, start, wait for idle
-#   bash cluster/local-slurm.sh status   daemons and node state; exit 0 when the node is up
-#   bash cluster/local-slurm.sh stop     stop the daemons (state and logs are kept)
+#   bash scripts/local-slurm.sh start    install when missing, configure, start, wait for idle
+#   bash scripts/local-slurm.sh status   daemons and node state; exit 0 when the node is up
+#   bash scripts/local-slurm.sh stop     stop the daemons (state and logs are kept)
 #
 # Everything the script writes lives under FRACPACK_SLURM_DIR (default
 # /var/lib/fracpack-slurm): slurm.conf, its own munge key and socket, spool, state, logs
@@ -74,7 +74,7 @@ write_conf() {
     host=${node%% *}
     host=${host#NodeName=}
     cat >"$CONF.tmp" <<EOF
-# Written by cluster/local-slurm.sh start; rewritten on each start.
+# Written by scripts/local-slurm.sh start; rewritten on each start.
 ClusterName=fracpack-local
 SlurmctldHost=$host(127.0.0.1)
 SlurmUser=root
