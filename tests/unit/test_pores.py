@@ -688,8 +688,8 @@ def test_pore_fit_reported_only_over_a_range():
 
 # --- bad input -------------------------------------------------------------------------
 
-@pytest.mark.parametrize("kw,field", [({"pixels": 4}, "pixels"), ({"pixels": 100.5}, "pixels"),
-                                      ({"neighbourhood": 6}, "neighbourhood"),
+# (the ranges of pixels and the other settings: tests/unit/test_settings.py)
+@pytest.mark.parametrize("kw,field", [({"neighbourhood": 6}, "neighbourhood"),
                                       ({"bc": "open"}, "bc"), ({"reading": "all"}, "reading")])
 def test_bad_input_names_the_field(kw, field):
     args = {"positions": [[0.5, 0.5]], "radii": [0.1], "bc": "periodic", "pixels": 64}

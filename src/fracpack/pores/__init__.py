@@ -31,8 +31,8 @@ from .metrics import (CURVE_POINTS, FIT_MIN_RADII, FIT_MIN_SPAN, FIT_POINTS, FIT
                       PARAMETERS, PoreSet, combined_distribution, cumulative_count,
                       distributions, exponent_fit, mean_gap, pore_distribution, pore_parameters,
                       pore_set)
-# the private names are for the CLI (_check_pixels) and benchmarks/bench_pores.py
-from .pixels import (COUNTS, MAX_PIXELS, NEIGHBOURHOODS, READINGS, _check_pixels,
+# the private names are for benchmarks/bench_pores.py
+from .pixels import (COUNTS, MAX_PIXELS, NEIGHBOURHOODS, READINGS,
                      _local_maxima, _raster_kernel, _transform_checked, distance_transform,
                      erosion_pores, find_pores, rasterize)
 from .window import EROSION_DEFAULTS, ErosionWindow, densest_window, erosion_window, window_starts

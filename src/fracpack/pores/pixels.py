@@ -65,7 +65,7 @@ import time
 import numpy as np
 from numba import njit, prange
 
-from ..disks import ConfigError, check_bc, check_range
+from ..disks import ConfigError, check_bc
 from .metrics import PoreSet, _check_disks, packing_fraction, pore_set
 
 log = logging.getLogger(__name__)
@@ -84,11 +84,10 @@ def _check_neighbourhood(neighbourhood) -> int:
     return int(neighbourhood)
 
 
-def _check_pixels(pixels) -> int:
-    if isinstance(pixels, bool) or not float(pixels).is_integer():
-        raise ConfigError(f"pixels = {pixels!r} must be an integer in [8, {MAX_PIXELS}]")
-    p = int(check_range("pixels", pixels, 8, MAX_PIXELS, low_open=False, high_open=False))
-    return p
+def _raster_edge(pixels) -> int:
+    """The raster edge P as an int (its range, 8 <= P <= MAX_PIXELS, is the settings': the
+    ``pixels`` of :class:`fracpack.settings.PoreSettings` and ``ErosionSettings``)."""
+    return int(pixels)
 
 
 # ----------------------------------------------------------------------------
@@ -145,7 +144,7 @@ def rasterize(positions, radii, pixels: int, bc: str = "periodic") -> np.ndarray
     ndarray, shape (P, P), uint8
         Indexed ``[iy, ix]``; pixel centre ((ix+0.5)/P, (iy+0.5)/P).
     """
-    P = _check_pixels(pixels)
+    P = _raster_edge(pixels)
     bc = check_bc(bc)
     positions, radii = _check_disks(positions, radii)
     img = np.ones((P, P), dtype=np.uint8)
@@ -541,7 +540,7 @@ def find_pores(positions, radii, bc: str = "periodic", pixels: int = 2048,
     PoreSet
         Pore centres (pixel centres, or island centroids), radii n/P.
     """
-    P = _check_pixels(pixels)
+    P = _raster_edge(pixels)
     bc = check_bc(bc)
     eight = _check_neighbourhood(neighbourhood) == 8
     reading = _check_reading(reading)

@@ -6,9 +6,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..disks import check_bc, check_range
+from ..disks import check_bc
 from .metrics import _check_disks
-from .pixels import (_INF, _check_neighbourhood, _check_pixels, _check_reading, _pores_of_map,
+from .pixels import (_INF, _check_neighbourhood, _raster_edge, _check_reading, _pores_of_map,
                      _raster_kernel, _transform_checked)
 
 
@@ -122,8 +122,8 @@ def erosion_window(positions, radii, bc: str = "periodic",
     window chosen by :func:`densest_window` on the pores' centre pixels, so it
     shows the pores rather than the inside of a large disk.
     """
-    P = _check_pixels(pixels)
-    size = int(check_range("size", size, 3, P, low_open=False, high_open=False))
+    P = _raster_edge(pixels)
+    size = int(size)            # 3 <= size <= P: ErosionSettings
     bc = check_bc(bc)
     eight = _check_neighbourhood(neighbourhood) == 8
     reading = _check_reading(reading)
