@@ -63,7 +63,7 @@ def erosion_pores_literal(image, neighbourhood: int = 8, bc: str = "periodic",
     Parameters
     ----------
     image, neighbourhood, bc, reading
-        As in :func:`erosion_pores`; islands are labelled at every step;
+        As in :func:`.pixels.erosion_pores`; islands are labelled at every step;
         "sequential" removes the step's pixels one at a time.
     return_steps : bool
         Also return the map of the step at which each pixel was removed.
@@ -71,7 +71,7 @@ def erosion_pores_literal(image, neighbourhood: int = 8, bc: str = "periodic",
     Returns
     -------
     y, x, n : ndarray, shape (K,)
-        As :func:`erosion_pores`.
+        As :func:`.pixels.erosion_pores`.
     steps : ndarray, shape (P, P), int32, only if ``return_steps``
         0 on mass, n on pixels removed at step n.
     """

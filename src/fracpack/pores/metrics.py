@@ -68,7 +68,7 @@ class PoreSet:
         8 or 4 (0 for the exact continuum pores).
     bc : str
     reading : str
-        "pixels", "islands" or "sequential" (see :func:`erosion_pores`),
+        "pixels", "islands" or "sequential" (see :func:`.pixels.erosion_pores`),
         "exact" for the continuum pores (written as the pores file's ``count``).
     """
 

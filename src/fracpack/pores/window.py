@@ -118,7 +118,7 @@ def erosion_window(positions, radii, bc: str = "periodic",
     """The ``size`` x ``size`` window of the distance map that holds the most pore disks.
 
     For the erosion picture: the packing is rasterised at ``pixels``, its
-    erosion pores found (:func:`erosion_pores`, ``reading``) and the
+    erosion pores found (:func:`.pixels.erosion_pores`, ``reading``) and the
     window chosen by :func:`densest_window` on the pores' centre pixels, so it
     shows the pores rather than the inside of a large disk.
     """

@@ -32,8 +32,8 @@ BYTES_PER_VECTOR = 100
 
 
 def structure_factor(positions, q, bc, **kwargs):
-    """S(q) for either boundary condition; see :func:`structure_factor_zero`
-    and :func:`structure_factor_periodic` (same arguments and returns)."""
+    """S(q) for either boundary condition; see :func:`.zero_bc.structure_factor_zero`
+    and :func:`.periodic.structure_factor_periodic` (same arguments and returns)."""
     check_bc(bc)
     if bc == "zero":
         return structure_factor_zero(positions, q, **kwargs)
@@ -157,7 +157,7 @@ def average_trials(trials) -> dict:
     dict
         ``qR``, ``rR``; ``S_defined`` (where S has a value in every trial); ``q`` and
         ``r`` averaged over trials (equal for trials of equal R); ``S``, ``S_smooth``, ``M`` (means) with ``S_err``,
-        ``S_smooth_err``, ``M_err`` (standard errors, see :func:`trial_mean`) and
+        ``S_smooth_err``, ``M_err`` (standard errors, see :func:`fracpack.stats.trial_mean`) and
         ``S_trials``, ``S_smooth_trials``, ``M_trials`` of shape (ntrials, n).
 
     Raises

@@ -107,7 +107,7 @@ def _all_pairs_count(pos, r2, periodic, nblocks):
 
 
 def mass_radius_exact(positions, r, bc) -> np.ndarray:
-    """M(r) by visiting all N(N-1)/2 pairs (O(N^2) reference); as :func:`mass_radius`."""
+    """M(r) by visiting all N(N-1)/2 pairs (O(N^2) reference); as :func:`fracpack.structure.mass_radius.mass_radius`."""
     check_bc(bc)
     pos = check_positions(positions, bc)
     r = check_r(r, bc)

@@ -60,7 +60,7 @@ def lognormal_smooth(q, S, sigma_r: float, order: int | None = None) -> np.ndarr
     ln q about the grid spacing dlnq), between 24 and 250. Beyond the grid the
     end values are held, so the
     first and last points within a factor ~exp(3 s) of the grid ends feel the
-    extrapolation (:func:`analyse` pads the low end of the grid; at the top of
+    extrapolation (:func:`fracpack.structure.curves.analyse` pads the low end of the grid; at the top of
     the default grid S ~ 1 and holding the end value is what a padding gives).
 
     Parameters
