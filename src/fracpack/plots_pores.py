@@ -2,9 +2,7 @@
 
 Reads what :mod:`fracpack.pores` wrote (``pores-summary.h5`` per case);
 computes no physics. Radii are in box units, plotted against r/a (a the
-smallest disk radius). Table II is :func:`fracpack.tables.write_pores`
-(``write_pores_table`` and ``read_alpha`` here are the same functions, kept
-for their callers).
+smallest disk radius). Table II is :func:`fracpack.tables.write_pores_table`.
 """
 
 from __future__ import annotations
@@ -15,7 +13,6 @@ import numpy as np
 
 from .plots import draw_fit, fit_legend, log_band, pyplot, save, shift_label, styled
 from .stats import trial_mean
-from .tables import read_alpha, write_pores as write_pores_table  # noqa: F401 (callers)
 
 
 #: legend keys of the two panels' exponents

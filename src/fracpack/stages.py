@@ -442,14 +442,14 @@ def pores_summary(pores_paths, packing_paths, out, *, case: str) -> dict:
 
 def pores_table(summary_paths, alpha_csv, stem) -> None:
     """Table II from the cases' pore summaries (alpha from Table I's CSV), STEM.csv/.md/.tex."""
-    from . import plots_pores
+    from . import tables
 
     outs = table_paths(stem)
     io.check_outputs({"summaries": list(summary_paths), "--alpha": alpha_csv}, {"--out": outs})
     summaries = [(cid, attrs) for cid, _, attrs in _read_cases(summary_paths, io.PORE_SUMMARY)]
     stem = str(stem)
-    plots_pores.write_pores_table(summaries, *outs,
-                                  alpha=plots_pores.read_alpha(_existing(alpha_csv, "Table I")))
+    tables.write_pores_table(summaries, *outs,
+                             alpha=tables.read_alpha(_existing(alpha_csv, "Table I")))
     log.info("wrote %s (.md, .tex): %d cases", stem + ".csv", len(summaries))
 
 

@@ -2,7 +2,7 @@
 
 Table I (:func:`write_exponents`): exponents alpha and D_f per case, fitted by
 :func:`fracpack.fit.curves_exponents` over the fit ranges stored in the case
-curve files (``results/{case}/curves.h5``). Table II (:func:`write_pores`): the
+curve files (``results/{case}/curves.h5``). Table II (:func:`write_pores_table`): the
 pore parameters of the case summaries (``results/{case}/pores-summary.h5``,
 see :func:`fracpack.stages.summarize_pores`), with alpha from Table I's CSV.
 
@@ -417,7 +417,7 @@ def _pores_table(rows) -> Table:
         notes=_pore_notes)
 
 
-def write_pores(summaries, csv_path, md_path, tex_path, alpha=None) -> None:
+def write_pores_table(summaries, csv_path, md_path, tex_path, alpha=None) -> None:
     """Write Table II from case summaries as CSV, Markdown and LaTeX, atomically.
 
     Parameters

@@ -111,7 +111,7 @@ def test_pores_table_no_range_labels_and_notes(tmp_path):
                  ("b", summary_attrs(trials=1, phi_sem=np.nan, S_pcov_sem=np.nan,
                                      protocol="dt+cp"))]
     out = [tmp_path / f"p.{e}" for e in ("csv", "md", "tex")]
-    tables.write_pores(summaries, *out, alpha={"a": (1.31, 0.005)})
+    tables.write_pores_table(summaries, *out, alpha={"a": (1.31, 0.005)})
     df = pd.read_csv(out[0], keep_default_na=False)
     assert list(df.columns) == list(tables.PORE_COLUMNS)
     assert df.loc[0, "D_p"] == "no range" and df.loc[0, "D_p_sem"] == ""

@@ -9,7 +9,7 @@ from fracpack import pores
 # --- files: CLI, case summary, Table II ---------------------------------------------------
 
 def test_cli_summary_and_table_round_trip(packing, tmp_path):
-    from fracpack import cli, io, plots_pores, stages
+    from fracpack import cli, io, stages, tables
 
     pos, r = packing
     files = []
@@ -34,7 +34,7 @@ def test_cli_summary_and_table_round_trip(packing, tmp_path):
     _, one = stages.summarize_pores([files[0][0]], [files[0][1]])      # one trial: no error (NaN)
     assert one["S_pcov"] == per_trial[0] and np.isnan(one["S_pcov_sem"])
     out = [tmp_path / f"t.{e}" for e in ("csv", "md", "tex")]
-    plots_pores.write_pores_table([("c1", sattrs)], *out, alpha={"c1": (1.49, 0.01)})
+    tables.write_pores_table([("c1", sattrs)], *out, alpha={"c1": (1.49, 0.01)})
     import pandas as pd
     row = pd.read_csv(out[0]).iloc[0]
     assert np.isclose(row["S_pcov"], sattrs["S_pcov"], rtol=1e-5) and row["alpha"] == 1.49
