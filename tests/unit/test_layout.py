@@ -27,6 +27,11 @@ MAX_LINES = 700
 FLOOR_PENDING_IMPORTS = {"dt", "cp", "gap"}
 #: modules the floor branch splits (io/, cp/, dt/ packages)
 FLOOR_PENDING_SIZE = {"io.py", "cp.py", "dt.py"}
+#: the ground floor: imported by anyone, importing nothing of fracpack but each other
+GROUND = ("errors", "packing", "geometry", "stats")
+#: ground-floor modules that wait for the floor branch's errors.py (stats takes
+#: ConfigError from disks today)
+FLOOR_PENDING_GROUND = {"stats"}
 
 
 def _modules():
@@ -88,6 +93,14 @@ def test_science_modules_import_no_settings_files_or_front_ends(path):
 def test_no_module_is_over_700_lines(path):
     n = len(path.read_text().splitlines())
     assert n <= MAX_LINES, f"{path.relative_to(SRC)} has {n} lines (at most {MAX_LINES})"
+
+
+@pytest.mark.parametrize("path", [
+    _mark(p, _unit(p) in FLOOR_PENDING_GROUND, "ConfigError moves to errors.py (floor branch)")
+    for p in _modules() if _unit(p) in GROUND])
+def test_the_ground_floor_imports_only_the_ground_floor(path):
+    bad = imported_units(path) - set(GROUND)
+    assert not bad, f"{path.relative_to(SRC)} imports {sorted(bad)}"
 
 
 def test_the_science_units_exist_and_are_checked():
