@@ -22,7 +22,7 @@ from scipy.spatial import cKDTree
 from fracpack.dt import place as dt
 from fracpack.disks import power_law_disks, trial_rng
 from fracpack.fit import power_law_fit
-from fracpack.structure import mass_radius
+from fracpack.structure.mass_radius import mass_radius
 
 HERE = Path(__file__).resolve().parent
 

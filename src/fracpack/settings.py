@@ -36,7 +36,7 @@ from .cp.params import DT_FRACTION_MAX, EXECUTION, NEIGHBOR_STYLES, PRESSURE_MAX
 from .disks import SEED_MAX, check_range, resolve_counts
 from .errors import ConfigError
 from .packing import BOUNDARY_CONDITIONS
-from .pores import COUNTS, EROSION_DEFAULTS, MAX_PIXELS, NEIGHBOURHOODS
+from .pores import COUNTS, EROSION_DEFAULTS, MAX_PIXELS, NEIGHBOURHOODS, READINGS
 
 #: kinds of a field besides the Python types float, int, str, bool
 PAIR = "pair"      # (lo, hi) fit range; hi may be None ('auto' on the command line)
@@ -50,8 +50,6 @@ PHI_POLICIES = ("target", "highest")
 MAX_TRIALS = 1000
 #: case ids and sweep names: they name paths
 ID_PATTERN = r"[A-Za-z0-9][A-Za-z0-9._-]*"
-#: readings of the erosion pores: the pixel counts and the exact (continuum) pores
-READINGS = COUNTS + ("exact",)
 #: most points of an S(q) or M(r) grid (the default is 300; the pair counter keeps
 #: 8 * threads * 4 histogram bins per r value)
 MAX_GRID = 100_000
@@ -538,7 +536,7 @@ class StructureSettings(Settings):
                                low=1)
     sigma_r: float | None = setting(None, "relative width of the log-normal smoothing (none: "
                                           "the study's for the packing's protocol, "
-                                          "fracpack.structure.default_sigma_r)",
+                                          "fracpack.structure.smoothing.default_sigma_r)",
                                     kind=float, low=0.0, high=10.0, optional=True,
                                     case_level=True)
 
@@ -551,7 +549,7 @@ class StructureSettings(Settings):
 
     def sigma_r_for(self, protocol: str) -> float:
         """The smoothing width for a packing of ``protocol``: the given one, or the study's."""
-        from .structure import default_sigma_r
+        from .structure.smoothing import default_sigma_r
 
         return self.sigma_r if self.sigma_r is not None else default_sigma_r(protocol)
 
@@ -588,7 +586,8 @@ class FitSettings(Settings):
     def check_defined(self, grid: StructureSettings, R: float, bc: str) -> None:
         """Periodic BC: the q range must lie where the shells hold lattice vectors."""
         from .fit import check_defined
-        from .structure import UNDEFINED_PERIODIC, log_grid, shell_defined
+        from .structure.grids import log_grid
+        from .structure.periodic import UNDEFINED_PERIODIC, shell_defined
 
         if bc != "periodic" or self.q is None:
             return

@@ -181,11 +181,13 @@ def trim(packing_path, out, settings: TrimSettings, *, gsd: Path | None = None) 
 
 def structure(packing_path, out, settings: StructureSettings, *, threads: int = 1) -> dict:
     """S(q), smoothed S(q) and M(r) of one packing (docs/methods.md section 5); the curves' attrs."""
-    from . import structure as st
+    from .structure.curves import analyse
+    from .structure.grids import log_grid
+    from .structure.periodic import UNDEFINED_PERIODIC
 
     s = settings
-    qR = st.log_grid(s.qR_min, s.qR_max, s.nq)
-    rR = st.log_grid(s.rR_min, s.rR_max, s.nr)
+    qR = log_grid(s.qR_min, s.qR_max, s.nq)
+    rR = log_grid(s.rR_min, s.rR_max, s.nr)
     use_threads(threads)
     check_outputs({"packing": packing_path}, {"--out": out})
     packing = layouts.read_packing(packing_path)
@@ -193,15 +195,15 @@ def structure(packing_path, out, settings: StructureSettings, *, threads: int = 
     R = float(packing.radii.max())
     s.check_packing(R, packing.bc)
     sigma_r = s.sigma_r_for(str(packing.attrs.get("protocol", "")))
-    res = st.analyse(packing.positions, packing.radii, packing.bc, qR=qR, rR=rR,
-                     sigma_r=sigma_r, eps=s.eps, max_vectors=s.max_vectors, nthreads=threads)
+    res = analyse(packing.positions, packing.radii, packing.bc, qR=qR, rR=rR,
+                  sigma_r=sigma_r, eps=s.eps, max_vectors=s.max_vectors, nthreads=threads)
     attrs = dict(packing.attrs, R=R, sigma_r=sigma_r, eps=s.eps, max_vectors=s.max_vectors,
                  packing=str(packing_path))
     undefined = ~res["S_defined"]
     if undefined.any():
-        attrs["S_undefined"] = st.UNDEFINED_PERIODIC
+        attrs["S_undefined"] = UNDEFINED_PERIODIC
         log.info("S(q) is undefined at %d of %d q values, q*R up to %.4g: %s", undefined.sum(),
-                 undefined.size, qR[undefined].max(), st.UNDEFINED_PERIODIC)
+                 undefined.size, qR[undefined].max(), UNDEFINED_PERIODIC)
     layouts.write_h5(out, {k: v for k, v in res.items() if k != "R"}, attrs)
     log.info("wrote %s", out)
     return attrs
@@ -219,7 +221,7 @@ def average(curve_paths, out, fit: FitSettings, *, case: str | None = None) -> d
     over trials, each trial's value kept as ``<key>_trials``; the per-trial labels
     (trial, seed, packing) are dropped.
     """
-    from .structure import average_trials
+    from .structure.curves import average_trials
 
     check_outputs({"curves": list(curve_paths)}, {"--out": out})
     trials = [layouts.read_h5(c, layouts.CURVES) for c in curve_paths]
@@ -334,8 +336,32 @@ def sweep_table(case_curves, stem, *, sweep: str, axes, values, pore_summaries=N
 # ---------------------------------------------------------------- pores
 
 
+#: packing attributes copied into the pores file (labels for tables and plots)
+PORE_COPIED_ATTRS = ("protocol", "bc", "D", "ratio", "N", "m", "seed", "trial")
+#: packing attributes copied into a case's pore summary besides: the protocol's options,
+#: for its label in Table II (:func:`fracpack.tables.protocol_label`)
+PORE_LABEL_ATTRS = ("placement", "trim")
+
+
+def _pore_fit_range(rng):
+    """A D_p or D_c fit range (lo, hi or None) in units of a, as floats (checked by the
+    settings). Whether it holds enough radii depends on the pores found: not an error,
+    a "no range" result (:func:`fracpack.pores.pore_parameters`)."""
+    if rng is None:
+        return None
+    lo, hi = rng
+    return float(lo), None if hi is None else float(hi)
+
+
 def pores(packing_path, out, settings: PoreSettings, *, threads: int | None = None) -> dict:
-    """The pores of one packing and their parameters (docs/methods.md section 6); the attrs."""
+    """The pores of one packing and their parameters (docs/methods.md section 6); the attrs.
+
+    The reading (:attr:`PoreSettings.reading`: ``exact``, or the erosion's count) picks
+    the continuum pores (:func:`fracpack.pores.exact_pores`, either bc) or the pixels
+    (:func:`fracpack.pores.find_pores`). The pores file's attributes: the pore set's
+    (its ``count`` is the reading), the parameters, a, R, ``exact`` and the packing's
+    labels (:data:`PORE_COPIED_ATTRS`).
+    """
     from . import pores as pr
 
     s = settings
@@ -343,22 +369,89 @@ def pores(packing_path, out, settings: PoreSettings, *, threads: int | None = No
     check_outputs({"packing": packing_path}, {"--out": out})
     packing = layouts.read_packing(packing_path)
     s.check_packing(float(packing.radii.min()))
-    ps, attrs = pr.analyse_packing(packing, pixels=s.pixels,
-                                   neighbourhood=s.neighbourhood, count=s.count,
-                                   p_range=s.p_range, c_range=s.c_range, exact=s.exact)
+    radii = packing.radii
+    reading = s.reading
+    if reading == "exact":
+        centres, rho = pr.exact_pores(packing.positions, radii, packing.bc).pores()
+        ps = pr.pore_set(centres, rho, radii, bc=packing.bc, reading="exact")
+    else:
+        ps = pr.find_pores(packing.positions, radii, packing.bc, s.pixels, s.neighbourhood,
+                           reading)
+    par = pr.pore_parameters(ps, radii, p_range=_pore_fit_range(s.p_range),
+                             c_range=_pore_fit_range(s.c_range))
+    attrs = {k: packing.attrs[k] for k in PORE_COPIED_ATTRS if k in packing.attrs}
+    attrs.update(ps.attrs())
+    attrs.update(par)
+    attrs.update(a=float(radii.min()), R=float(radii.max()), exact=reading == "exact")
     layouts.write_pores(out, ps.centers, ps.radii, attrs)
     log.info("wrote %s: %d pore disks, F_p = %.4g, d/a = %.4g, D_p = %.3f, D_c = %.3f",
              out, attrs["K"], attrs["F_p"], attrs["d_over_a"], attrs["D_p"], attrs["D_c"])
     return attrs
 
 
-def pores_summary(pores_paths, packing_paths, out, *, case: str) -> dict:
-    """Trial means and standard errors of one case's pore parameters; the attrs."""
-    from . import pores as pr
+def summarize_pores(pore_files, packing_files) -> tuple[dict, dict]:
+    """Trial means and standard errors of one case's pore parameters.
 
+    Parameters
+    ----------
+    pore_files, packing_files : sequences of paths, one per trial, same order
+
+    Returns
+    -------
+    datasets : dict
+        ``trial_<param>`` (T,) per-trial values, ``r_over_a`` (CURVE_POINTS,),
+        ``Np`` and ``Nc`` (T, CURVE_POINTS) per-trial N_p and N + N_p.
+    attrs : dict
+        ``<param>`` trial mean and ``<param>_sem`` its standard error, by
+        :func:`fracpack.stats.trial_mean` (NaN for one trial; a parameter
+        NaN in any trial, e.g. a D_p without a fit range, is NaN), for every
+        parameter; ``trials``; the labels of the first trial, and of its
+        packing those that name the protocol's options (:data:`PORE_LABEL_ATTRS`).
+    """
+    from .pores import CURVE_POINTS, PARAMETERS, distributions
+    from .stats import trial_mean
+
+    layout = layouts.PORES.with_attrs(*(layouts.Attr(k, "number") for k in PARAMETERS))
+
+    if len(pore_files) != len(packing_files) or not pore_files:
+        raise ConfigError("summarize_pores needs one packing per pores file, at least one")
+    rows, Np, Nc = [], [], []
+    first = None
+    for pf, kf in zip(pore_files, packing_files):
+        data, attrs = layouts.read_h5(pf, layout)
+        packing = layouts.read_packing(kf)
+        radii = packing.radii
+        if first is None:
+            first = attrs
+            labels = {k: packing.attrs[k] for k in PORE_LABEL_ATTRS if k in packing.attrs}
+            eps_over_a = 1.0 / (attrs["pixels"] * attrs["a"]) if attrs["pixels"] else 1.0
+            r_over_a = np.geomspace(0.5 * min(1.0, eps_over_a), 2.0 * attrs["R"] / attrs["a"],
+                                    CURVE_POINTS)
+        rows.append([float(attrs[k]) for k in PARAMETERS])
+        n_p, n_c = distributions(data["radii"], attrs["F_p"], radii, r_over_a * attrs["a"])
+        Np.append(n_p)
+        Nc.append(n_c)
+    rows = np.array(rows)
+    mean, sem = trial_mean(rows)
+    out_attrs = {k: first[k] for k in PORE_COPIED_ATTRS + ("pixels", "neighbourhood", "count",
+                                                           "a", "R", "p_lo", "p_hi", "c_lo",
+                                                           "c_hi")
+                 if k in first}
+    out_attrs.update(labels, trials=len(rows))
+    for k, m, s in zip(PARAMETERS, mean, sem):
+        out_attrs[k] = float(m)
+        out_attrs[k + "_sem"] = float(s)
+    datasets = {f"trial_{k}": rows[:, i] for i, k in enumerate(PARAMETERS)}
+    datasets.update(r_over_a=r_over_a, Np=np.array(Np), Nc=np.array(Nc))
+    return datasets, out_attrs
+
+
+def pores_summary(pores_paths, packing_paths, out, *, case: str) -> dict:
+    """Trial means and standard errors of one case's pore parameters (:func:`summarize_pores`)
+    written to ``out``; the attrs."""
     check_outputs({"pores": list(pores_paths), "--packings": list(packing_paths)},
                      {"--out": out})
-    data, attrs = pr.summarize(list(map(str, pores_paths)), list(map(str, packing_paths)))
+    data, attrs = summarize_pores(list(map(str, pores_paths)), list(map(str, packing_paths)))
     attrs = dict(attrs, case=case)
     layouts.write_h5(out, data, attrs)
     log.info("wrote %s from %d trials: D_p = %.3f, D_c = %.3f", out, len(pores_paths),
@@ -465,7 +558,7 @@ def figure_erosion(packing_path, outs, erosion: ErosionSettings, *,
     packing = layouts.read_packing(packing_path)
     win = pr.erosion_window(packing.positions, packing.radii, packing.bc,
                             neighbourhood=neighbourhood, pixels=e.pixels, size=e.size,
-                            count=count)
+                            reading=count)
     name = case or trial_case(packing_path)
     title = (f"erosion of {name}, $P$ = {e.pixels}: the {e.size} x {e.size} pixel window "
              f"with the most pore disks")

@@ -268,7 +268,7 @@ properties:
           exclusiveMinimum: 0.0
           exclusiveMaximum: 10.0
           description: 'relative width of the log-normal smoothing (none: the study''s for the packing''s
-            protocol, fracpack.structure.default_sigma_r)'
+            protocol, fracpack.structure.smoothing.default_sigma_r)'
         N_min:
           type: integer
           minimum: 1
