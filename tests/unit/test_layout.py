@@ -21,17 +21,8 @@ UPPER = ("settings", "scene", "sweep", "io", "stages", "cli", "tables", "plots",
 #: no module over this many lines
 MAX_LINES = 700
 
-#: science units the floor branch of issue 25 takes off the config and file layers (dt and
-#: cp import settings and io, gap imports io's Packing, today): expected to fail until it
-#: lands, then to pass (strict: the lead empties this set at the merge)
-FLOOR_PENDING_IMPORTS = {"dt", "cp", "gap"}
-#: modules the floor branch splits (io/, cp/, dt/ packages)
-FLOOR_PENDING_SIZE = {"io.py", "cp.py", "dt.py"}
 #: the ground floor: imported by anyone, importing nothing of fracpack but each other
 GROUND = ("errors", "packing", "geometry", "stats")
-#: ground-floor modules that wait for the floor branch's errors.py (stats takes
-#: ConfigError from disks today)
-FLOOR_PENDING_GROUND = {"stats"}
 
 
 def _modules():
@@ -74,30 +65,23 @@ def _unit(path: Path) -> str:
 SCIENCE_FILES = [p for p in _modules() if _unit(p) in SCIENCE]
 
 
-def _mark(path, pending, why):
-    return pytest.param(path, id=str(path.relative_to(SRC)),
-                        marks=[pytest.mark.xfail(strict=True, reason=why)] if pending else [])
+def _id(path):
+    return str(path.relative_to(SRC))
 
 
-@pytest.mark.parametrize("path", [
-    _mark(p, _unit(p) in FLOOR_PENDING_IMPORTS, "the floor branch takes settings/io out of it")
-    for p in SCIENCE_FILES])
+@pytest.mark.parametrize("path", SCIENCE_FILES, ids=_id)
 def test_science_modules_import_no_settings_files_or_front_ends(path):
     bad = imported_units(path) & set(UPPER)
     assert not bad, f"{path.relative_to(SRC)} imports {sorted(bad)}"
 
 
-@pytest.mark.parametrize("path", [
-    _mark(p, str(p.relative_to(SRC)) in FLOOR_PENDING_SIZE, "the floor branch splits it")
-    for p in _modules()])
+@pytest.mark.parametrize("path", _modules(), ids=_id)
 def test_no_module_is_over_700_lines(path):
     n = len(path.read_text().splitlines())
     assert n <= MAX_LINES, f"{path.relative_to(SRC)} has {n} lines (at most {MAX_LINES})"
 
 
-@pytest.mark.parametrize("path", [
-    _mark(p, _unit(p) in FLOOR_PENDING_GROUND, "ConfigError moves to errors.py (floor branch)")
-    for p in _modules() if _unit(p) in GROUND])
+@pytest.mark.parametrize("path", [p for p in _modules() if _unit(p) in GROUND], ids=_id)
 def test_the_ground_floor_imports_only_the_ground_floor(path):
     bad = imported_units(path) - set(GROUND)
     assert not bad, f"{path.relative_to(SRC)} imports {sorted(bad)}"
@@ -106,12 +90,12 @@ def test_the_ground_floor_imports_only_the_ground_floor(path):
 def test_the_science_units_exist_and_are_checked():
     # a renamed unit must not slip out of the import check unnoticed
     units = {_unit(p) for p in SCIENCE_FILES}
-    assert {"structure", "fit", "pores", "stats"} <= units
+    assert set(SCIENCE) <= units
 
 
 def test_the_import_reader_sees_relative_and_function_level_imports():
     pkg = SRC / "pores" / "metrics.py"
     assert "fit" in imported_units(pkg)              # from ..fit import ...
-    assert "disks" in imported_units(pkg)
+    assert "errors" in imported_units(pkg)            # from ..errors import ...
     stages = SRC / "stages.py"
     assert {"io", "settings", "structure", "pores"} <= imported_units(stages)
