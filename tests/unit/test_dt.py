@@ -9,6 +9,7 @@ from fracpack.dt.trim import trim
 from fracpack.errors import ConfigError, PackingFailed
 from fracpack.geometry import contact_pairs
 from fracpack.settings import DTSettings
+from rsa_helpers import brute_force_rsa
 
 
 def _rng(seed=0):
@@ -125,23 +126,6 @@ def test_free_box_contains_every_free_point():
             # and the box is not much larger than the free region's own extent
             assert box[2] <= np.ptp(free[:, 0]) + 0.05 and box[3] <= np.ptp(free[:, 1]) + 0.05
     assert nonempty > 100
-
-
-def brute_force_rsa(radii, bc, rng, max_tries=100000):
-    """Reference O(N^2) random sequential addition: uniform proposals over the whole box."""
-    pos = np.empty((len(radii), 2))
-    for k, rho in enumerate(radii):
-        for _ in range(max_tries):
-            p = rng.random(2) if bc == "periodic" else rho + (1 - 2 * rho) * rng.random(2)
-            d = p - pos[:k]
-            if bc == "periodic":
-                d -= np.round(d)
-            if np.all(np.einsum("ij,ij->i", d, d) >= (rho + radii[:k]) ** 2):
-                pos[k] = p
-                break
-        else:
-            raise RuntimeError("brute-force RSA stuck")
-    return pos
 
 
 def _observables(pos, radii, bc):

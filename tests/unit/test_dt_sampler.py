@@ -7,6 +7,7 @@ from scipy import stats
 from fracpack.dt import cell_sampler, place
 from fracpack.errors import PackingFailed
 from fracpack.disks import power_law_disks, trial_rng
+from rsa_helpers import brute_force_rsa
 
 
 def _cells(radii, bc, rng, **kw):
@@ -136,22 +137,6 @@ def test_a_dense_packing_is_valid_and_needs_few_candidates(valid_packing):
     assert st.attempts / ds.N < 60
 
 
-def _brute_force_rsa(radii, bc, rng, max_tries=100000):
-    pos = np.empty((len(radii), 2))
-    for k, rho in enumerate(radii):
-        for _ in range(max_tries):
-            p = rng.random(2) if bc == "periodic" else rho + (1 - 2 * rho) * rng.random(2)
-            d = p - pos[:k]
-            if bc == "periodic":
-                d -= np.round(d)
-            if np.all(np.einsum("ij,ij->i", d, d) >= (rho + radii[:k]) ** 2):
-                pos[k] = p
-                break
-        else:
-            raise RuntimeError("brute-force RSA stuck")
-    return pos
-
-
 def _last_gaps(pos, radii, bc, last=40):
     out = []
     for k in range(len(radii) - last, len(radii)):
@@ -170,7 +155,7 @@ def test_cells_have_the_statistics_of_brute_force_rsa(bc):
     ref_gap, ref_wall, got_gap, got_wall = [], [], [], []
     for trial in range(150):
         rng = trial_rng(12, trial)
-        p_ref = _brute_force_rsa(ds.radii, bc, rng)
+        p_ref = brute_force_rsa(ds.radii, bc, rng)
         p_got = _cells(ds.radii, bc, rng)[0].positions
         for p, gaps, walls in ((p_ref, ref_gap, ref_wall), (p_got, got_gap, got_wall)):
             g, w = _last_gaps(p, ds.radii, bc)
