@@ -130,7 +130,7 @@ cases:
     sigma_r: 0.2
     fit: {q: [5.12, 310.0], r: [0.00364, 0.177]}
     pores: true
-    cp: {max_overlap: 0.3, runtime: 2880, mem_mb: 8000}
+    cp: {runtime: 2880, mem_mb: 8000}
   - id: cp-d17-292
     protocol: cp
     D: 1.7
