@@ -26,6 +26,7 @@ include: "workflow/rules/structure.smk"
 include: "workflow/rules/report.smk"
 include: "workflow/rules/pores.smk"
 include: "workflow/rules/sweep.smk"
+include: "workflow/rules/paper.smk"
 
 
 rule all:
@@ -34,4 +35,5 @@ rule all:
         structure_targets(),
         pores_targets(),
         sweep_targets(),
+        paper_targets(),
     default_target: True

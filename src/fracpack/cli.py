@@ -427,6 +427,9 @@ def build_parser() -> argparse.ArgumentParser:
     _add_structure(sub)
     _add_sweep(sub)
     _add_plot(sub)
+    from .cli_paper import add_paper_commands
+
+    add_paper_commands(sub, _command, _common)
     return parser
 
 

@@ -257,3 +257,44 @@ def summary(status: pd.DataFrame) -> dict:
 def read_study(path) -> pd.DataFrame:
     """A study table CSV as text (printed precision kept; empty cells are "")."""
     return pd.read_csv(path, dtype=str, keep_default_na=False)
+
+
+# ----------------------------------------------------------------------------- the figures
+
+#: the paper figures fracpack writes (figures/paper/fig-<name>.png), in the study's order
+PAPER_FIGURES = ("methods", "A2", "DT_CP_300", "DT_CP_1500", "DT_CP_2500", "A1", "algor",
+                 "pores", "S1", "S2", "pores_comp")
+#: the kind of each figure (which drawing and inputs it needs)
+FIGURE_KINDS = {"methods": "methods", "A2": "structure", "DT_CP_300": "structure",
+                "DT_CP_1500": "structure", "DT_CP_2500": "structure", "A1": "trim",
+                "algor": "erosion", "pores": "pores", "S1": "supplement", "S2": "supplement",
+                "pores_comp": "pores"}
+
+
+def figure_members(table1: pd.DataFrame, table2: pd.DataFrame) -> dict:
+    """Figure name -> the study's case ids it shows, in order, from the study's tables.
+
+    Structure and supplementary figures: Table I's ``figure`` column. fig-methods: DT zero
+    BC, CP periodic and GAP at R/a 1575 (Table I). fig-A1: the trimmed DT case's source (its
+    id without "-trim"). fig-algor: the first DT case of Table II. fig-pores: Table II's rows
+    at R/a 1575 (CP, DT, GAP); fig-pores_comp: Table II's CP rows at D = 1.5.
+    """
+    out = {}
+    t1 = table1.assign(_key=table1["protocol"].map(protocol_key), _ratio=table1["ratio"].astype(float),
+                       _D=table1["D"].astype(float))
+    t2 = table2.assign(_key=table2["protocol"].map(protocol_key), _ratio=table2["ratio"].astype(float),
+                       _D=table2["D"].astype(float))
+    for name in PAPER_FIGURES:
+        if FIGURE_KINDS[name] in ("structure", "supplement"):
+            out[name] = list(t1.loc[t1["figure"] == name, "id"])
+    at1575 = t1[t1["_ratio"] == 1575]
+    out["methods"] = [*at1575.loc[(at1575["_key"] == "DT") & (at1575["bc"] == "zero"), "id"][:1],
+                      *at1575.loc[(at1575["_key"] == "CP") & (at1575["bc"] == "periodic"), "id"][:1],
+                      *at1575.loc[at1575["_key"] == "GAP", "id"][:1]]
+    out["A1"] = [i.removesuffix("-trim") for i in t1.loc[t1["_key"] == "DT, trimmed", "id"]][:1]
+    out["algor"] = list(t2.loc[t2["_key"] == "DT", "id"])[:1]
+    p1575 = t2[t2["_ratio"] == 1575]
+    out["pores"] = [*p1575.loc[p1575["_key"] == "CP", "id"], *p1575.loc[p1575["_key"] == "DT", "id"],
+                    *p1575.loc[p1575["_key"] == "GAP", "id"]]
+    out["pores_comp"] = list(t2.loc[(t2["_key"] == "CP") & (np.abs(t2["_D"] - 1.5) < D_TOL), "id"])
+    return {name: out[name] for name in PAPER_FIGURES}

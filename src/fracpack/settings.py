@@ -633,3 +633,5 @@ class ReportSettings(Settings):
 
     packing_figures: list | None = setting(None, "case ids whose trial 0 is drawn (not given: "
                                                  "every listed case; []: none)", kind=NAMES, optional=True)
+    paper: bool = setting(False, "also the paper's outputs: figures/paper/, the tables in the "
+                                 "study's layout and the reproduction status (paper.smk)")

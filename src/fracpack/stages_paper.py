@@ -7,6 +7,7 @@ from __future__ import annotations
 import logging
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from . import io
@@ -54,3 +55,170 @@ def study_tables(exponents_csv, pores_csv, stem1, stem2=None) -> None:
     if pores_csv:
         write_table(tp.study_table2_rows(_read_table(pores_csv)), tp.STUDY_TABLE2, *outs2)
         log.info("wrote %s (.md, .tex)", outs2[0])
+
+
+# ----------------------------------------------------------------------------- figures
+
+def _study_sizes(study_dir) -> dict:
+    """Study id -> (N, R/a) from the study's tables (Table I first)."""
+    t1, t2 = (rp.read_study(Path(study_dir) / f"table{k}.csv") for k in (1, 2))
+    sizes = {r["id"]: (float(r["N_thousands"]) * 1e3, float(r["ratio"])) for _, r in t2.iterrows()}
+    sizes.update({r["id"]: (float(r["N"]), float(r["ratio"])) for _, r in t1.iterrows()})
+    return sizes
+
+
+def _caption(name, members, drawn: dict, sizes: dict, extra=()) -> str:
+    """The report caption of a paper figure: what fracpack drew against the study's setup."""
+    from .plots_paper import protocol_of
+
+    lines = [f"The study's figure {name} (arXiv:2504.10095), made by fracpack from this "
+             f"run's files.", ""]
+    for sid in members:
+        N, ratio = sizes.get(sid, (float("nan"),) * 2)
+        if sid not in drawn:
+            lines.append(f"* {sid} (study: N = {N:.0f}, R/a = {ratio:.4g}): **not run** in this "
+                         f"run (no case {sid}); named on the figure, not drawn.")
+            continue
+        at = drawn[sid]
+        fN, fr = float(at.get("N", float("nan"))), float(at.get("ratio", float("nan")))
+        diffs = []
+        if N == N and fN == fN and fN < rp.SIZE_RTOL * N:
+            diffs.append(f"reduced N: {fN:.0f} against the study's {N:.0f}")
+        if ratio == ratio and fr == fr and abs(fr / ratio - 1) > rp.RATIO_RTOL:
+            diffs.append(f"reduced R/a: {fr:.4g} against the study's {ratio:.4g}")
+        trials = at.get("trials")
+        lines.append(f"* {sid}: fracpack {protocol_of(at)}, {at.get('bc', '?')} BC, "
+                     f"N = {fN:.0f}, R/a = {fr:.4g}"
+                     + (f", {int(trials)} trials" if trials is not None else "")
+                     + (f" (study: N = {N:.0f}, R/a = {ratio:.4g})" if N == N else "")
+                     + ("; " + "; ".join(diffs) if diffs else "") + ".")
+    lines += ["", *extra]
+    return "\n".join(lines).rstrip() + "\n"
+
+
+def paper_figure(name, study_dir, outs, caption, *, curves=(), summaries=(), packings=(),
+                 pores=(), trim: float = 0.92, erosion=None) -> None:
+    """One study figure (:data:`fracpack.reproduction.PAPER_FIGURES`) to ``outs`` and its
+    report caption to ``caption`` (.rst), from the run's files.
+
+    Inputs are matched to the figure's study cases (:func:`fracpack.reproduction.
+    figure_members`) by case id; a member without a file is named on the figure and in the
+    caption as not run. ``curves``: case curves files; ``summaries``: pore summaries;
+    ``packings``/``pores``: trial packings and their pores files (trial 0 is drawn).
+    """
+    from . import plots_paper as pp
+    from .stages import FITTED_CURVES, _read_cases, read_packing, trial_case
+
+    if name not in rp.PAPER_FIGURES:
+        from .disks import ConfigError
+        raise ConfigError(f"figure {name!r}: choose one of {', '.join(rp.PAPER_FIGURES)}")
+    study_dir = Path(study_dir)
+    t1, t2 = rp.read_study(study_dir / "table1.csv"), rp.read_study(study_dir / "table2.csv")
+    members = rp.figure_members(t1, t2)[name]
+    kind = rp.FIGURE_KINDS[name]
+    outs = [Path(p) for p in outs]
+    io.check_outputs({"curves": list(curves), "summaries": list(summaries),
+                      "packings": list(packings), "pores": list(pores)},
+                     {"--out": outs + [Path(caption)]})
+    sizes = _study_sizes(study_dir)
+    cur = {cid: (d, a) for cid, d, a in _read_cases(curves, FITTED_CURVES)}
+    summ = {cid: (d, a) for cid, d, a in _read_cases(summaries, io.PORE_SUMMARY)}
+    packs = {trial_case(p): p for p in packings}
+    pore_files = {trial_case(p): p for p in pores}
+    title = f"fig-{name} (arXiv:2504.10095), made by fracpack"
+    extra = []
+    if kind == "structure":
+        cases = [(sid, *cur[sid]) for sid in members if sid in cur]
+        drawn = {sid: a for sid, _, a in cases}
+        missing = [s for s in members if s not in cur]
+        pp.draw(pp.structure_figure, outs, cases, missing=missing, title=title)
+        extra = ["(a) smoothed S(q) against qR, (b) M(r) against r/R; curve k multiplied by "
+                 "10^k; dotted vertical lines: the case's fit range; red: the standard error "
+                 "of the trial mean (the error after averaging over trials), shifted with its "
+                 "curve. DT black, CP blue, DT+CP dashed orange, trimmed DT green."]
+    elif kind == "pores":
+        cases = [(sid, *summ[sid]) for sid in members if sid in summ]
+        drawn = {sid: a for sid, _, a in cases}
+        missing = [s for s in members if s not in summ]
+        colours = None
+        if name == "pores_comp":
+            cmap = pyplot_colours(len(cases))
+            colours = cmap
+        pp.draw(pp.pores_figure, outs, cases, colours=colours, missing=missing, title=title)
+        extra = ["(a) the cumulative pore-size distribution N_p(r) for r >= a, (b) N(r) + "
+                 "N_p(r), the trial means of the pore summaries; case k multiplied by 10^k."
+                 + (" CP red, DT black, GAP blue." if name == "pores" else "")]
+    elif kind == "supplement":
+        rows, drawn = [], {}
+        for sid in members:
+            pk = None
+            if sid in packs:
+                p = read_packing(packs[sid])
+                pk = (p.positions, p.radii, p.bc)
+            if sid in cur:
+                drawn[sid] = cur[sid][1]
+            rows.append((sid, cur.get(sid), pk))
+        pp.draw(pp.supplement_figure, outs, rows, title=title)
+        extra = ["Rows: the study's cases; columns: the packing (trial 0), smoothed S(q) with "
+                 "its fit borders (dotted) and the standard error (red), M(r) likewise."]
+    elif kind == "methods":
+        panels, drawn = [], {}
+        for sid in members:
+            if sid not in packs:
+                panels.append((f"{sid}: not run", None, None, None, None))
+                continue
+            p = read_packing(packs[sid])
+            pr_ = None
+            if sid in pore_files:
+                d, _ = io.read_h5(pore_files[sid], io.PORES)
+                pr_ = (d["centers"], d["radii"])
+            at = dict(p.attrs, N=p.N)
+            drawn[sid] = at
+            panels.append((pp.case_label(sid, at), p.positions, p.radii, p.bc, pr_))
+        pp.draw(pp.methods_figure, outs, panels, title=title)
+        extra = ["(a) DT with zero BC, (b) CP periodic, (c) GAP, trial 0 of each: disks dark "
+                 "on the pore space (yellow), pore disks outlined purple where a view holds "
+                 "at most 8000 of them."]
+    elif kind == "trim":
+        drawn = {}
+        sid = members[0] if members else None
+        if sid in packs:
+            p = read_packing(packs[sid])
+            drawn[sid] = dict(p.attrs, N=p.N)
+            kept = pp.draw(pp.trim_figure, outs, p.positions, p.radii, trim, title=None)
+            extra = [f"The boundary-trimmed construction of {sid} (trial 0): the disks whose "
+                     f"centres lie outside the centred square of edge {trim:g} (outlined) are "
+                     f"removed (red); {kept} of {p.N} kept."]
+        else:
+            pp.draw(pp.methods_figure, outs, [(f"{sid}: not run", None, None, None, None)])
+    elif kind == "erosion":
+        from . import pores as pr
+        from .settings import ErosionSettings
+
+        drawn = {}
+        sid = members[0] if members else None
+        source = sid if sid in packs else (next(iter(packs)) if packs else None)
+        if source is None:
+            pp.draw(pp.methods_figure, outs, [(f"{sid}: not run", None, None, None, None)])
+        else:
+            e = erosion or ErosionSettings()
+            p = read_packing(packs[source])
+            win = pr.erosion_window(p.positions, p.radii, p.bc, pixels=e.pixels, size=e.size)
+            drawn[sid if source == sid else source] = dict(p.attrs, N=p.N)
+            pp.draw(pp.erosion_figure, outs, win.map, eps=1.0 / e.pixels, origin=win.origin,
+                    title=f"erosion of {source} (trial 0), P = {e.pixels}")
+            extra = [f"The erosion illustrated on {source} (trial 0) at {e.pixels} pixels: the "
+                     f"mass added at steps 1-6 in red, green, blue, cyan, magenta, orange, in "
+                     f"the {e.size} x {e.size} pixel window with the most pore disks."
+                     + ("" if source == sid else f" The study's case {sid} was not run: drawn "
+                        f"from {source}.")]
+    Path(caption).write_text(_caption(name, members, drawn, sizes, extra))
+    log.info("wrote %s and %s", ", ".join(map(str, outs)), caption)
+
+
+def pyplot_colours(n: int) -> list:
+    """``n`` colours of a sequential map (one per size ratio in fig-pores_comp)."""
+    from .plots import pyplot
+
+    cmap = pyplot().get_cmap("viridis")
+    return [cmap(x) for x in np.linspace(0.0, 0.85, max(n, 1))]

@@ -605,4 +605,9 @@ properties:
         items:
           type: string
         description: 'case ids whose trial 0 is drawn (not given: every listed case; []: none)'
+      paper:
+        type: boolean
+        default: false
+        description: 'also the paper''s outputs: figures/paper/, the tables in the study''s layout and
+          the reproduction status (paper.smk)'
     description: figures

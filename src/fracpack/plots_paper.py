@@ -1,0 +1,276 @@
+"""The study's figures, one file each (arXiv:2504.10095), in fracpack's one figure style.
+
+Built on :mod:`fracpack.plots` (:func:`~fracpack.plots.styled`,
+:func:`~fracpack.plots.save`, :func:`~fracpack.plots.shift_label`, ...); computes no
+physics: it draws case curves files, pore summaries and packings. Each ``*_figure``
+returns the figure unsaved (tests look at its artists); artists carry gids
+``curve:<case>:<panel>``, ``err:<case>:<panel>`` and ``fit-border:<case>:<panel>``.
+
+The study's composition
+-----------------------
+* Structure figures (A2, DT_CP_300, DT_CP_1500, DT_CP_2500): (a) smoothed S(q) against qR,
+  (b) M(r) against r/R; DT solid black, CP solid blue, DT+CP dashed orange, the
+  boundary-trimmed DT solid green (:func:`study_style`); curve k multiplied by 10^k;
+  the fit range's borders as vertical dotted lines; the standard error of the trial mean
+  (the error after averaging over trials) in red, shifted with its curve.
+* Supplementary figures (S1, S2): a row per case (DT, CP, CP), columns packing, S(q), M(r).
+* Pore figures (pores, pores_comp): (a) the cumulative N_p(r) for r >= a, (b) N(r) + N_p(r);
+  CP red, DT black, GAP blue; shifted by 10.
+A study case that was not run is named on the figure ("not run: ...") and in its caption.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .plots import (_draw_disks, periodic_images, plateau_end, pyplot, save, shift_label,
+                    styled)
+from .structure import defined_q, trial_mean
+
+#: (colour, line style) per protocol label key, as the study draws them
+STUDY_STYLES = {"DT": ("black", "-"), "CP": ("tab:blue", "-"), "DT+CP": ("tab:orange", "--"),
+                "DT, trimmed": ("tab:green", "-"), "GAP": ("black", "-")}
+#: colours of the pore figures, per protocol (the study's fig-pores)
+PORE_COLOURS = {"CP": "tab:red", "DT": "black", "GAP": "tab:blue", "DT+CP": "tab:orange"}
+#: the colour of the error curves
+ERROR_COLOUR = "red"
+SHIFT = 10.0
+
+
+def protocol_of(attrs) -> str:
+    """The protocol key of a file's attributes: "DT", "CP", "DT+CP", "GAP", "DT, trimmed"."""
+    from .tables import protocol_label
+
+    label = protocol_label(attrs)
+    if "trimmed" in label:
+        return "DT, trimmed"
+    return label.split(",")[0]
+
+
+def study_style(attrs) -> tuple[str, str]:
+    """(colour, line style) of a case in the study's structure figures."""
+    return STUDY_STYLES.get(protocol_of(attrs), ("0.4", "-"))
+
+
+def case_label(cid, attrs) -> str:
+    """The legend text of a case: id, protocol, N, R/a and trials (what fracpack ran)."""
+    parts = [f"{cid} ({protocol_of(attrs)}"]
+    if "N" in attrs:
+        parts.append(f"$N$ = {float(attrs['N']):.0f}")
+    if "ratio" in attrs:
+        parts.append(f"$R/a$ = {float(attrs['ratio']):.4g}")
+    if "trials" in attrs:
+        parts.append(f"{int(attrs['trials'])} trials")
+    return ", ".join(parts) + ")"
+
+
+def _structure_panel(ax, k, cid, data, attrs, kind):
+    """One case's curve, its red error curve and its dotted fit borders, shifted by 10^k."""
+    colour, ls = study_style(attrs)
+    f = SHIFT**k
+    if kind == "S":
+        x, y, e, fit = data["qR"], data["S_smooth"], data.get("S_smooth_err"), attrs.get("fit_q")
+        ok = np.isfinite(y) & (y > 0) & defined_q(data)
+    else:
+        start = plateau_end(data["M"])
+        x, y, e, fit = (data["rR"][start:], data["M"][start:],
+                        None if data.get("M_err") is None else data["M_err"][start:],
+                        attrs.get("fit_r"))
+        ok = np.isfinite(y) & (y > 0)
+    line, = ax.loglog(x[ok], f * y[ok], color=colour, ls=ls, lw=1.1,
+                      label=case_label(cid, attrs) + shift_label(k, SHIFT))
+    line.set_gid(f"curve:{cid}:{kind}")
+    if e is not None:
+        good = ok & np.isfinite(e) & (e > 0)
+        err, = ax.loglog(x[good], f * e[good], color=ERROR_COLOUR, lw=0.7, ls=ls)
+        err.set_gid(f"err:{cid}:{kind}")
+    if fit is not None:
+        for b in np.ravel(fit)[:2]:
+            v = ax.axvline(float(b), color=colour, ls=":", lw=0.9)
+            v.set_gid(f"fit-border:{cid}:{kind}")
+    return line
+
+
+def _missing_note(fig, missing):
+    if missing:
+        fig.text(0.5, -0.02, "not run: " + "; ".join(missing), ha="center", fontsize=7,
+                 color="tab:red")
+
+
+def structure_figure(cases, *, missing=(), title=None):
+    """(a) S_smooth(q) against qR and (b) M(r) against r/R of the cases (study style).
+
+    Parameters
+    ----------
+    cases : list of (case id, data, attrs)
+        Case curves files (``qR``, ``S_smooth``, ``S_smooth_err``, ``rR``, ``M``, ``M_err``;
+        attributes ``fit_q``, ``fit_r``, protocol, N, ratio, trials).
+    missing : sequence of str
+        The figure's study cases that were not run (written under the panels).
+    """
+    plt = pyplot()
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.6))
+    for k, (cid, data, attrs) in enumerate(cases):
+        _structure_panel(axes[0], k, cid, data, attrs, "S")
+        _structure_panel(axes[1], k, cid, data, attrs, "M")
+    axes[0].set(xlabel="$qR$", ylabel=r"$S_{\rm s}(q)$ (shifted by 10)", title="(a)")
+    axes[1].set(xlabel="$r/R$", ylabel="$M(r)$ (shifted by 10)", title="(b)")
+    for ax in axes:
+        ax.plot([], [], color=ERROR_COLOUR, lw=0.7, label="error after averaging over trials")
+        ax.plot([], [], color="0.3", ls=":", lw=0.9, label="fit range borders")
+        ax.legend(loc="best", fontsize=6)
+        ax.grid(True, which="major", alpha=0.2)
+    if title:
+        fig.suptitle(title)
+    _missing_note(fig, missing)
+    fig.tight_layout()
+    return fig
+
+
+def supplement_figure(rows, *, title=None):
+    """Rows of (case id, curves (data, attrs) or None, packing (positions, radii, bc) or
+    None); columns: the packing (trial 0), S(q), M(r). A row without curves: "not run"."""
+    plt = pyplot()
+    n = max(len(rows), 1)
+    fig, axes = plt.subplots(n, 3, figsize=(12, 3.6 * n), squeeze=False)
+    for (cid, curves, packing), (ap, aS, aM) in zip(rows, axes):
+        if packing is not None:
+            pos, rad, bc = packing
+            pos, rad = (periodic_images(pos, rad) if bc == "periodic"
+                        else (np.asarray(pos), np.asarray(rad)))
+            _draw_disks(ap, pos, rad, (0.0, 0.0, 1.0), None)
+        else:
+            ap.set_axis_off()
+        if curves is None:
+            for ax in (ap, aS, aM):
+                ax.text(0.5, 0.5, f"{cid}: not run", ha="center", va="center",
+                        transform=ax.transAxes, color="tab:red")
+            continue
+        data, attrs = curves
+        ap.set_title(case_label(cid, attrs), fontsize=7)
+        for ax, kind in ((aS, "S"), (aM, "M")):
+            _structure_panel(ax, 0, cid, data, attrs, kind)
+            ax.grid(True, which="major", alpha=0.2)
+        aS.set(xlabel="$qR$", ylabel=r"$S_{\rm s}(q)$")
+        aM.set(xlabel="$r/R$", ylabel="$M(r)$")
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
+def pores_figure(summaries, *, colours=None, missing=(), title=None):
+    """(a) the cumulative N_p(r) for r >= a, (b) N(r) + N_p(r), against r/a, case k
+    multiplied by 10^k; colour by protocol (:data:`PORE_COLOURS`) or ``colours`` (a list)."""
+    plt = pyplot()
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.6))
+    for k, (cid, data, attrs) in enumerate(summaries):
+        c = colours[k] if colours else PORE_COLOURS.get(protocol_of(attrs), "0.4")
+        x = np.asarray(data["r_over_a"], dtype=np.float64)
+        for ax, key in zip(axes, ("Np", "Nc")):
+            mean, _ = trial_mean(np.atleast_2d(data[key]))
+            ok = (x >= 1.0) & (mean > 0)
+            line, = ax.loglog(x[ok], SHIFT**k * mean[ok], drawstyle="steps-post", color=c,
+                              lw=1.1, label=case_label(cid, attrs) + shift_label(k, SHIFT))
+            line.set_gid(f"curve:{cid}:{key}")
+    axes[0].set(xlabel="$r/a$", ylabel=r"$N_p(r)$, $r \geq a$ (shifted by 10)", title="(a)")
+    axes[1].set(xlabel="$r/a$", ylabel=r"$N(r) + N_p(r)$ (shifted by 10)", title="(b)")
+    for ax in axes:
+        ax.legend(loc="lower left", fontsize=6)
+        ax.grid(True, which="major", alpha=0.2)
+    if title:
+        fig.suptitle(title)
+    _missing_note(fig, missing)
+    fig.tight_layout()
+    return fig
+
+
+def methods_figure(panels, *, title=None):
+    """Packings side by side: panels of (label, positions, radii, bc, pores or None) or
+    (label, None, ...) for one not run; disks dark on the pore space, pore disks outlined."""
+    plt = pyplot()
+    fig, axes = plt.subplots(1, len(panels), figsize=(4.2 * len(panels), 4.4), squeeze=False)
+    for ax, (label, pos, rad, bc, pores) in zip(axes[0], panels):
+        ax.set_title(label, fontsize=7)
+        if pos is None:
+            ax.set_axis_off()
+            ax.text(0.5, 0.5, "not run", ha="center", va="center", color="tab:red",
+                    transform=ax.transAxes)
+            continue
+        if bc == "periodic":
+            pos, rad = periodic_images(pos, rad)
+            if pores is not None:
+                pores = periodic_images(*pores)
+        _draw_disks(ax, np.asarray(pos), np.asarray(rad), (0.0, 0.0, 1.0), pores)
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
+def trim_figure(positions, radii, trim: float, *, title=None):
+    """The boundary-trimmed construction: the disks whose centres lie outside the centred
+    square of edge ``trim`` in red, the others dark, the square outlined."""
+    from matplotlib.patches import Rectangle
+
+    pos, rad = np.asarray(positions, dtype=np.float64), np.asarray(radii, dtype=np.float64)
+    lo, hi = 0.5 - trim / 2, 0.5 + trim / 2
+    kept = np.all((pos >= lo) & (pos < hi), axis=1)
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(5.6, 5.6))
+    from matplotlib.collections import EllipseCollection
+
+    for sel, colour, gid in ((kept, "0.15", "kept"), (~kept, "tab:red", "removed")):
+        d = 2 * rad[sel]
+        coll = EllipseCollection(d, d, np.zeros_like(d), units="xy", offsets=pos[sel],
+                                 offset_transform=ax.transData, facecolor=colour,
+                                 edgecolor="none", rasterized=d.size > 5000)
+        coll.set_gid(f"disks:{gid}")
+        ax.add_collection(coll)
+    sq = Rectangle((lo, lo), trim, trim, fill=False, edgecolor="tab:blue", lw=1.2)
+    sq.set_gid("inner-square")
+    ax.add_patch(sq)
+    ax.set(xlim=(0, 1), ylim=(0, 1), aspect="equal", xticks=[], yticks=[])
+    ax.set_title(title or f"boundary trimming: {int((~kept).sum())} disks removed (red), "
+                          f"inner square of edge {trim:g}", fontsize=8)
+    fig.tight_layout()
+    return fig, int(kept.sum())
+
+
+#: the study's colours of erosion steps 1-6 (fig-algor)
+EROSION_COLOURS = ("red", "green", "blue", "cyan", "magenta", "orange")
+
+
+def erosion_figure(dt_window, *, eps=1.0, origin=(0, 0), title=None):
+    """The erosion illustrated: the mass increments of steps 1-6 in the study's colours
+    (:data:`EROSION_COLOURS`), the mass dark, later steps white."""
+    from matplotlib.colors import ListedColormap
+    from matplotlib.patches import Patch
+
+    steps = len(EROSION_COLOURS)
+    img = np.minimum(np.asarray(dt_window, dtype=np.int64), steps + 1)
+    cmap = ListedColormap(["#404040", *EROSION_COLOURS, "white"])
+    fig, ax = pyplot().subplots(figsize=(6.5, 5.6))
+    h, w = img.shape
+    y0, x0 = origin[0] * eps, origin[1] * eps
+    im = ax.imshow(img, cmap=cmap, vmin=-0.5, vmax=steps + 1.5, origin="lower",
+                   interpolation="nearest", extent=(x0, x0 + w * eps, y0, y0 + h * eps))
+    im.set_gid("erosion-map")
+    handles = [Patch(color="#404040", label="mass")] + [
+        Patch(color=c, label=f"step {i + 1}") for i, c in enumerate(EROSION_COLOURS)] + [
+        Patch(facecolor="white", edgecolor="k", label=f"step > {steps}")]
+    ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1))
+    ax.set(xlabel="$x$ (box units)", ylabel="$y$ (box units)",
+           title=title or "erosion: the mass added at each step")
+    fig.tight_layout()
+    return fig
+
+
+@styled
+def draw(maker, paths, *args, **kwargs):
+    """Make a figure with ``maker`` (one of the ``*_figure`` functions) in fracpack's style
+    and save it to ``paths``; a maker returning (fig, extra) gives extra back."""
+    out = maker(*args, **kwargs)
+    fig, extra = out if isinstance(out, tuple) else (out, None)
+    save(fig, paths)
+    return extra
