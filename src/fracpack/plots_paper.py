@@ -60,7 +60,8 @@ def case_label(cid, attrs) -> str:
     if "ratio" in attrs:
         parts.append(f"$R/a$ = {float(attrs['ratio']):.4g}")
     if "trials" in attrs:
-        parts.append(f"{int(attrs['trials'])} trials")
+        t = int(attrs["trials"])
+        parts.append(f"{t} trial" + ("s" if t != 1 else ""))
     return ", ".join(parts) + ")"
 
 
@@ -143,6 +144,7 @@ def supplement_figure(rows, *, title=None):
             ap.set_axis_off()
         if curves is None:
             for ax in (ap, aS, aM):
+                ax.set_axis_off()
                 ax.text(0.5, 0.5, f"{cid}: not run", ha="center", va="center",
                         transform=ax.transAxes, color="tab:red")
             continue

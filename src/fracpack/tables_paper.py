@@ -41,6 +41,11 @@ def _cell(key, digits=4, scale=1.0):
     return text
 
 
+def _fixed(value, decimals):
+    v = _num(value)
+    return f"{v:.{decimals}f}" if math.isfinite(v) else EMPTY
+
+
 def _is_number(text) -> bool:
     return math.isfinite(_num(text)) or str(text).lower() == "nan"
 
@@ -88,7 +93,7 @@ STUDY_TABLE1 = Table(
              Column("BC", "BC", lambda r: str(r["bc"]), "l"),
              Column("N", r"$N$", lambda r: csv_value(r.get("N"))),
              Column("R/a", r"$R/a$", _cell("ratio", 4)),
-             Column("phi", r"$\varphi$", _cell("phi", 3)),
+             Column("phi", r"$\varphi$", lambda r: _fixed(r.get("phi"), 3)),
              Column("alpha", r"$\alpha$", _with_err("alpha", "alpha_err")),
              Column("Rq_min", r"$Rq_{\min}$", _cell("Rq_min", 4)),
              Column("Rq_max", r"$Rq_{\max}$", _cell("Rq_max", 5)),

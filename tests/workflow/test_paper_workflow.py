@@ -75,3 +75,23 @@ def test_reproduction_status_of_the_run(paper_run):
     md = (paper_run / "tables/reproduction.md").read_text()
     assert sum(ln.endswith("| not run |") for ln in md.splitlines()) == len(status)
     assert "fracpack has dt-292" in md           # the near miss is named
+
+
+def test_paper_quick_plans_every_paper_output(tmp_path):
+    """configs/paper-quick.yaml parses and plans the whole chain (a dry run, no job run)."""
+    proc = subprocess.run(
+        [sys.executable, "-m", "snakemake", "-s", str(REPO / "Snakefile"), "--directory",
+         str(tmp_path), "-n", "--quiet", "rules", "--configfile",
+         str(REPO / "configs/paper-quick.yaml")], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    counts = {}
+    for line in proc.stdout.splitlines():
+        words = line.split()
+        if len(words) == 2 and words[1].isdigit():
+            counts[words[0]] = int(words[1])
+    assert counts["paper_figure"] == len(rp.PAPER_FIGURES)
+    assert counts["reproduction"] == 1 and counts["study_tables"] == 1
+    cfg = yaml.safe_load((REPO / "configs/paper-quick.yaml").read_text())
+    study = pd.read_csv(REPO / "workflow/data/study/table1.csv")
+    assert {c["id"] for c in cfg["cases"]} == set(study["id"])     # every study case
+    assert counts["cp_packing"] == 2 * 7                           # 7 CP/DT+CP cases x 2
