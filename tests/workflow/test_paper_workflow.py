@@ -89,7 +89,7 @@ def test_paper_quick_plans_every_paper_output(tmp_path):
         words = line.split()
         if len(words) == 2 and words[1].isdigit():
             counts[words[0]] = int(words[1])
-    assert counts["paper_figure"] == len(rp.PAPER_FIGURES)
+    assert all(counts[f"paper_figure_{n}"] == 1 for n in rp.PAPER_FIGURES)
     assert counts["reproduction"] == 1 and counts["study_tables"] == 1
     cfg = yaml.safe_load((REPO / "configs/paper-quick.yaml").read_text())
     study = pd.read_csv(REPO / "workflow/data/study/table1.csv")

@@ -17,9 +17,8 @@ def paper_pores_table():
     return [f"{RESULTS}/tables/pores.csv"] if SCENE.pore_case_ids(listed=True) else []
 
 
-def paper_inputs(wildcards):
+def paper_inputs(name):
     """The run's files a paper figure draws: its study cases that this run has, by id."""
-    name = wildcards.name
     kind = frep.FIGURE_KINDS[name]
     have = [sid for sid in PAPER_MEMBERS[name] if sid in SCENE.listed]
     pores_ids = set(SCENE.pore_case_ids(listed=True))
@@ -39,7 +38,7 @@ def paper_inputs(wildcards):
     return out
 
 
-def paper_options(wildcards, input):
+def paper_options(name, input):
     """Options of `fracpack plot-paper`: the inputs by kind, the trim edge, the erosion."""
     words = []
     for key in ("curves", "summaries", "packings", "pores"):
@@ -47,9 +46,9 @@ def paper_options(wildcards, input):
             words += [f"--{key}", *input[key]]
     trims = [cid for cid, case in CASES.items() if case.protocol == "trim"
              and case.keys.source in PAPER_MEMBERS["A1"]]
-    if wildcards.name == "A1" and trims:
+    if name == "A1" and trims:
         words += ["--trim", str(CASES[trims[0]].trim.trim)]
-    if wildcards.name == "algor":
+    if name == "algor":
         words += SCENE.erosion.to_argv(prefix="erosion-").split()
     return " ".join(words)
 
@@ -122,29 +121,34 @@ rule study_tables:
         "--out {params.stem} --no-progress > {log} 2>&1"
 
 
-rule paper_figure:
-    input:
-        unpack(paper_inputs),
-    output:
-        png=report(f"{PAPER}/fig-{{name}}.png",
-                   caption=os.path.abspath(f"{PAPER}/fig-{{name}}.rst"),
-                   category="Paper figures", labels={"figure": "fig-{name}"}),
-        pdf=f"{PAPER}/fig-{{name}}.pdf",
-        caption=f"{PAPER}/fig-{{name}}.rst",
-    wildcard_constraints:
-        name=id_pattern(frep.PAPER_FIGURES),
-    log:
-        f"{LOGS}/paper/fig-{{name}}.log",
-    conda:
-        "../../envs/fracpack.yaml"
-    threads: 1
-    resources:
-        mem_mb=4000,
-        runtime=10,
-    params:
-        options=paper_options,
-        study=STUDY,
-    shell:
-        "fracpack plot-paper {wildcards.name} --study {params.study} {params.options} "
-        "--caption {output.caption} --out {output.png} --out {output.pdf} --no-progress "
-        "> {log} 2>&1"
+# one rule per figure, so that each report entry has its own generated caption (a report
+# caption path takes no wildcards)
+for _name in frep.PAPER_FIGURES:
+
+    rule:
+        name:
+            f"paper_figure_{_name}"
+        input:
+            unpack(lambda wildcards, n=_name: paper_inputs(n)),
+        output:
+            png=report(f"{PAPER}/fig-{_name}.png",
+                       caption=os.path.abspath(f"{PAPER}/fig-{_name}.rst"),
+                       category="Paper figures", labels={"figure": f"fig-{_name}"}),
+            pdf=f"{PAPER}/fig-{_name}.pdf",
+            caption=f"{PAPER}/fig-{_name}.rst",
+        log:
+            f"{LOGS}/paper/fig-{_name}.log",
+        conda:
+            "../../envs/fracpack.yaml"
+        threads: 1
+        resources:
+            mem_mb=4000,
+            runtime=10,
+        params:
+            options=lambda wildcards, input, n=_name: paper_options(n, input),
+            study=STUDY,
+            name=_name,
+        shell:
+            "fracpack plot-paper {params.name} --study {params.study} {params.options} "
+            "--caption {output.caption} --out {output.png} --out {output.pdf} --no-progress "
+            "> {log} 2>&1"
