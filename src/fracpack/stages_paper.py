@@ -19,12 +19,27 @@ from .tables import write_table
 log = logging.getLogger(__name__)
 
 
+#: columns a run's table must have, with numbers in the numeric ones
+_KEYS, _NUMERIC = ("case", "protocol", "bc"), ("D", "N", "ratio")
+
+
 def _read_table(path) -> pd.DataFrame:
+    """A run's Table I or II CSV, refused (naming the column) without its key columns."""
     path = Path(path)
     try:
-        return pd.read_csv(path)
+        df = pd.read_csv(path)
     except (ValueError, UnicodeDecodeError, pd.errors.ParserError) as err:
         raise io.InvalidFile(path, None, "", f"is not a readable table CSV: {err}") from None
+    for col in _KEYS + _NUMERIC:
+        if col not in df.columns:
+            raise io.InvalidFile(path, None, "", f"has no column {col!r} (a fracpack Table I "
+                                                 f"or II CSV has {', '.join(_KEYS + _NUMERIC)})")
+    for col in _NUMERIC:
+        bad = pd.to_numeric(df[col], errors="coerce").isna() & df[col].notna()
+        if bad.any():
+            raise io.InvalidFile(path, None, "", f"column {col!r} holds a non-number "
+                                                 f"({df[col][bad].iloc[0]!r})")
+    return df
 
 
 def reproduction(study_dir, exponents_csv, pores_csv, stem, *,

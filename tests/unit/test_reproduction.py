@@ -173,3 +173,16 @@ def test_study_layout_tables(tmp_path):
     assert list(csv2.columns) == list(tables_paper.STUDY_TABLE2_CSV)
     assert csv2.Np_d_thousands[0] == pytest.approx(39.5)
     assert r"\toprule" in (tmp_path / "t2.tex").read_text()
+
+
+def test_a_table_that_is_not_one_is_refused(study, tmp_path):
+    from fracpack.io import InvalidFile
+
+    bad = tmp_path / "bad.csv"
+    bad.write_text("case,D,protocol,bc,N,ratio\ngap-1575,GAP,zero,64374,1575,x\n")
+    with pytest.raises(InvalidFile, match="non-number"):
+        stages_paper.reproduction(study, bad, None, tmp_path / "r")
+    bad.write_text("case,alpha\ndt,1.3\n")
+    with pytest.raises(InvalidFile, match="no column 'protocol'"):
+        stages_paper.reproduction(study, bad, None, tmp_path / "r")
+    assert not (tmp_path / "r.csv").exists()
