@@ -192,8 +192,8 @@ def methods_figure(panels, *, title=None):
     (label, None, ...) for one not run; disks dark on the pore space, pore disks outlined."""
     plt = pyplot()
     fig, axes = plt.subplots(1, len(panels), figsize=(4.2 * len(panels), 4.4), squeeze=False)
-    for ax, (label, pos, rad, bc, pores) in zip(axes[0], panels):
-        ax.set_title(label, fontsize=7)
+    for k, (ax, (label, pos, rad, bc, pores)) in enumerate(zip(axes[0], panels)):
+        ax.set_title(f"({chr(ord('a') + k)}) {label}", fontsize=7)
         if pos is None:
             ax.set_axis_off()
             ax.text(0.5, 0.5, "not run", ha="center", va="center", color="tab:red",

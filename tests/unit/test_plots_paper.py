@@ -91,3 +91,16 @@ def test_trim_and_erosion_figures():
     labels = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
     assert labels[1:7] == [f"step {k}" for k in range(1, 7)]
     assert pp.EROSION_COLOURS == ("red", "green", "blue", "cyan", "magenta", "orange")
+
+
+def test_methods_figure_panels():
+    rng = np.random.default_rng(2)
+    pos = rng.random((30, 2))
+    panels = [("dt-1575 (DT)", pos, np.full(30, 0.01), "zero", None),
+              ("cp-1575: not run", None, None, None, None),
+              ("gap-1575 (GAP)", pos, np.full(30, 0.01), "zero", (pos[:3], np.full(3, 0.002)))]
+    fig = pp.methods_figure(panels)
+    assert [ax.get_title() for ax in fig.axes] == ["(a) dt-1575 (DT)", "(b) cp-1575: not run",
+                                                   "(c) gap-1575 (GAP)"]
+    assert len(fig.axes[0].collections) == 1 and len(fig.axes[2].collections) == 2  # + pores
+    assert [t.get_text() for t in fig.axes[1].texts] == ["not run"]
