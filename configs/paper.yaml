@@ -2,6 +2,9 @@
 # Fit ranges: q in units of 1/R (qR), r in units of R.
 # Run: snakemake --cores N --configfile configs/paper.yaml   (hours: CP cases are cluster work)
 results: results/paper
+# the paper's figures (figures/paper/), the tables in the study's layout and the reproduction
+# status (tables/reproduction.*) beside fracpack's own outputs (workflow/rules/paper.smk)
+report: {paper: true}
 cases:
   - id: gap-1575
     protocol: gap

@@ -186,3 +186,24 @@ def test_a_table_that_is_not_one_is_refused(study, tmp_path):
     with pytest.raises(InvalidFile, match="no column 'protocol'"):
         stages_paper.reproduction(study, bad, None, tmp_path / "r")
     assert not (tmp_path / "r.csv").exists()
+
+
+def test_the_commands(study, tmp_path):
+    from fracpack.cli import main
+
+    exp, por = tmp_path / "exponents.csv", tmp_path / "pores.csv"
+    EXPONENTS.to_csv(exp, index=False)
+    PORES.to_csv(por, index=False)
+    assert main(["reproduction", "--study", str(study), "--exponents", str(exp), "--pores",
+                 str(por), "--out", str(tmp_path / "r"), "--no-progress"]) == 0
+    assert pd.read_csv(tmp_path / "r.csv").verdict.isin(rp.VERDICTS).all()
+    assert main(["study-tables", "--exponents", str(exp), "--pores", str(por), "--out",
+                 str(tmp_path / "t1"), "--out-pores", str(tmp_path / "t2"),
+                 "--no-progress"]) == 0
+    assert (tmp_path / "t2.tex").is_file()
+    # a figure with none of its cases: drawn, its cases named as not run, in the caption too
+    out = tmp_path / "fig.png"
+    assert main(["plot-paper", "DT_CP_300", "--study", str(study), "--out", str(out),
+                 "--caption", str(tmp_path / "fig.rst"), "--no-progress"]) == 0
+    cap = (tmp_path / "fig.rst").read_text()
+    assert out.stat().st_size > 0 and cap.count("**not run**") == 3
