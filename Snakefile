@@ -26,6 +26,7 @@ include: "workflow/rules/structure.smk"
 include: "workflow/rules/report.smk"
 include: "workflow/rules/pores.smk"
 include: "workflow/rules/sweep.smk"
+include: "workflow/rules/paper-common.smk"
 include: "workflow/rules/paper.smk"
 
 
