@@ -3,8 +3,6 @@ and ``plot-paper`` (parsing only; the work is in :mod:`fracpack.stages_paper`)."
 
 from __future__ import annotations
 
-import argparse
-
 
 def _run_reproduction(args) -> int:
     from . import stages_paper

@@ -52,6 +52,12 @@ def study_style(attrs) -> tuple[str, str]:
     return STUDY_STYLES.get(protocol_of(attrs), ("0.4", "-"))
 
 
+def sequence_colours(n: int) -> list:
+    """``n`` colours of a sequential map (one per size ratio in fig-pores_comp)."""
+    cmap = pyplot().get_cmap("viridis")
+    return [cmap(x) for x in np.linspace(0.0, 0.85, max(n, 1))]
+
+
 def case_label(cid, attrs) -> str:
     """The legend text of a case: id, protocol, N, R/a and trials (what fracpack ran)."""
     parts = [f"{cid} ({protocol_of(attrs)}"]

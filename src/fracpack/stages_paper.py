@@ -7,7 +7,6 @@ from __future__ import annotations
 import logging
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
 from . import io
@@ -155,10 +154,7 @@ def paper_figure(name, study_dir, outs, caption, *, curves=(), summaries=(), pac
         cases = [(sid, *summ[sid]) for sid in members if sid in summ]
         drawn = {sid: a for sid, _, a in cases}
         missing = [s for s in members if s not in summ]
-        colours = None
-        if name == "pores_comp":
-            cmap = pyplot_colours(len(cases))
-            colours = cmap
+        colours = pp.sequence_colours(len(cases)) if name == "pores_comp" else None
         pp.draw(pp.pores_figure, outs, cases, colours=colours, missing=missing, title=title)
         extra = ["(a) the cumulative pore-size distribution N_p(r) for r >= a, (b) N(r) + "
                  "N_p(r), the trial means of the pore summaries; case k multiplied by 10^k."
@@ -230,10 +226,3 @@ def paper_figure(name, study_dir, outs, caption, *, curves=(), summaries=(), pac
     Path(caption).write_text(_caption(name, members, drawn, sizes, extra))
     log.info("wrote %s and %s", ", ".join(map(str, outs)), caption)
 
-
-def pyplot_colours(n: int) -> list:
-    """``n`` colours of a sequential map (one per size ratio in fig-pores_comp)."""
-    from .plots import pyplot
-
-    cmap = pyplot().get_cmap("viridis")
-    return [cmap(x) for x in np.linspace(0.0, 0.85, max(n, 1))]
