@@ -45,9 +45,10 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
-from .disks import ConfigError, check_range
+from .disks import check_range
+from .errors import ConfigError
 from .fit import NoRange, power_law_fit
-from .io import Packing
+from .packing import Packing
 from .pores.metrics import cumulative_count
 
 log = logging.getLogger(__name__)
@@ -441,7 +442,7 @@ def measured_dimension(r, ratio: float) -> float | None:
 
 def gap_packing(ratio: float, n1: int = 0, n2: int = 0, window: Window | None = None,
                 *, progress: bool = False) -> Packing:
-    """The windowed bearing as a :class:`fracpack.io.Packing` (zero BC).
+    """The windowed bearing as a :class:`fracpack.packing.Packing` (zero BC).
 
     Parameters
     ----------

@@ -3,33 +3,40 @@
 A settings class declares its fields with :func:`setting` (default, help text and the
 rule the value must obey) and inherits from :class:`Settings`:
 
-* ``validated()`` checks every field by its declared rule, then the class's rules that
-  tie fields together (``_check``), and raises :class:`~fracpack.disks.ConfigError`
-  naming the field and the allowed range;
+* building one checks it, once: every field by its declared rule, then the class's rules
+  that tie fields together (``_check``); a value outside its rule raises
+  :class:`~fracpack.errors.ConfigError` naming the field and the allowed range, so a
+  settings object that exists is valid and nothing downstream checks it again;
 * ``from_dict()`` builds one from a config block, refusing unknown keys by name;
 * ``attrs()`` gives the fields as HDF5 attributes;
 * ``add_arguments()`` / ``from_args()`` generate the ``fracpack`` options and read them
   back; ``to_argv()`` writes the options that rebuild the same settings (the workflow's
   rules call the command line with them);
-* ``schema_properties()`` gives the JSON-schema properties of the config block
-  (tests/unit/test_settings.py proves workflow/schemas/config.schema.yaml agrees).
+* ``schema_properties()`` gives the JSON-schema properties of the config block, with the
+  range or the choices of every field (tests/unit/test_settings.py proves
+  workflow/schemas/config.schema.yaml agrees);
+* :func:`document` writes the class docstring's Attributes section from the same fields.
 
 Where a field lives in the workflow config: the class's ``section`` names its block
-(``dt``, ``structure``, ``pores``, ...); a field with ``case_level=True`` is a key of the
-case itself (``D``, ``phi``, ``sigma_r``); one with ``config=False`` is not a config key
-(a wildcard or a command-line-only switch). :mod:`fracpack.scene` reads the config this way.
-:class:`fracpack.cp.CPParams` uses this base too.
+(``dt``, ``cp``, ``structure``, ``pores``, ...); a field with ``case_level=True`` is a key
+of the case itself (``D``, ``phi``, ``sigma_r``); one with ``config=False`` is not a config
+key (a wildcard or a command-line-only switch). :mod:`fracpack.scene` reads the config this
+way. docs/design.md says why this framework and not pydantic.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
+import re
 import shlex
 from dataclasses import dataclass
 
-from .disks import BOUNDARY_CONDITIONS, SEED_MAX, ConfigError, check_range, resolve_counts
-from .pores import COUNTS, EROSION_DEFAULTS, MAX_PIXELS, NEIGHBOURHOODS
+from .cp.params import DT_FRACTION_MAX, EXECUTION, NEIGHBOR_STYLES, PRESSURE_MAX, STOP_ON
+from .disks import SEED_MAX, check_range, resolve_counts
+from .errors import ConfigError
+from .packing import BOUNDARY_CONDITIONS
+from .pores import COUNTS, EROSION_DEFAULTS, MAX_PIXELS, NEIGHBOURHOODS, READINGS
 
 #: kinds of a field besides the Python types float, int, str, bool
 PAIR = "pair"      # (lo, hi) fit range; hi may be None ('auto' on the command line)
@@ -41,58 +48,36 @@ PHI_POLICIES = ("target", "highest")
 #: most trials of one case: Snakemake's DAG holds a few jobs per trial (a dry run of one
 #: case took 18 s at 3000 trials and did not finish in 190 s, 1.2 GB, at 30000)
 MAX_TRIALS = 1000
-#: readings of the erosion pores: the pixel counts and the exact (continuum) pores
-READINGS = COUNTS + ("exact",)
+#: case ids and sweep names: they name paths
+ID_PATTERN = r"[A-Za-z0-9][A-Za-z0-9._-]*"
 #: most points of an S(q) or M(r) grid (the default is 300; the pair counter keeps
 #: 8 * threads * 4 histogram bins per r value)
 MAX_GRID = 100_000
 
 
 def setting(default=dataclasses.MISSING, help_text="", *, kind=None, low=-math.inf,
-            high=math.inf, low_open=True, high_open=True, choices=None, optional=False,
-            auto=False, case_level=False, config=True, cli=True):
-    """A settings field: its default, help and rule.
-
-    Parameters
-    ----------
-    default
-        The one default of the field; none (``MISSING``): required.
-    help_text : str
-        What the field means, with its unit; shown by ``--help`` and in docstrings.
-    kind : type or str, optional
-        float, int, str, bool, :data:`PAIR` or :data:`NAMES`; default: the type of
-        ``default``.
-    low, high, low_open, high_open
-        Allowed range of a number (ints: closed ``[low, high]``).
-    choices : tuple, optional
-        The allowed values (of each name, for :data:`NAMES`).
-    optional : bool
-        None is allowed (it means: not given).
-    auto : bool
-        For a :data:`PAIR`: the upper end may be None ('auto').
-    case_level, config
-        Where the field is in the workflow config (see the module docstring).
-    cli : bool
-        The field is a command-line option (False: a workflow setting only).
-    """
+            high=math.inf, low_open=True, high_open=True, choices=None, pattern=None,
+            optional=False, auto=False, case_level=False, config=True, cli=True):
+    """A settings field: its one default (none: required), its help (what it means, with
+    its unit: ``--help``, docstrings, schema) and its rule: ``kind`` (float, int, str,
+    bool, :data:`PAIR` or :data:`NAMES`; default: the type of ``default``); the range
+    ``low``, ``high``, ``low_open``, ``high_open`` of a number (ints: closed); ``choices``
+    (of each name, for NAMES); ``pattern``: the regular expression a str matches whole;
+    ``optional``: None allowed (not given); ``auto``: a PAIR's upper end may be None
+    ('auto'). ``case_level``, ``config``: where it is in the workflow config (see the
+    module docstring); ``cli``: it is a command-line option (False: a workflow setting)."""
     if kind is None:
         kind = type(default)
     meta = {"help": help_text, "kind": kind, "low": low, "high": high, "low_open": low_open,
-            "high_open": high_open, "choices": choices, "optional": optional, "auto": auto,
+            "high_open": high_open, "choices": choices, "pattern": pattern, "optional": optional,
+            "auto": auto,
             "case_level": case_level, "config": config, "cli": cli}
     return dataclasses.field(default=default, metadata=meta)
 
 
-_RULE_DEFAULTS = {"help": "", "low": -math.inf, "high": math.inf, "low_open": True,
-                  "high_open": True, "choices": None, "optional": False, "auto": False,
-                  "case_level": False, "config": True, "cli": True}
-
-
 def _meta(f) -> dict:
-    """The rule of a field; a field made without :func:`setting` has only its type and help."""
-    m = dict(_RULE_DEFAULTS, **f.metadata)
-    m.setdefault("kind", type(f.default))
-    return m
+    """The rule of a field (every field is made with :func:`setting`)."""
+    return f.metadata
 
 
 def _is_number(value) -> bool:
@@ -123,6 +108,8 @@ def _check_field(name: str, value, m) -> None:
     elif kind is str:
         if not isinstance(value, str):
             raise ConfigError(f"{name} = {value!r} must be a string")
+        if m["pattern"] is not None and not re.fullmatch(m["pattern"], value):
+            raise ConfigError(f"{name} = {value!r} must match {m['pattern']}")
     elif kind is int:
         if not _is_number(value) or not float(value).is_integer():
             raise ConfigError(f"{name} = {value!r} must be an integer in [{m['low']}, {m['high']}]")
@@ -198,27 +185,23 @@ class Settings:
         for name, value in values.items():
             _check_field(cls.field_name(name), value, _meta(cls._field(name)))
 
-    def validated(self):
-        """Return self after checking every field and the rules between fields.
-
-        Raises
-        ------
-        ConfigError
-            Naming the first field out of its range.
-        """
+    def __post_init__(self) -> None:
+        """Check every field, then the rules between fields (``ConfigError``: the first field
+        out of its rule, and the rule): once, when the object is built."""
         for f in dataclasses.fields(self):
             _check_field(self.field_name(f.name), getattr(self, f.name), _meta(f))
         self._check()
-        return self
 
     def _check(self) -> None:
         """Rules that tie several fields together (none by default)."""
 
     @classmethod
-    def keys(cls, *, case_level: bool | None = None) -> list[str]:
-        """The config keys of the class (only case-level or block ones if asked)."""
+    def keys(cls, *, case_level: bool | None = None, required: bool = False) -> list[str]:
+        """The config keys of the class (only case-level or block ones, or required ones, if
+        asked)."""
         return [f.name for f in dataclasses.fields(cls) if _meta(f)["config"]
-                and (case_level is None or _meta(f)["case_level"] == case_level)]
+                and (case_level is None or _meta(f)["case_level"] == case_level)
+                and not (required and f.default is not dataclasses.MISSING)]
 
     @classmethod
     def from_config_values(cls, d: dict) -> dict:
@@ -232,22 +215,26 @@ class Settings:
 
     @classmethod
     def from_dict(cls, d: dict | None, **given):
-        """Build from a config mapping (plus ``given`` fields); unknown keys are an error."""
+        """Build from a config mapping (plus ``given`` fields); unknown or missing keys are an
+        error."""
         d = dict(d or {})
         names = {f.name for f in dataclasses.fields(cls)}
         unknown = sorted(set(d) - names)
         if unknown:
             raise ConfigError(f"unknown {cls.section} parameters {unknown}; "
                               f"allowed: {sorted(names)}")
-        return cls(**cls.from_config_values(d), **given).validated()
+        missing = [cls.field_name(k) for k in cls.keys(required=True) if k not in {**d, **given}]
+        if missing:
+            raise ConfigError(f"{', '.join(missing)} required")
+        return cls(**cls.from_config_values(d), **given)
 
     def attrs(self) -> dict:
         """The fields as attributes."""
         return dataclasses.asdict(self)
 
     def replace(self, **changes):
-        """A copy with some fields changed, validated."""
-        return dataclasses.replace(self, **changes).validated()
+        """A copy with some fields changed (checked, as every new one)."""
+        return dataclasses.replace(self, **changes)
 
     # ---- command line
 
@@ -288,7 +275,7 @@ class Settings:
 
     @classmethod
     def from_args(cls, args, *, skip=(), **given):
-        """The settings given by the options of :meth:`add_arguments`, validated."""
+        """The settings given by the options of :meth:`add_arguments` (checked when built)."""
         values = {}
         for f in dataclasses.fields(cls):
             if f.name in skip or f.name in given or not _meta(f)["cli"]:
@@ -297,13 +284,19 @@ class Settings:
             if _meta(f)["kind"] == PAIR and v is not None:
                 v = _parse_pair(cls.field_name(f.name), v, _meta(f)["auto"])
             values[f.name] = v
-        return cls(**values, **given).validated()
+        return cls(**values, **given)
 
-    def to_argv(self, *, prefix: str = "", skip=()) -> str:
-        """The options of :meth:`add_arguments` that give these settings (None: left out)."""
+    def to_argv(self, *, prefix: str = "", skip=(), **wildcards) -> str:
+        """The options of :meth:`add_arguments` that give these settings (None: left out).
+
+        ``wildcards`` give fields that are not config keys (a job's trial number) their value
+        in the options; the job's settings, built from the options, check it.
+        """
+        if any(_meta(self._field(k))["config"] for k in wildcards):
+            raise TypeError(f"to_argv: {sorted(wildcards)} must be fields that are no config keys")
         out = []
         for f in dataclasses.fields(self):
-            v = getattr(self, f.name)
+            v = wildcards.get(f.name, getattr(self, f.name))
             if f.name in skip or v is None or v is False or not _meta(f)["cli"]:
                 continue
             out.append("--" + prefix + f.name.replace("_", "-"))
@@ -329,7 +322,8 @@ class Settings:
             elif kind in (int, float):
                 p = _json_number(m, kind)
             elif kind is str:
-                p = {"type": "string"}
+                p = {"type": "string"} if m["pattern"] is None else \
+                    {"type": "string", "pattern": f"^{m['pattern']}$"}
             elif kind is bool:
                 p = {"type": "boolean"}
             elif kind == PAIR:
@@ -356,14 +350,10 @@ def _cli_text(value, m) -> str:
     return shlex.quote(str(value))
 
 
-def _kind_name(kind) -> str:
-    return kind if isinstance(kind, str) else kind.__name__
-
-
 def document(cls):
     """Append the generated Attributes section (from the field help) to a class docstring."""
     cls.__doc__ += "\n    Attributes\n    ----------\n" + "".join(
-        f"    {f.name} : {_kind_name(_meta(f)['kind'])}\n"
+        f"    {f.name} : {getattr(_meta(f)['kind'], '__name__', _meta(f)['kind'])}\n"
         f"        {_meta(f)['help']}; default "
         f"{'required' if f.default is dataclasses.MISSING else repr(f.default)}.\n"
         for f in dataclasses.fields(cls))
@@ -419,6 +409,65 @@ class DTSettings(Settings):
 
 @document
 @dataclass(frozen=True)
+class CPParams(Settings):
+    """Parameters of one CP run (units and choices: :mod:`fracpack.cp`, docs/methods.md
+    section 3)."""
+
+    section = "cp"
+
+    pressure: float = setting(1e-4, "target pressure p_a (kn/a); docs/methods.md: 1e-4",
+                              low=0.0, high=PRESSURE_MAX, high_open=False)
+    dt_fraction: float = setting(1.0 / 25.0, "timestep in units of t_c = pi sqrt(m_min/kn)",
+                                 low=0.0, high=DT_FRACTION_MAX, high_open=False)
+    pdamp: float = setting(5.0, "barostat damping time (LAMMPS time); only pdamp*modulus "
+                                "matters", low=0.0)
+    modulus: float = setting(1.0, "barostat bulk modulus (kn/a); only pdamp*modulus matters",
+                             low=0.0)
+    ke_threshold: float = setting(1e-9, "stop when the mean kinetic energy per disk is below "
+                                        "this (kn a^2)", low=0.0)
+    pressure_tol: float = setting(0.005, "stop when |P/p_a - 1| is below this", low=0.0,
+                                  high=0.5)
+    stop_on: str = setting("all", "disks whose kinetic energy the stop criterion averages: "
+                                  "all, or contacts (disks with a contact)", choices=STOP_ON)
+    check_every: int = setting(1000, "steps between evaluations of the stop criterion and "
+                                     "rows of the thermo table", low=1)
+    max_steps: int = setting(10_000_000, "hard cap on the steps; reaching it is an error", low=1)
+    neighbor: str = setting("multi", "LAMMPS neighbour-list style", choices=NEIGHBOR_STYLES)
+    skin: float = setting(0.5, "neighbour skin (a)", low=0.0, high=10.0, high_open=False)
+    collection_ratio: float = setting(2.0, "multi: ratio of the upper diameter bounds of "
+                                           "consecutive size collections", low=1.0)
+    max_overlap: float = setting(0.05, "largest allowed overlap r_i + r_j - d_ij of the final "
+                                       "state (a); a pair also passes within "
+                                       "max_overlap_fraction of its smaller radius",
+                                 low=0.0, high=1.0, high_open=False)
+    max_overlap_fraction: float = setting(
+        0.01, "largest allowed overlap of a pair of the final state relative to its smaller "
+              "radius (Hookean contacts at p_a overlap by about p_a r / kn)",
+        low=0.0, low_open=False, high=0.1, high_open=False)
+    threads: int = setting(1, "OpenMP threads of LAMMPS (-sf omp); 1 runs the plain styles",
+                           low=1)
+    ranks: int = setting(1, "MPI ranks of LAMMPS; more than one runs it on this node under the "
+                            "mpiexec of the mpich package (or under `launcher`)", low=1)
+    launcher: str = setting("", "command prefix for MPI runs, e.g. 'srun -n {ranks}' across "
+                                "nodes ({ranks} is replaced); empty: mpiexec -launcher fork -n "
+                                "{ranks} when ranks > 1")
+    restart_every: int = setting(20_000, "steps between LAMMPS restart files (a multiple of "
+                                         "check_every; 0: none); an interrupted run resumes "
+                                         "from the newest complete one", low=0)
+
+    def _check(self) -> None:
+        if self.restart_every % self.check_every:
+            raise ConfigError(f"cp.restart_every = {self.restart_every} must be 0 or a multiple "
+                              f"of cp.check_every = {self.check_every}")
+
+    def attrs(self) -> dict:
+        """The parameters as packing attributes (``cp_`` prefix), without the execution settings
+        (threads, ranks, launcher, restart_every)."""
+        return {f"cp_{k}": v for k, v in dataclasses.asdict(self).items() if k not in EXECUTION}
+
+
+@document
+@dataclass(frozen=True)
 class TrimSettings(Settings):
     """The boundary-trimmed construction (docs/methods.md section 2)."""
 
@@ -449,17 +498,21 @@ class GapSettings(Settings):
                                   "whose centre is inside", choices=("inside", "centre"))
 
     def window(self):
-        """The :class:`fracpack.gap.Window`, checked."""
+        """The :class:`fracpack.gap.Window` of these (checked) settings."""
         from .gap import Window
 
         return Window(side=self.window_side, x_centre=self.window_x, y_centre=self.window_y,
-                      keep=self.keep).check()
+                      keep=self.keep)
 
     def _check(self) -> None:
         from .gap import RATIO_MAX, bearing_geometry
 
         check_range("ratio", self.ratio, 1.0, RATIO_MAX, high_open=False)
-        self.window()
+        h = self.window_side / 2
+        if not h <= self.window_y <= 1.0 - h:
+            raise ConfigError(f"gap.window_y = {self.window_y} is outside the allowed range "
+                              f"[window_side/2, 1 - window_side/2] = [{h}, {1.0 - h}]: the "
+                              f"window must lie in the strip")
         bearing_geometry(self.n1, self.n2)
 
 
@@ -483,7 +536,7 @@ class StructureSettings(Settings):
                                low=1)
     sigma_r: float | None = setting(None, "relative width of the log-normal smoothing (none: "
                                           "the study's for the packing's protocol, "
-                                          "fracpack.structure.default_sigma_r)",
+                                          "fracpack.structure.smoothing.default_sigma_r)",
                                     kind=float, low=0.0, high=10.0, optional=True,
                                     case_level=True)
 
@@ -496,7 +549,7 @@ class StructureSettings(Settings):
 
     def sigma_r_for(self, protocol: str) -> float:
         """The smoothing width for a packing of ``protocol``: the given one, or the study's."""
-        from .structure import default_sigma_r
+        from .structure.smoothing import default_sigma_r
 
         return self.sigma_r if self.sigma_r is not None else default_sigma_r(protocol)
 
@@ -530,11 +583,11 @@ class FitSettings(Settings):
                                   f"[{lo_key}, {hi_key}] = [{lo_g}, {hi_g}] (set structure: "
                                   f"{{{hi_key}: ...}} in the case)")
 
-
     def check_defined(self, grid: StructureSettings, R: float, bc: str) -> None:
         """Periodic BC: the q range must lie where the shells hold lattice vectors."""
         from .fit import check_defined
-        from .structure import UNDEFINED_PERIODIC, log_grid, shell_defined
+        from .structure.grids import log_grid
+        from .structure.periodic import UNDEFINED_PERIODIC, shell_defined
 
         if bc != "periodic" or self.q is None:
             return

@@ -14,8 +14,12 @@ from pathlib import Path
 
 import numpy as np
 
-from . import io
-from .disks import ConfigError, check_bc
+from .disks import check_bc
+from .errors import ConfigError, UnsafeOutput
+from .io import layouts
+from .io.atomic import check_outputs
+from .io.gsd import gsd_beside
+from .packing import CP_PROTOCOLS, Packing
 from .settings import (DTSettings, ErosionSettings, FitSettings, GapSettings, PoreSettings,
                        StructureSettings, TrimSettings)
 
@@ -26,7 +30,7 @@ def gsd_path(out, gsd=None, *, no_gsd: bool = False) -> Path | None:
     """Where the GSD copy of a packing goes: ``gsd``, else beside ``out`` (suffix .gsd)."""
     if no_gsd:
         return None
-    return Path(gsd) if gsd else io.gsd_beside(out)
+    return Path(gsd) if gsd else gsd_beside(out)
 
 
 #: the label of a packing's GSD copy in output-path errors (it may be the default path)
@@ -39,20 +43,15 @@ def _existing(path, what: str) -> Path:
     return Path(path)
 
 
-def read_packing(path) -> io.Packing:
-    """The packing of an input file, checked (:func:`fracpack.io.read_packing`)."""
-    return io.read_packing(path)
-
-
 def packing_outputs(out, gsd: Path | None) -> dict:
-    """The outputs of a packing command, for :func:`fracpack.io.check_outputs`."""
+    """The outputs of a packing command, for :func:`fracpack.io.atomic.check_outputs`."""
     return {"--out": out, GSD_OPTION: gsd}
 
 
-def write_packing(packing: io.Packing, out, gsd: Path | None) -> None:
+def write_packing(packing: Packing, out, gsd: Path | None) -> None:
     """The one writer of packings: the HDF5 contract layout and, if ``gsd``, its GSD copy,
-    as one set (:func:`fracpack.io.write_packing`, which checks the packing first)."""
-    io.write_packing(out, packing, gsd=gsd)
+    as one set (:func:`fracpack.io.layouts.write_packing`, which checks the packing first)."""
+    layouts.write_packing(out, packing, gsd=gsd)
     if "phi_square" in packing.attrs:      # trimmed: disks overhanging the square count whole
         log.info("wrote %s: N = %d, phi = %.6f (disks counted whole), phi_square = %.6f "
                  "(their area inside the kept square)", out, packing.N, packing.phi,
@@ -77,56 +76,77 @@ def use_threads(threads: int | None) -> None:
 
 
 def pack_dt(settings: DTSettings, out, *, gsd: Path | None = None,
-            trim: TrimSettings | None = None, progress: bool = False) -> io.Packing:
+            trim: TrimSettings | None = None, progress: bool = False) -> Packing:
     """A DT packing of a power-law disk set (docs/methods.md sections 1-2), optionally trimmed.
 
     Raises
     ------
-    fracpack.dt.PackingFailed
+    fracpack.errors.PackingFailed
         When the target phi is not reached (``phi_policy: target``).
     """
-    from . import dt
     from .disks import power_law_disks, trial_rng
+    from .dt.highest import pack_power_law
+    from .dt.place import check_memory
+    from .dt.trim import trim as trim_packing
 
     s = settings
     if trim is not None and s.bc != "zero":
         raise ConfigError("trim applies to bc = zero only")
-    io.check_outputs({}, packing_outputs(out, gsd))
-    dt.check_memory(s.N)  # before the disk set itself is allocated
+    check_outputs({}, packing_outputs(out, gsd))
+    check_memory(s.N)  # before the disk set itself is allocated
     disks = power_law_disks(s.D, s.N, s.phi, m=s.m, ratio=s.ratio)
-    dt.check_memory(s.N, disks.R, disks.a)
+    check_memory(s.N, disks.R, disks.a)
     attrs = dict(disks.attrs(), seed=s.seed, trial=s.trial, phi_target=s.phi)
-    packing = dt.pack_power_law(
+    packing = pack_power_law(
         disks, s.bc, lambda: trial_rng(s.seed, s.trial), policy=s.phi_policy,
         phi_step=s.phi_step, progress=progress, attrs=attrs, rebuild_fraction=s.rebuild_fraction,
         max_failures=s.max_failures, triangulation=s.triangulation, placement=s.placement)
     if trim is not None:
-        packing = dt.trim(packing, trim.trim)
+        packing = trim_packing(packing, trim.trim)
     write_packing(packing, out, gsd)
     return packing
+
+
+def cp_workdir(out) -> Path:
+    """The LAMMPS run directory kept beside a CP packing: ``<out without suffix>.lammps/``."""
+    out = Path(out)
+    return out.with_name(out.stem + ".lammps")
 
 
 def pack_cp(start, out, params, *, protocol: str = "cp", workdir=None, gsd: Path | None = None,
             keep_state: bool = False, progress: bool = False):
     """A CP or DT+CP packing: the start packing compressed in LAMMPS (docs/methods.md section 3).
 
-    ``params`` is a :class:`fracpack.cp.CPParams`; the run and its writing are
-    :func:`fracpack.cp.pack_file`'s.
+    Reads the start packing ``start`` (packing.h5 of a periodic packing, e.g. from
+    ``fracpack pack dt``), runs :func:`fracpack.cp.run.run_cp` in ``workdir`` (default
+    :func:`cp_workdir` of ``out``) and writes the packing to ``out`` and, if ``gsd``, its
+    GSD copy. ``params`` is a :class:`fracpack.settings.CPParams`; ``protocol`` one of
+    :data:`fracpack.packing.CP_PROTOCOLS`. ``keep_state`` keeps the LAMMPS data file and
+    final dump (large) after a successful run.
 
     Raises
     ------
-    fracpack.cp.CPError
+    fracpack.errors.CPError
         When the LAMMPS run fails or its final state is unusable.
     """
-    from . import cp
+    from .cp.render import DATA_NAME, DUMP_NAME
+    from .cp.run import run_cp
 
     _existing(start, "start packing")
-    workdir_path = cp.workdir_for(out) if workdir is None else Path(workdir)
+    workdir_path = cp_workdir(out) if workdir is None else Path(workdir)
     if workdir_path.exists() and not workdir_path.is_dir():
-        raise io.UnsafeOutput(f"--workdir {workdir_path} exists and is not a directory")
-    io.check_outputs({"--from": start}, packing_outputs(out, gsd))
-    result = cp.pack_file(start, out, params.validated(), protocol=protocol, workdir=workdir,
-                          gsd=gsd, progress=progress, keep_state=keep_state)
+        raise UnsafeOutput(f"--workdir {workdir_path} exists and is not a directory")
+    check_outputs({"--from": start}, packing_outputs(out, gsd))
+    if protocol not in CP_PROTOCOLS:
+        raise ConfigError(f"protocol = {protocol!r} is not allowed; choose one of {CP_PROTOCOLS}")
+    start_path = Path(start)
+    result = run_cp(layouts.read_packing(start_path), params, workdir_path, protocol=protocol,
+                    progress=progress)
+    result.packing.attrs["start_file"] = str(start_path)
+    layouts.write_packing(out, result.packing, gsd=gsd)
+    if not keep_state:
+        for name in (DATA_NAME, DUMP_NAME):
+            (workdir_path / name).unlink(missing_ok=True)
     a = result.packing.attrs
     log.info("wrote %s: N = %d, phi %.6f -> %.6f, P/p_a = %.5f, %d steps in %.0f s",
              out, result.packing.N, a["phi_start"], result.packing.phi,
@@ -135,24 +155,23 @@ def pack_cp(start, out, params, *, protocol: str = "cp", workdir=None, gsd: Path
 
 
 def pack_gap(settings: GapSettings, out, *, gsd: Path | None = None,
-             progress: bool = False) -> io.Packing:
+             progress: bool = False) -> Packing:
     """The windowed space-filling bearing (docs/methods.md section 4)."""
     from . import gap
 
-    s = settings.validated()
-    io.check_outputs({}, packing_outputs(out, gsd))
+    s = settings
+    check_outputs({}, packing_outputs(out, gsd))
     packing = gap.gap_packing(s.ratio, s.n1, s.n2, s.window(), progress=progress)
     write_packing(packing, out, gsd)
     return packing
 
 
-def trim(packing_path, out, settings: TrimSettings, *, gsd: Path | None = None) -> io.Packing:
+def trim(packing_path, out, settings: TrimSettings, *, gsd: Path | None = None) -> Packing:
     """The boundary-trimmed copy of a zero-BC packing (docs/methods.md section 2)."""
-    from . import dt
+    from .dt.trim import trim as trim_packing
 
-    settings.validated()
-    io.check_outputs({"packing": packing_path}, packing_outputs(out, gsd))
-    packing = dt.trim(read_packing(packing_path), settings.trim)
+    check_outputs({"packing": packing_path}, packing_outputs(out, gsd))
+    packing = trim_packing(layouts.read_packing(packing_path), settings.trim)
     write_packing(packing, out, gsd)
     return packing
 
@@ -162,28 +181,30 @@ def trim(packing_path, out, settings: TrimSettings, *, gsd: Path | None = None) 
 
 def structure(packing_path, out, settings: StructureSettings, *, threads: int = 1) -> dict:
     """S(q), smoothed S(q) and M(r) of one packing (docs/methods.md section 5); the curves' attrs."""
-    from . import structure as st
+    from .structure.curves import analyse
+    from .structure.grids import log_grid
+    from .structure.periodic import UNDEFINED_PERIODIC
 
-    s = settings.validated()
-    qR = st.log_grid(s.qR_min, s.qR_max, s.nq)
-    rR = st.log_grid(s.rR_min, s.rR_max, s.nr)
+    s = settings
+    qR = log_grid(s.qR_min, s.qR_max, s.nq)
+    rR = log_grid(s.rR_min, s.rR_max, s.nr)
     use_threads(threads)
-    io.check_outputs({"packing": packing_path}, {"--out": out})
-    packing = read_packing(packing_path)
+    check_outputs({"packing": packing_path}, {"--out": out})
+    packing = layouts.read_packing(packing_path)
     check_bc(packing.bc)
     R = float(packing.radii.max())
     s.check_packing(R, packing.bc)
     sigma_r = s.sigma_r_for(str(packing.attrs.get("protocol", "")))
-    res = st.analyse(packing.positions, packing.radii, packing.bc, qR=qR, rR=rR,
-                     sigma_r=sigma_r, eps=s.eps, max_vectors=s.max_vectors, nthreads=threads)
+    res = analyse(packing.positions, packing.radii, packing.bc, qR=qR, rR=rR,
+                  sigma_r=sigma_r, eps=s.eps, max_vectors=s.max_vectors, nthreads=threads)
     attrs = dict(packing.attrs, R=R, sigma_r=sigma_r, eps=s.eps, max_vectors=s.max_vectors,
                  packing=str(packing_path))
     undefined = ~res["S_defined"]
     if undefined.any():
-        attrs["S_undefined"] = st.UNDEFINED_PERIODIC
+        attrs["S_undefined"] = UNDEFINED_PERIODIC
         log.info("S(q) is undefined at %d of %d q values, q*R up to %.4g: %s", undefined.sum(),
-                 undefined.size, qR[undefined].max(), st.UNDEFINED_PERIODIC)
-    io.write_curves(out, {k: v for k, v in res.items() if k != "R"}, attrs)
+                 undefined.size, qR[undefined].max(), UNDEFINED_PERIODIC)
+    layouts.write_h5(out, {k: v for k, v in res.items() if k != "R"}, attrs)
     log.info("wrote %s", out)
     return attrs
 
@@ -200,11 +221,10 @@ def average(curve_paths, out, fit: FitSettings, *, case: str | None = None) -> d
     over trials, each trial's value kept as ``<key>_trials``; the per-trial labels
     (trial, seed, packing) are dropped.
     """
-    from .structure import average_trials
+    from .structure.curves import average_trials
 
-    fit.validated()
-    io.check_outputs({"curves": list(curve_paths)}, {"--out": out})
-    trials = [io.read_h5(c, io.CURVES) for c in curve_paths]
+    check_outputs({"curves": list(curve_paths)}, {"--out": out})
+    trials = [layouts.read_h5(c, layouts.CURVES) for c in curve_paths]
     data = average_trials([d for d, _ in trials])
     attrs = dict(trials[0][1])
     for key in ("trial", "seed", "packing"):
@@ -223,22 +243,23 @@ def average(curve_paths, out, fit: FitSettings, *, case: str | None = None) -> d
         attrs["fit_q"] = np.array(fit.q)
     if fit.r is not None:
         attrs["fit_r"] = np.array(fit.r)
-    io.write_curves(out, data, attrs)
+    layouts.write_h5(out, data, attrs)
     log.info("wrote %s: %d trials", out, len(trials))
     return attrs
 
 
-def _read_cases(paths, layout: io.Layout) -> list[tuple[str, dict, dict]]:
+def _read_cases(paths, layout: layouts.Layout) -> list[tuple[str, dict, dict]]:
     """(case id, datasets, attrs) of case files (case curves or pore summaries)."""
     cases = []
     for c in paths:
-        data, attrs = io.read_h5(c, layout)
+        data, attrs = layouts.read_h5(c, layout)
         cases.append((case_id(c, attrs), data, attrs))
     return cases
 
 
 #: case curves with the fit ranges that Table I and the sweep tables fit over
-FITTED_CURVES = io.CASE_CURVES.with_attrs(io.Attr("fit_q", "pair"), io.Attr("fit_r", "pair"))
+FITTED_CURVES = layouts.CASE_CURVES.with_attrs(layouts.Attr("fit_q", "pair"),
+                                               layouts.Attr("fit_r", "pair"))
 
 
 def table_paths(stem) -> list[Path]:
@@ -251,7 +272,7 @@ def exponents_table(case_curves, stem) -> list[dict]:
     from . import tables
 
     outs = table_paths(stem)
-    io.check_outputs({"cases": list(case_curves)}, {"--out": outs})
+    check_outputs({"cases": list(case_curves)}, {"--out": outs})
     rows = [tables.exponent_row(cid, data, attrs)
             for cid, data, attrs in _read_cases(case_curves, FITTED_CURVES)]
     stem = str(stem)
@@ -291,13 +312,13 @@ def sweep_table(case_curves, stem, *, sweep: str, axes, values, pore_summaries=N
         raise ConfigError(f"sweep {sweep}: give {pores_per_point} pore summaries per curves "
                           f"file ({len(case_curves)} files, {len(pore_summaries)} summaries)")
     outs = table_paths(stem)
-    io.check_outputs({"curves": list(case_curves), "pores": list(pore_summaries or [])},
+    check_outputs({"curves": list(case_curves), "pores": list(pore_summaries or [])},
                      {"--out": outs})
     cases = _read_cases(case_curves, FITTED_CURVES)
     pores = [[None]] * len(cases)
     if pore_summaries:
         read = [tables.pores_row(cid, attrs)
-                for cid, _, attrs in _read_cases(pore_summaries, io.PORE_SUMMARY)]
+                for cid, _, attrs in _read_cases(pore_summaries, layouts.PORE_SUMMARY)]
         pores = [read[k:k + pores_per_point] for k in range(0, len(read), pores_per_point)]
         for (cid, _, _), point in zip(cases, pores):
             other = [p["case"] for p in point if p["case"] != cid]
@@ -315,33 +336,124 @@ def sweep_table(case_curves, stem, *, sweep: str, axes, values, pore_summaries=N
 # ---------------------------------------------------------------- pores
 
 
+#: packing attributes copied into the pores file (labels for tables and plots)
+PORE_COPIED_ATTRS = ("protocol", "bc", "D", "ratio", "N", "m", "seed", "trial")
+#: packing attributes copied into a case's pore summary besides: the protocol's options,
+#: for its label in Table II (:func:`fracpack.tables.protocol_label`)
+PORE_LABEL_ATTRS = ("placement", "trim")
+
+
+def _pore_fit_range(rng):
+    """A D_p or D_c fit range (lo, hi or None) in units of a, as floats (checked by the
+    settings). Whether it holds enough radii depends on the pores found: not an error,
+    a "no range" result (:func:`fracpack.pores.pore_parameters`)."""
+    if rng is None:
+        return None
+    lo, hi = rng
+    return float(lo), None if hi is None else float(hi)
+
+
 def pores(packing_path, out, settings: PoreSettings, *, threads: int | None = None) -> dict:
-    """The pores of one packing and their parameters (docs/methods.md section 6); the attrs."""
+    """The pores of one packing and their parameters (docs/methods.md section 6); the attrs.
+
+    The reading (:attr:`PoreSettings.reading`: ``exact``, or the erosion's count) picks
+    the continuum pores (:func:`fracpack.pores.exact_pores`, either bc) or the pixels
+    (:func:`fracpack.pores.find_pores`). The pores file's attributes: the pore set's
+    (its ``count`` is the reading), the parameters, a, R, ``exact`` and the packing's
+    labels (:data:`PORE_COPIED_ATTRS`).
+    """
     from . import pores as pr
 
-    s = settings.validated()
+    s = settings
     use_threads(threads)
-    io.check_outputs({"packing": packing_path}, {"--out": out})
-    packing = read_packing(packing_path)
+    check_outputs({"packing": packing_path}, {"--out": out})
+    packing = layouts.read_packing(packing_path)
     s.check_packing(float(packing.radii.min()))
-    ps, attrs = pr.analyse_packing(packing, pixels=s.pixels,
-                                   neighbourhood=s.neighbourhood, count=s.count,
-                                   p_range=s.p_range, c_range=s.c_range, exact=s.exact)
-    io.write_pores(out, ps.centers, ps.radii, attrs)
+    radii = packing.radii
+    reading = s.reading
+    if reading == "exact":
+        centres, rho = pr.exact_pores(packing.positions, radii, packing.bc).pores()
+        ps = pr.pore_set(centres, rho, radii, bc=packing.bc, reading="exact")
+    else:
+        ps = pr.find_pores(packing.positions, radii, packing.bc, s.pixels, s.neighbourhood,
+                           reading)
+    par = pr.pore_parameters(ps, radii, p_range=_pore_fit_range(s.p_range),
+                             c_range=_pore_fit_range(s.c_range))
+    attrs = {k: packing.attrs[k] for k in PORE_COPIED_ATTRS if k in packing.attrs}
+    attrs.update(ps.attrs())
+    attrs.update(par)
+    attrs.update(a=float(radii.min()), R=float(radii.max()), exact=reading == "exact")
+    layouts.write_pores(out, ps.centers, ps.radii, attrs)
     log.info("wrote %s: %d pore disks, F_p = %.4g, d/a = %.4g, D_p = %.3f, D_c = %.3f",
              out, attrs["K"], attrs["F_p"], attrs["d_over_a"], attrs["D_p"], attrs["D_c"])
     return attrs
 
 
-def pores_summary(pores_paths, packing_paths, out, *, case: str) -> dict:
-    """Trial means and standard errors of one case's pore parameters; the attrs."""
-    from . import pores as pr
+def summarize_pores(pore_files, packing_files) -> tuple[dict, dict]:
+    """Trial means and standard errors of one case's pore parameters.
 
-    io.check_outputs({"pores": list(pores_paths), "--packings": list(packing_paths)},
+    Parameters
+    ----------
+    pore_files, packing_files : sequences of paths, one per trial, same order
+
+    Returns
+    -------
+    datasets : dict
+        ``trial_<param>`` (T,) per-trial values, ``r_over_a`` (CURVE_POINTS,),
+        ``Np`` and ``Nc`` (T, CURVE_POINTS) per-trial N_p and N + N_p.
+    attrs : dict
+        ``<param>`` trial mean and ``<param>_sem`` its standard error, by
+        :func:`fracpack.stats.trial_mean` (NaN for one trial; a parameter
+        NaN in any trial, e.g. a D_p without a fit range, is NaN), for every
+        parameter; ``trials``; the labels of the first trial, and of its
+        packing those that name the protocol's options (:data:`PORE_LABEL_ATTRS`).
+    """
+    from .pores import CURVE_POINTS, PARAMETERS, distributions
+    from .stats import trial_mean
+
+    layout = layouts.PORES.with_attrs(*(layouts.Attr(k, "number") for k in PARAMETERS))
+
+    if len(pore_files) != len(packing_files) or not pore_files:
+        raise ConfigError("summarize_pores needs one packing per pores file, at least one")
+    rows, Np, Nc = [], [], []
+    first = None
+    for pf, kf in zip(pore_files, packing_files):
+        data, attrs = layouts.read_h5(pf, layout)
+        packing = layouts.read_packing(kf)
+        radii = packing.radii
+        if first is None:
+            first = attrs
+            labels = {k: packing.attrs[k] for k in PORE_LABEL_ATTRS if k in packing.attrs}
+            eps_over_a = 1.0 / (attrs["pixels"] * attrs["a"]) if attrs["pixels"] else 1.0
+            r_over_a = np.geomspace(0.5 * min(1.0, eps_over_a), 2.0 * attrs["R"] / attrs["a"],
+                                    CURVE_POINTS)
+        rows.append([float(attrs[k]) for k in PARAMETERS])
+        n_p, n_c = distributions(data["radii"], attrs["F_p"], radii, r_over_a * attrs["a"])
+        Np.append(n_p)
+        Nc.append(n_c)
+    rows = np.array(rows)
+    mean, sem = trial_mean(rows)
+    out_attrs = {k: first[k] for k in PORE_COPIED_ATTRS + ("pixels", "neighbourhood", "count",
+                                                           "a", "R", "p_lo", "p_hi", "c_lo",
+                                                           "c_hi")
+                 if k in first}
+    out_attrs.update(labels, trials=len(rows))
+    for k, m, s in zip(PARAMETERS, mean, sem):
+        out_attrs[k] = float(m)
+        out_attrs[k + "_sem"] = float(s)
+    datasets = {f"trial_{k}": rows[:, i] for i, k in enumerate(PARAMETERS)}
+    datasets.update(r_over_a=r_over_a, Np=np.array(Np), Nc=np.array(Nc))
+    return datasets, out_attrs
+
+
+def pores_summary(pores_paths, packing_paths, out, *, case: str) -> dict:
+    """Trial means and standard errors of one case's pore parameters (:func:`summarize_pores`)
+    written to ``out``; the attrs."""
+    check_outputs({"pores": list(pores_paths), "--packings": list(packing_paths)},
                      {"--out": out})
-    data, attrs = pr.summarize(list(map(str, pores_paths)), list(map(str, packing_paths)))
+    data, attrs = summarize_pores(list(map(str, pores_paths)), list(map(str, packing_paths)))
     attrs = dict(attrs, case=case)
-    io.write_h5(out, data, attrs)
+    layouts.write_h5(out, data, attrs)
     log.info("wrote %s from %d trials: D_p = %.3f, D_c = %.3f", out, len(pores_paths),
              attrs["D_p"], attrs["D_c"])
     return attrs
@@ -349,14 +461,15 @@ def pores_summary(pores_paths, packing_paths, out, *, case: str) -> dict:
 
 def pores_table(summary_paths, alpha_csv, stem) -> None:
     """Table II from the cases' pore summaries (alpha from Table I's CSV), STEM.csv/.md/.tex."""
-    from . import plots_pores
+    from . import tables
 
     outs = table_paths(stem)
-    io.check_outputs({"summaries": list(summary_paths), "--alpha": alpha_csv}, {"--out": outs})
-    summaries = [(cid, attrs) for cid, _, attrs in _read_cases(summary_paths, io.PORE_SUMMARY)]
+    check_outputs({"summaries": list(summary_paths), "--alpha": alpha_csv}, {"--out": outs})
+    summaries = [(cid, attrs)
+                 for cid, _, attrs in _read_cases(summary_paths, layouts.PORE_SUMMARY)]
     stem = str(stem)
-    plots_pores.write_pores_table(summaries, *outs,
-                                  alpha=plots_pores.read_alpha(_existing(alpha_csv, "Table I")))
+    tables.write_pore_table(summaries, *outs,
+                            alpha=tables.read_alpha(_existing(alpha_csv, "Table I")))
     log.info("wrote %s (.md, .tex): %d cases", stem + ".csv", len(summaries))
 
 
@@ -373,10 +486,10 @@ def figure_curves(case_curves, kind: str, outs) -> None:
 
     if kind not in ("S", "M"):
         raise ConfigError(f"kind = {kind!r} is not allowed; choose S or M")
-    io.check_outputs({"cases": list(case_curves)}, {"--out": list(outs)})
+    check_outputs({"cases": list(case_curves)}, {"--out": list(outs)})
     cases = []
     for path in case_curves:
-        data, attrs = io.read_curves(path)
+        data, attrs = layouts.read_curves(path)
         cid = case_id(path, attrs)
         if "trial" in attrs and "case" not in attrs:       # a trial's own curves file
             cid = f"{trial_case(path)} {Path(path).resolve().parent.name}"
@@ -405,11 +518,11 @@ def figure_packing(packing_path, outs, *, window=None, pores_path=None, case=Non
 
     if window:
         check_range("window side", window[2], 0.0, 1.0, high_open=False)
-    io.check_outputs({"packing": packing_path, "--pores": pores_path}, {"--out": list(outs)})
-    packing = read_packing(packing_path)
+    check_outputs({"packing": packing_path, "--pores": pores_path}, {"--out": list(outs)})
+    packing = layouts.read_packing(packing_path)
     pore_disks = None
     if pores_path:
-        d, _ = io.read_h5(pores_path, io.PORES)
+        d, _ = layouts.read_h5(pores_path, layouts.PORES)
         pore_disks = (d["centers"], d["radii"])
     attrs = dict(packing.attrs, N=packing.N, phi=packing.attrs.get("phi_square", packing.phi))
     title = plots.case_title(case or trial_case(packing_path), attrs)
@@ -422,8 +535,8 @@ def figure_pore_distributions(summary_paths, outs) -> None:
     """N_p(r) and N(r) + N_p(r) of the cases' pore summaries."""
     from . import plots_pores
 
-    io.check_outputs({"summaries": list(summary_paths)}, {"--out": list(outs)})
-    plots_pores.plot_distributions(_read_cases(summary_paths, io.PORE_SUMMARY), outs)
+    check_outputs({"summaries": list(summary_paths)}, {"--out": list(outs)})
+    plots_pores.plot_distributions(_read_cases(summary_paths, layouts.PORE_SUMMARY), outs)
     log.info("wrote %s", ", ".join(map(str, outs)))
 
 
@@ -439,13 +552,13 @@ def figure_erosion(packing_path, outs, erosion: ErosionSettings, *,
     from . import plots_pores
     from . import pores as pr
 
-    e = erosion.validated()
+    e = erosion
     PoreSettings.check_fields(neighbourhood=neighbourhood, count=count)
-    io.check_outputs({"packing": packing_path}, {"--out": list(outs)})
-    packing = read_packing(packing_path)
+    check_outputs({"packing": packing_path}, {"--out": list(outs)})
+    packing = layouts.read_packing(packing_path)
     win = pr.erosion_window(packing.positions, packing.radii, packing.bc,
                             neighbourhood=neighbourhood, pixels=e.pixels, size=e.size,
-                            count=count)
+                            reading=count)
     name = case or trial_case(packing_path)
     title = (f"erosion of {name}, $P$ = {e.pixels}: the {e.size} x {e.size} pixel window "
              f"with the most pore disks")
@@ -461,6 +574,6 @@ def figure_sweep(table_csv, outs, *, x: str, series=(), panels=()) -> None:
     """The sweep figure from its table (:func:`fracpack.plots_sweep.plot_sweep`)."""
     from .plots_sweep import plot_sweep
 
-    io.check_outputs({"table": table_csv}, {"--out": list(outs)})
+    check_outputs({"table": table_csv}, {"--out": list(outs)})
     plot_sweep(_existing(table_csv, "sweep table"), outs, x=x, series=series, panels=panels)
     log.info("wrote %s", ", ".join(map(str, outs)))

@@ -1,10 +1,10 @@
 """The study's tables, each rendered from rows and one column specification to CSV, Markdown, LaTeX.
 
 Table I (:func:`write_exponents`): exponents alpha and D_f per case, fitted by
-:func:`fracpack.fit.case_exponents` over the fit ranges stored in the case
-curve files (``results/{case}/curves.h5``). Table II (:func:`write_pores`): the
+:func:`fracpack.fit.curves_exponents` over the fit ranges stored in the case
+curve files (``results/{case}/curves.h5``). Table II (:func:`write_pore_table`): the
 pore parameters of the case summaries (``results/{case}/pores-summary.h5``,
-see :func:`fracpack.pores.summarize`), with alpha from Table I's CSV.
+see :func:`fracpack.stages.summarize_pores`), with alpha from Table I's CSV.
 
 Conventions, the same for both tables
 -------------------------------------
@@ -35,10 +35,10 @@ from typing import Callable
 
 import numpy as np
 
-from .disks import ConfigError
-from .fit import case_exponents
-from .io import InvalidFile, output_set
-from .structure import defined_q
+from .errors import ConfigError, InvalidFile
+from .fit import curves_exponents
+from .io.atomic import output_set
+from .packing import STORED_PROTOCOL
 
 #: significant digits of the numbers in a CSV table
 CSV_DIGITS = 6
@@ -47,8 +47,9 @@ NO_RANGE = "no range"
 #: the text of an empty cell in Markdown and LaTeX (a note says why)
 EMPTY = "—"
 
-#: protocol names in tables, by the ``protocol`` attribute of a packing
-PROTOCOL_NAMES = {"dt": "DT", "cp": "CP", "dtcp": "DT+CP", "dt+cp": "DT+CP", "gap": "GAP"}
+#: protocol names in tables, by the ``protocol`` attribute of a packing (a config's protocol
+#: id is read through :data:`fracpack.packing.STORED_PROTOCOL`)
+PROTOCOL_NAMES = {"dt": "DT", "cp": "CP", "dt+cp": "DT+CP", "gap": "GAP"}
 
 
 # ----------------------------------------------------------------------------
@@ -190,7 +191,8 @@ def write_table(rows, table: Table, csv_path, md_path, tex_path) -> None:
 def protocol_label(attrs) -> str:
     """The protocol of a packing or case as tables name it: "DT", "DT, contact, trimmed"."""
     protocol = str(attrs.get("protocol", "?"))
-    parts = [PROTOCOL_NAMES.get(protocol.lower(), protocol)]
+    stored = STORED_PROTOCOL.get(protocol.lower(), protocol.lower())
+    parts = [PROTOCOL_NAMES.get(stored, protocol)]
     placement = str(attrs.get("placement", "uniform"))
     if placement != "uniform":
         parts.append(placement)
@@ -233,17 +235,8 @@ def exponent_row(case_id: str, data: dict, attrs: dict) -> dict:
     ConfigError
         If the file has no fit ranges or a range holds too few grid points.
     """
-    for key in ("fit_q", "fit_r"):
-        if key not in attrs:
-            raise ConfigError(f"case {case_id}: curves file has no {key} attribute "
-                              f"(set fit: {{q: [..], r: [..]}} for the case)")
-    R = float(attrs["R"])
     try:
-        res = case_exponents(data["q"], data["S_smooth"], data["S_smooth_trials"], data["r"],
-                             data["M"], data["M_trials"], R,
-                             tuple(np.ravel(attrs["fit_q"])), tuple(np.ravel(attrs["fit_r"])),
-                             S_defined=defined_q(data),
-                             undefined_reason=str(attrs.get("S_undefined", "S is NaN")))
+        res = curves_exponents(data, attrs)
     except ConfigError as err:
         raise ConfigError(f"case {case_id}: {err}") from None
     return {"case": case_id, "D": float(attrs.get("D", np.nan)),
@@ -427,13 +420,13 @@ def _pores_table(rows) -> Table:
         notes=_pore_notes)
 
 
-def write_pores(summaries, csv_path, md_path, tex_path, alpha=None) -> None:
+def write_pore_table(summaries, csv_path, md_path, tex_path, alpha=None) -> None:
     """Write Table II from case summaries as CSV, Markdown and LaTeX, atomically.
 
     Parameters
     ----------
     summaries : list of (case_id, attrs)
-        ``attrs`` of ``pores-summary.h5`` (see :func:`fracpack.pores.summarize`).
+        ``attrs`` of ``pores-summary.h5`` (see :func:`fracpack.stages.summarize_pores`).
     csv_path, md_path, tex_path : path
     alpha : dict, optional
         case id -> (alpha, alpha_err), e.g. from :func:`read_alpha`.

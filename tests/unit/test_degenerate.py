@@ -7,12 +7,13 @@ import pytest
 
 from fracpack import stages
 from fracpack.cli import main
-from fracpack.disks import ConfigError
-from fracpack.io import read_h5
+from fracpack.errors import ConfigError
+from fracpack.io.layouts import read_h5
 from fracpack.scene import read_scene
 from fracpack.settings import (DTSettings, FitSettings, GapSettings, PoreSettings,
                                StructureSettings, TrimSettings)
-from fracpack.structure import log_grid, shell_vectors, shell_edges
+from fracpack.structure.grids import log_grid
+from fracpack.structure.periodic import shell_edges, shell_vectors
 
 ZERO = DTSettings(D=1.5, N=300, m=1, bc="zero", phi=0.7, seed=5)
 PERIODIC = DTSettings(D=1.5, N=300, m=1, bc="periodic", phi=0.7, seed=5)
@@ -46,7 +47,8 @@ def test_trim_to_no_disk_is_refused(zero_packing, tmp_path):
 
 def _giant_in_the_middle(path):
     """A valid zero-BC packing: a disk of radius 0.15 at the centre and small ones around."""
-    from fracpack.io import Packing, write_packing
+    from fracpack.io.layouts import write_packing
+    from fracpack.packing import Packing
 
     small = np.array([[0.1, 0.1], [0.9, 0.1], [0.1, 0.9], [0.9, 0.9], [0.5, 0.9]])
     pos = np.vstack([[0.5, 0.5], small])
@@ -153,7 +155,7 @@ def test_fits_refuse_a_q_range_beyond_the_defined_s(periodic_case, tmp_path, cap
 
 def test_config_refuses_a_periodic_fit_range_with_undefined_q():
     from fracpack.disks import power_law_disks
-    from fracpack.structure import shell_defined
+    from fracpack.structure.periodic import shell_defined
 
     case = {"id": "p", "protocol": "dt", "D": 1.5, "N": 300, "m": 1, "bc": "periodic",
             "phi": 0.7, "structure": {"rR_max": 0.4}, "fit": {"q": [0.2, 30.0], "r": [0.05, 0.3]}}
@@ -170,7 +172,8 @@ def test_config_refuses_a_periodic_fit_range_with_undefined_q():
 
 def test_trim_may_exceed_phi_1_by_overhang(tmp_path):
     """The trimmed construction counts overhanging disks whole (dt-1575 at 0.92: phi 1.013)."""
-    from fracpack.io import Packing, write_packing
+    from fracpack.io.layouts import write_packing
+    from fracpack.packing import Packing
 
     src = tmp_path / "p.h5"
     pos = np.array([[0.25, 0.25], [0.75, 0.25], [0.25, 0.75], [0.75, 0.75]])

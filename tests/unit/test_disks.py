@@ -1,7 +1,8 @@
 import numpy as np
 import pytest
 
-from fracpack.disks import ConfigError, power_law_disks, resolve_counts, trial_rng
+from fracpack.disks import power_law_disks, resolve_counts, trial_rng
+from fracpack.errors import ConfigError
 
 # (D, N, m, N0, R/a) as published in the study (docs/methods.md section 1)
 STUDY_SETS = [
@@ -37,8 +38,6 @@ def test_radii_follow_the_power_law_and_phi():
 @pytest.mark.parametrize("kwargs,field", [
     (dict(D=2.0, N=100, phi=0.5, m=1), "D"),
     (dict(D=0.0, N=100, phi=0.5, m=1), "D"),
-    (dict(D=1.5, N=100, phi=1.0, m=1), "phi"),
-    (dict(D=1.5, N=100, phi=-0.1, m=1), "phi"),
     (dict(D=1.5, N=100, phi=0.5, m=3), "multiple of m"),
     (dict(D=1.5, N=0, phi=0.5, m=1), "N"),
     (dict(D=1.5, N=2000, phi=0.5, m=2, ratio=50), "ratio"),

@@ -6,7 +6,8 @@ import sys
 import numpy as np
 import pytest
 
-from fracpack.disks import ConfigError, trial_rng
+from fracpack.disks import trial_rng
+from fracpack.errors import ConfigError
 from fracpack.scene import read_scene
 
 FIT = {"q": [5.0, 30.0], "r": [0.05, 0.5]}
@@ -48,6 +49,7 @@ def _packing(tmp_path, N=300, bc="zero"):
 PEAK_KB = 600_000  # the interpreter with numpy, numba and h5py is about 150-250 MB
 
 
+@pytest.mark.slow
 def test_a_packing_too_large_for_memory_is_refused_before_allocating(tmp_path):
     rc, peak, err = _cli(["pack", "dt", "--D", "1.5", "--N", "1000000000000", "--ratio", "100",
                           "--bc", "zero", "--phi", "0.9", "--out", str(tmp_path / "p.h5")])
@@ -58,6 +60,7 @@ def test_a_packing_too_large_for_memory_is_refused_before_allocating(tmp_path):
     assert not list(tmp_path.iterdir())
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("option, field", [("--nq", "structure.nq"), ("--nr", "structure.nr")])
 def test_structure_grids_have_an_upper_limit(tmp_path, option, field):
     p = _packing(tmp_path)
@@ -68,6 +71,7 @@ def test_structure_grids_have_an_upper_limit(tmp_path, option, field):
     assert peak < PEAK_KB
 
 
+@pytest.mark.slow
 def test_structure_too_large_for_memory_is_refused_before_allocating(tmp_path):
     p = _packing(tmp_path)
     # a q grid up to qR = 1e9 needs ~1e12 wavevectors on the polar grid of a zero-BC packing
@@ -110,6 +114,7 @@ def test_trials_and_seed_limits_at_config_parse_time():
     assert scene.cases["z"].dt.seed == 2**64 - 1
 
 
+@pytest.mark.slow
 def test_a_seed_of_2_64_is_refused_before_packing(tmp_path):
     rc, _, err = _cli(["pack", "dt", "--D", "1.5", "--N", "300", "--m", "1", "--bc", "zero",
                        "--phi", "0.5", "--seed", str(2**64), "--out", str(tmp_path / "p.h5")])
@@ -119,7 +124,7 @@ def test_a_seed_of_2_64_is_refused_before_packing(tmp_path):
 
 def test_largest_seed_is_stored_and_read_back(tmp_path):
     from fracpack.cli import main
-    from fracpack.io import read_packing
+    from fracpack.io.layouts import read_packing
 
     out = tmp_path / "p.h5"
     assert main(["pack", "dt", "--D", "1.5", "--N", "300", "--m", "1", "--bc", "zero",
@@ -132,7 +137,7 @@ def test_largest_seed_is_stored_and_read_back(tmp_path):
 def test_long_pair_counts_are_announced_and_chunked(monkeypatch, caplog):
     import logging
 
-    from fracpack import structure as st
+    from fracpack.structure import mass_radius as st
 
     rng = np.random.default_rng(3)
     pos = rng.random((3000, 2))
