@@ -14,7 +14,7 @@ def _run_reproduction(args) -> int:
 
 def _run_study_tables(args) -> int:
     from . import stages_paper
-    from .disks import ConfigError
+    from .errors import ConfigError
 
     if args.pores and not args.out_pores:
         raise ConfigError("--pores needs --out-pores (the stem of Table II in the study's layout)")

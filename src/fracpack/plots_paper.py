@@ -25,7 +25,8 @@ import numpy as np
 
 from .plots import (_draw_disks, periodic_images, plateau_end, pyplot, save, shift_label,
                     styled)
-from .structure import defined_q, trial_mean
+from .stats import trial_mean
+from .structure.curves import defined_q
 
 #: (colour, line style) per protocol label key, as the study draws them
 STUDY_STYLES = {"DT": ("black", "-"), "CP": ("tab:blue", "-"), "DT+CP": ("tab:orange", "--"),

@@ -9,7 +9,9 @@ from pathlib import Path
 
 import pandas as pd
 
-from . import io
+from .errors import InvalidFile
+from .io import layouts
+from .io.atomic import check_outputs
 from . import reproduction as rp
 from . import tables_paper as tp
 from .stages import table_paths
@@ -28,15 +30,15 @@ def _read_table(path) -> pd.DataFrame:
     try:
         df = pd.read_csv(path)
     except (ValueError, UnicodeDecodeError, pd.errors.ParserError) as err:
-        raise io.InvalidFile(path, None, "", f"is not a readable table CSV: {err}") from None
+        raise InvalidFile(path, None, "", f"is not a readable table CSV: {err}") from None
     for col in _KEYS + _NUMERIC:
         if col not in df.columns:
-            raise io.InvalidFile(path, None, "", f"has no column {col!r} (a fracpack Table I "
+            raise InvalidFile(path, None, "", f"has no column {col!r} (a fracpack Table I "
                                                  f"or II CSV has {', '.join(_KEYS + _NUMERIC)})")
     for col in _NUMERIC:
         bad = pd.to_numeric(df[col], errors="coerce").isna() & df[col].notna()
         if bad.any():
-            raise io.InvalidFile(path, None, "", f"column {col!r} holds a non-number "
+            raise InvalidFile(path, None, "", f"column {col!r} holds a non-number "
                                                  f"({df[col][bad].iloc[0]!r})")
     return df
 
@@ -48,7 +50,7 @@ def reproduction(study_dir, exponents_csv, pores_csv, stem, *,
     study_dir = Path(study_dir)
     t1, t2 = study_dir / "table1.csv", study_dir / "table2.csv"
     outs = table_paths(stem)
-    io.check_outputs({"study": [t1, t2], "exponents": exponents_csv, "pores": pores_csv},
+    check_outputs({"study": [t1, t2], "exponents": exponents_csv, "pores": pores_csv},
                      {"--out": outs})
     status = rp.reproduction(rp.read_study(t1), rp.read_study(t2), _read_table(exponents_csv),
                              _read_table(pores_csv) if pores_csv else None)
@@ -62,7 +64,7 @@ def study_tables(exponents_csv, pores_csv, stem1, stem2=None) -> None:
     """Tables I (STEM1) and II (STEM2, with ``pores_csv``) in the study's layout."""
     outs1 = table_paths(stem1)
     outs2 = table_paths(stem2) if pores_csv else []
-    io.check_outputs({"exponents": exponents_csv, "pores": pores_csv},
+    check_outputs({"exponents": exponents_csv, "pores": pores_csv},
                      {"--out": outs1 + outs2})
     write_table(tp.study_table1_rows(_read_table(exponents_csv)), tp.STUDY_TABLE1, *outs1)
     log.info("wrote %s (.md, .tex)", outs1[0])
@@ -121,22 +123,22 @@ def paper_figure(name, study_dir, outs, caption, *, curves=(), summaries=(), pac
     ``packings``/``pores``: trial packings and their pores files (trial 0 is drawn).
     """
     from . import plots_paper as pp
-    from .stages import FITTED_CURVES, _read_cases, read_packing, trial_case
+    from .stages import FITTED_CURVES, _read_cases, trial_case
 
     if name not in rp.PAPER_FIGURES:
-        from .disks import ConfigError
+        from .errors import ConfigError
         raise ConfigError(f"figure {name!r}: choose one of {', '.join(rp.PAPER_FIGURES)}")
     study_dir = Path(study_dir)
     t1, t2 = rp.read_study(study_dir / "table1.csv"), rp.read_study(study_dir / "table2.csv")
     members = rp.figure_members(t1, t2)[name]
     kind = rp.FIGURE_KINDS[name]
     outs = [Path(p) for p in outs]
-    io.check_outputs({"curves": list(curves), "summaries": list(summaries),
+    check_outputs({"curves": list(curves), "summaries": list(summaries),
                       "packings": list(packings), "pores": list(pores)},
                      {"--out": outs + [Path(caption)]})
     sizes = _study_sizes(study_dir)
     cur = {cid: (d, a) for cid, d, a in _read_cases(curves, FITTED_CURVES)}
-    summ = {cid: (d, a) for cid, d, a in _read_cases(summaries, io.PORE_SUMMARY)}
+    summ = {cid: (d, a) for cid, d, a in _read_cases(summaries, layouts.PORE_SUMMARY)}
     packs = {trial_case(p): p for p in packings}
     pore_files = {trial_case(p): p for p in pores}
     title = f"fig-{name} (arXiv:2504.10095), made by fracpack"
@@ -164,7 +166,7 @@ def paper_figure(name, study_dir, outs, caption, *, curves=(), summaries=(), pac
         for sid in members:
             pk = None
             if sid in packs:
-                p = read_packing(packs[sid])
+                p = layouts.read_packing(packs[sid])
                 pk = (p.positions, p.radii, p.bc)
             if sid in cur:
                 drawn[sid] = cur[sid][1]
@@ -178,10 +180,10 @@ def paper_figure(name, study_dir, outs, caption, *, curves=(), summaries=(), pac
             if sid not in packs:
                 panels.append((f"{sid}: not run", None, None, None, None))
                 continue
-            p = read_packing(packs[sid])
+            p = layouts.read_packing(packs[sid])
             pr_ = None
             if sid in pore_files:
-                d, _ = io.read_h5(pore_files[sid], io.PORES)
+                d, _ = layouts.read_h5(pore_files[sid], layouts.PORES)
                 pr_ = (d["centers"], d["radii"])
             at = dict(p.attrs, N=p.N)
             drawn[sid] = at
@@ -194,7 +196,7 @@ def paper_figure(name, study_dir, outs, caption, *, curves=(), summaries=(), pac
         drawn = {}
         sid = members[0] if members else None
         if sid in packs:
-            p = read_packing(packs[sid])
+            p = layouts.read_packing(packs[sid])
             drawn[sid] = dict(p.attrs, N=p.N)
             kept = pp.draw(pp.trim_figure, outs, p.positions, p.radii, trim, title=None)
             extra = [f"The boundary-trimmed construction of {sid} (trial 0): the disks whose "
@@ -213,7 +215,7 @@ def paper_figure(name, study_dir, outs, caption, *, curves=(), summaries=(), pac
             pp.draw(pp.methods_figure, outs, [(f"{sid}: not run", None, None, None, None)])
         else:
             e = erosion or ErosionSettings()
-            p = read_packing(packs[source])
+            p = layouts.read_packing(packs[source])
             win = pr.erosion_window(p.positions, p.radii, p.bc, pixels=e.pixels, size=e.size)
             drawn[sid if source == sid else source] = dict(p.attrs, N=p.N)
             pp.draw(pp.erosion_figure, outs, win.map, eps=1.0 / e.pixels, origin=win.origin,

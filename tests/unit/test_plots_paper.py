@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from fracpack import plots_paper as pp
-from fracpack import structure
+from fracpack.structure.curves import average_trials
 
 
 def case(protocol="dt", trials=3, seed=0, trimmed=False, N=10000.0):
@@ -21,7 +21,7 @@ def case(protocol="dt", trials=3, seed=0, trimmed=False, N=10000.0):
              "trials": trials, "fit_q": np.array([5.0, 60.0]), "fit_r": np.array([0.01, 0.1])}
     if trimmed:
         attrs["trimmed"] = True
-    return structure.average_trials(per), attrs
+    return average_trials(per), attrs
 
 
 def gids(ax, prefix):

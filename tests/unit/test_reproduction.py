@@ -176,7 +176,7 @@ def test_study_layout_tables(tmp_path):
 
 
 def test_a_table_that_is_not_one_is_refused(study, tmp_path):
-    from fracpack.io import InvalidFile
+    from fracpack.errors import InvalidFile
 
     bad = tmp_path / "bad.csv"
     bad.write_text("case,D,protocol,bc,N,ratio\ngap-1575,GAP,zero,64374,1575,x\n")
