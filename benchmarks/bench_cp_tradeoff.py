@@ -64,6 +64,9 @@ FIT_R_292 = (0.0101, 0.148)
 
 #: case id -> (N, m, seed): the starts are `fracpack pack dt ... --trial k` of this seed
 CASES = {"R292": (9980, 2, 2921), "R100": (10000, 10, 2921),
+         # the study's size (configs/paper.yaml cp-292: m = 25, seed 1001): the cost of one
+         # trial to each threshold, measured (`--only R292N125k:0:dt8`), not in QUEUE
+         "R292N125k": (125000, 25, 1001),
          "T21": (500, 5, 7)}       # T21: a seconds-long check of the machinery, not in QUEUE
 STARTS = (0, 1, 2)
 #: run id -> CPParams overrides; the reference is dt50
