@@ -64,37 +64,41 @@ class Packing:
         return float(np.pi * np.sum(self.radii**2))
 
 
-def overlap_bounds(r_i, r_j, a: float, max_overlap: float, fraction: float) -> np.ndarray:
-    """The largest overlap r_i + r_j - d_ij each soft (CP) pair may have, box units.
+def overlap_bounds(r_i, r_j, a: float, max_overlap: float, load: float,
+                   pressure: float) -> np.ndarray:
+    """The largest overlap r_i + r_j - d_ij each soft (CP) pair may have.
 
-    A pair passes within ``max_overlap`` smallest radii ``a`` (the absolute bound, what
-    matters for small disks) or within ``fraction`` of its smaller radius (the relative
-    bound: a Hookean contact pressed at p_a overlaps by about p_a r / kn, so two giants
-    overlap far more than two small disks at the same pressure; docs/methods.md section 3).
+    A Hookean contact (stiffness kn = 1 per a) that carries the load of the pressure p_a
+    over the smaller disk's radius overlaps by about p_a r / kn, so two giants overlap far
+    more than two small disks at the same pressure (docs/methods.md section 3). A pair
+    passes within ``max_overlap`` smallest radii ``a`` (the absolute bound, what matters
+    for small disks) or within ``load`` times p_a r / kn, r its smaller radius.
 
     Parameters
     ----------
     r_i, r_j : ndarray, shape (P,)
-        Radii of the pairs' disks, box units.
+        Radii of the pairs' disks, in any unit of length (the result is in the same).
     a : float
-        Smallest radius of the packing, box units.
+        Smallest radius of the packing, same unit.
     max_overlap : float
         Absolute bound, in units of ``a``.
-    fraction : float
-        Relative bound, a fraction of the pair's smaller radius.
+    load : float
+        Relative bound, in units of p_a r / kn.
+    pressure : float
+        p_a in kn/a (LAMMPS units: a = kn = 1).
 
     Returns
     -------
     ndarray, shape (P,)
     """
-    return np.maximum(max_overlap * a, fraction * np.minimum(r_i, r_j))
+    return np.maximum(max_overlap * a, load * pressure * np.minimum(r_i, r_j))
 
 
 def check_packing(packing: Packing) -> None:
     """Refuse a packing that no stage can use: no disks, positions outside [0, 1), N that
     disagrees with the data, phi > 1, overlaps above the tolerance (:data:`HARD_OVERLAP`,
-    or for CP packings the pair bound :func:`overlap_bounds` of the ``cp_max_overlap`` and
-    ``cp_max_overlap_fraction`` they were made with).
+    or for CP packings the pair bound :func:`overlap_bounds` of the ``cp_max_overlap``,
+    ``cp_max_overlap_load`` and ``cp_pressure`` they were made with).
 
     The overlap search is :func:`fracpack.geometry.contact_pairs` (about 4 phi N pair
     candidates, linear in N).
@@ -125,10 +129,11 @@ def check_packing(packing: Packing) -> None:
         rmin = float(radii.min())
         soft = str(a.get("protocol")) in CP_PROTOCOLS
         if soft:
-            # files written before the relative bound have none (fraction 0: the absolute one)
+            # files written before the relative bound have no load (0: the absolute bound)
             bound = overlap_bounds(radii[i], radii[j], rmin, float(a.get("cp_max_overlap", 1.0)),
-                                   float(a.get("cp_max_overlap_fraction", 0.0))) * (1 + 1e-9)
-            why = "the cp_max_overlap and cp_max_overlap_fraction it was made with"
+                                   float(a.get("cp_max_overlap_load", 0.0)),
+                                   float(a.get("cp_pressure", 0.0))) * (1 + 1e-9)
+            why = "the cp_max_overlap, cp_max_overlap_load and cp_pressure it was made with"
         else:
             bound = np.full(len(gap), HARD_OVERLAP * rmin)
             why = "hard disks: rounding only"

@@ -438,12 +438,12 @@ class CPParams(Settings):
                                            "consecutive size collections", low=1.0)
     max_overlap: float = setting(0.05, "largest allowed overlap r_i + r_j - d_ij of the final "
                                        "state (a); a pair also passes within "
-                                       "max_overlap_fraction of its smaller radius",
+                                       "max_overlap_load p_a r / kn",
                                  low=0.0, high=1.0, high_open=False)
-    max_overlap_fraction: float = setting(
-        0.01, "largest allowed overlap of a pair of the final state relative to its smaller "
-              "radius (Hookean contacts at p_a overlap by about p_a r / kn)",
-        low=0.0, low_open=False, high=0.1, high_open=False)
+    max_overlap_load: float = setting(
+        20.0, "largest allowed overlap of a pair of the final state in units of p_a r / kn, "
+              "r its smaller radius (the overlap of a contact carrying p_a over r)",
+        low=0.0, low_open=False, high=1e6, high_open=False)
     threads: int = setting(1, "OpenMP threads of LAMMPS (-sf omp); 1 runs the plain styles",
                            low=1)
     ranks: int = setting(1, "MPI ranks of LAMMPS; more than one runs it on this node under the "

@@ -232,7 +232,8 @@ def test_read_back_checks(tmp_path):
 
 def test_final_state_overlap_bound_is_relative_for_giants(tmp_path):
     # the state the absolute bound refused at R/a 292 (docs/results.md section 6): two
-    # R = 292 a disks overlapping by 0.18 a, about 6e-4 of their radius, beside a small pair
+    # R = 292 a disks overlapping by 0.18 a, 6 p_a R / kn (p_a R / kn = 0.0292 a), beside
+    # a small pair
     r = np.array([292.0, 292.0, 1.0, 1.0])
     m = np.pi * r**2
     log = tmp_path / "log.lammps"
@@ -246,14 +247,15 @@ def test_final_state_overlap_bound_is_relative_for_giants(tmp_path):
     assert found["attrs"]["cp_max_overlap_a"] == pytest.approx(0.18, rel=1e-9)
     # the absolute bound alone (the rule before) refuses it
     with pytest.raises(CPError, match="0.18 a between disks of radii 292 a and 292 a"):
-        checks.read_final_state(tmp_path / "d", r, CPParams(max_overlap_fraction=0.0), log)
-    # small disks keep the absolute bound: 0.06 a > max(0.05 a, 0.01 a)
+        checks.read_final_state(tmp_path / "d", r, CPParams(max_overlap_load=0.0), log)
+    # small disks keep the absolute bound: 0.06 a > max(0.05 a, 20 p_a a / kn = 0.002 a)
     _fake_dump(tmp_path / "d", r, m, state(0.18, 0.06), box=2000.0)
     with pytest.raises(CPError, match="radii 1 a and 1 a.*1 pairs beyond it"):
         checks.read_final_state(tmp_path / "d", r, CPParams(), log)
-    # giants beyond their relative bound (0.01 R = 2.92 a) are refused
-    _fake_dump(tmp_path / "d", r, m, state(3.0, 0.0), box=2000.0)
-    with pytest.raises(CPError, match="3 a between disks of radii 292 a and 292 a"):
+    # giants beyond their relative bound (20 p_a R / kn = 0.584 a) are refused: 1.8 a is
+    # what a stop at KE < 1e-7 left between them at R/a 292 (benchmarks/results/cp-tradeoff.md)
+    _fake_dump(tmp_path / "d", r, m, state(1.8, 0.0), box=2000.0)
+    with pytest.raises(CPError, match="1.8 a between disks of radii 292 a and 292 a"):
         checks.read_final_state(tmp_path / "d", r, CPParams(), log)
 
 

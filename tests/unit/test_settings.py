@@ -103,6 +103,7 @@ TABLE = {
     },
     ReportSettings: {
         "packing_figures": (["a", [1], 5], [["a", "b"], []]),
+        "paper": (["yes", 1, 0], [True, False]),
     },
     CaseSettings: {
         "id": ([5, True], ["dt-100"]),
@@ -128,7 +129,7 @@ TABLE = {
         "skin": (NUMBER + [0.0, -0.5, 10.5], [1e-3, 10.0]),
         "collection_ratio": (NUMBER + [1.0, 0.5, INF], [1.01]),
         "max_overlap": (NUMBER + [0.0, -0.1, 1.1], [1e-6, 1.0]),
-        "max_overlap_fraction": (NUMBER + [-1e-9, 0.11], [0.0, 0.1]),
+        "max_overlap_load": (NUMBER + [-1e-9, 1.1e6], [0.0, 1e6]),
         "threads": (INT + [0, -1], [1]),
         "ranks": (INT + [0, -1], [1]),
         "launcher": ([5, True, None], ["", "srun -n {ranks}"]),

@@ -137,14 +137,14 @@ $defs:
         maximum: 1.0
         default: 0.05
         description: largest allowed overlap r_i + r_j - d_ij of the final state (a); a pair also passes
-          within max_overlap_fraction of its smaller radius
-      max_overlap_fraction:
+          within max_overlap_load p_a r / kn
+      max_overlap_load:
         type: number
         minimum: 0.0
-        maximum: 0.1
-        default: 0.01
-        description: largest allowed overlap of a pair of the final state relative to its smaller radius
-          (Hookean contacts at p_a overlap by about p_a r / kn)
+        maximum: 1000000.0
+        default: 20.0
+        description: largest allowed overlap of a pair of the final state in units of p_a r / kn, r its
+          smaller radius (the overlap of a contact carrying p_a over r)
       threads:
         type: integer
         minimum: 1

@@ -71,16 +71,17 @@ def read_final_state(dump: Path, rad_a: np.ndarray, params, logpath: Path):
     unit_rad = rad_a / lx
     i, j, gap = contact_pairs(unit_pos, unit_rad, "periodic")
     overlap = float(max(0.0, -gap.min()) * lx) if len(gap) else 0.0
-    # in units of a = 1: the pair bound of cp.max_overlap and cp.max_overlap_fraction
+    # in units of a = 1: the pair bound of cp.max_overlap and cp.max_overlap_load
     excess = -gap * lx - overlap_bounds(rad_a[i], rad_a[j], 1.0, params.max_overlap,
-                                        params.max_overlap_fraction)
+                                        params.max_overlap_load, params.pressure)
     if len(gap) and excess.max() > 0:
         k = int(np.argmax(excess))
         raise CPError(f"final state has an overlap of {-gap[k] * lx:.4g} a between disks of "
                       f"radii {rad_a[i[k]]:.4g} a and {rad_a[j[k]]:.4g} a, above the bound of "
                       f"that pair: cp.max_overlap = {params.max_overlap} a or "
-                      f"cp.max_overlap_fraction = {params.max_overlap_fraction} of the smaller "
-                      f"radius; {int(np.sum(excess > 0))} pairs beyond it; see its log {logpath}")
+                      f"cp.max_overlap_load = {params.max_overlap_load} times p_a r / kn (r the "
+                      f"smaller radius; the state is not relaxed: lower cp.ke_threshold); "
+                      f"{int(np.sum(excess > 0))} pairs beyond it; see its log {logpath}")
     mass_dev = float(np.max(np.abs(cols["mass"] / (np.pi * rad_a**2) - 1.0)))
     if mass_dev > 1e-9:
         raise CPError(f"masses read back are not pi r^2 (relative deviation {mass_dev:.3g}); "
