@@ -49,7 +49,7 @@ from fracpack.cp.restart import restart_files, truncate_thermo
 from fracpack.errors import CPError, CPInterrupted
 from fracpack.geometry import contact_pairs
 from fracpack.io.layouts import read_packing, write_packing
-from fracpack.packing import Packing
+from fracpack.packing import Packing, overlap_bounds
 from fracpack.settings import CPParams
 
 #: kinetic-energy thresholds (kn a^2 per disk) at which each trajectory leaves a snapshot
@@ -250,10 +250,20 @@ def snapshot_packing(dump: Path, start: Packing) -> tuple[Packing, dict]:
     unit_pos, unit_rad = np.mod(pos / lx, 1.0), rad_a / lx
     i, j, gap = contact_pairs(unit_pos, unit_rad, "periodic")
     overlap = float(max(0.0, -gap.min()) * lx) if len(gap) else 0.0
+    # what the CP stage's final-state check (default bounds) would say of this state
+    defaults = CPParams()
+    excess = -gap * lx - overlap_bounds(rad_a[i], rad_a[j], 1.0, defaults.max_overlap,
+                                        defaults.max_overlap_load, defaults.pressure)
+    worst = int(np.argmax(excess)) if len(gap) else 0
     attrs = {key: start.attrs[key] for key in ("D", "ratio", "m", "seed", "trial", "N0")}
-    attrs.update(protocol="cp", bc="periodic", cp_max_overlap=1.0)
+    # measured whatever its overlaps (an unrelaxed snapshot is reported, flagged, not refused)
+    attrs.update(protocol="cp", bc="periodic", cp_max_overlap=1.0, cp_max_overlap_load=1e6,
+                 cp_pressure=defaults.pressure)
     packing = Packing(positions=unit_pos, radii=unit_rad, attrs=attrs)
-    return packing, {"step": step, "P": p, "max_overlap_a": overlap}
+    return packing, {"step": step, "P": p, "max_overlap_a": overlap,
+                     "refused": bool(len(gap) and excess[worst] > 0),
+                     "worst_load": float(-gap[worst] * lx / (defaults.pressure * min(
+                         rad_a[i[worst]], rad_a[j[worst]])) if len(gap) else 0.0)}
 
 
 def analyse(runs: Path, case: str, k: int, run: str, t: float) -> dict | None:
@@ -297,7 +307,8 @@ def analyse(runs: Path, case: str, k: int, run: str, t: float) -> dict | None:
               "cpu_s": cpu_to(state, checks["step"]), "phi": float(packing.phi),
               "alpha": alpha, "D_f": d_f, "S_pcov": s_pcov, "D_c": d_c,
               "P_over_pa": checks["P"] / 1e-4, "P_lammps_over_pa": float(row[2]) / 1e-4,
-              "max_overlap_a": checks["max_overlap_a"],
+              "max_overlap_a": checks["max_overlap_a"], "refused": checks["refused"],
+              "worst_pair_load": checks["worst_load"],
               "rattlers": 1.0 - float(row[5]) / len(packing.radii)}
     cache.write_text(json.dumps(result))
     for p in tmp.rglob("*"):
@@ -358,6 +369,8 @@ def table(runs: Path, out: Path) -> None:
         "| case | start | run | KE < | steps | CPU s | phi | d phi | d alpha | d D_f | "
         "d S_pcov | d D_c | P/p_a | max overlap / a |",
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    # a row ending in "refused" is a state the CP stage's final-state check refuses (an
+    # overlap above the pair bound of docs/methods.md section 3): measured, never chosen
     for r in rows:
         base = ref.get((r["case"], r["start"]))
         diff = ({key: r[key] - base[key] for key in keys} if base
@@ -366,6 +379,8 @@ def table(runs: Path, out: Path) -> None:
                      f"{r['steps']} | {r['cpu_s']:.0f} | {r['phi']:.5f} | {diff['phi']:+.5f} | "
                      f"{diff['alpha']:+.3f} | {diff['D_f']:+.3f} | {diff['S_pcov']:+.4f} | "
                      f"{diff['D_c']:+.3f} | {r['P_over_pa']:.3f} | {r['max_overlap_a']:.3f} |"
+                     + (" refused: worst pair at %.0f p_a r / kn |" % r["worst_pair_load"]
+                        if r["refused"] else "")
                      + ("" if r["met"] and not r["error"] else " not met or failed |"))
     lines += ["", "Spread between starts (reference setting):", ""]
     for case, s in spread.items():
@@ -384,7 +399,7 @@ def choice(rows, ref, spread, keys) -> list[str]:
     needed = {(c, k) for c in _BOTH for k in STARTS}
     ok = []
     for setting, rs in by_setting.items():
-        if any(r["error"] or not r["met"] for r in rs):
+        if any(r["error"] or not r["met"] or r["refused"] for r in rs):
             continue
         if {(r["case"], r["start"]) for r in rs} != needed or any(
                 (r["case"], r["start"]) not in ref for r in rs) or len(spread) < 2:

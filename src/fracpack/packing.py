@@ -64,15 +64,22 @@ class Packing:
         return float(np.pi * np.sum(self.radii**2))
 
 
+#: a soft pair never passes with an overlap above this fraction of its smaller radius
+OVERLAP_RADIUS_CAP = 0.5
+
+
 def overlap_bounds(r_i, r_j, a: float, max_overlap: float, load: float,
                    pressure: float) -> np.ndarray:
     """The largest overlap r_i + r_j - d_ij each soft (CP) pair may have.
 
-    A Hookean contact (stiffness kn = 1 per a) that carries the load of the pressure p_a
-    over the smaller disk's radius overlaps by about p_a r / kn, so two giants overlap far
-    more than two small disks at the same pressure (docs/methods.md section 3). A pair
-    passes within ``max_overlap`` smallest radii ``a`` (the absolute bound, what matters
-    for small disks) or within ``load`` times p_a r / kn, r its smaller radius.
+    A Hookean contact (kn = 1) carrying the force that the pressure p_a puts on a disk of
+    radius r overlaps by about p_a r / kn, and a contact's force is set by the larger disk
+    of the pair (a small disk wedged between giants carries theirs), so two giants, or a
+    giant and a small disk, overlap far more than two small disks at the same pressure
+    (docs/methods.md section 3). A pair passes within ``max_overlap`` smallest radii ``a``
+    (the absolute bound, what matters for small disks) or within ``load`` times
+    p_a max(r_i, r_j) / kn, but never beyond :data:`OVERLAP_RADIUS_CAP` of its smaller
+    radius.
 
     Parameters
     ----------
@@ -83,7 +90,7 @@ def overlap_bounds(r_i, r_j, a: float, max_overlap: float, load: float,
     max_overlap : float
         Absolute bound, in units of ``a``.
     load : float
-        Relative bound, in units of p_a r / kn.
+        Relative bound, in units of p_a max(r_i, r_j) / kn.
     pressure : float
         p_a in kn/a (LAMMPS units: a = kn = 1).
 
@@ -91,7 +98,9 @@ def overlap_bounds(r_i, r_j, a: float, max_overlap: float, load: float,
     -------
     ndarray, shape (P,)
     """
-    return np.maximum(max_overlap * a, load * pressure * np.minimum(r_i, r_j))
+    relative = np.minimum(load * pressure * np.maximum(r_i, r_j),
+                          OVERLAP_RADIUS_CAP * np.minimum(r_i, r_j))
+    return np.maximum(max_overlap * a, relative)
 
 
 def check_packing(packing: Packing) -> None:

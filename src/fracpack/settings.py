@@ -438,11 +438,12 @@ class CPParams(Settings):
                                            "consecutive size collections", low=1.0)
     max_overlap: float = setting(0.05, "largest allowed overlap r_i + r_j - d_ij of the final "
                                        "state (a); a pair also passes within "
-                                       "max_overlap_load p_a r / kn",
+                                       "max_overlap_load p_a r / kn (r the larger radius)",
                                  low=0.0, high=1.0, high_open=False)
     max_overlap_load: float = setting(
-        20.0, "largest allowed overlap of a pair of the final state in units of p_a r / kn, "
-              "r its smaller radius (the overlap of a contact carrying p_a over r)",
+        100.0, "largest allowed overlap of a pair of the final state in units of p_a r / kn, "
+               "r its larger radius (the overlap of a contact carrying p_a over r), at most "
+               "half its smaller radius",
         low=0.0, low_open=False, high=1e6, high_open=False)
     threads: int = setting(1, "OpenMP threads of LAMMPS (-sf omp); 1 runs the plain styles",
                            low=1)

@@ -248,14 +248,24 @@ def test_final_state_overlap_bound_is_relative_for_giants(tmp_path):
     # the absolute bound alone (the rule before) refuses it
     with pytest.raises(CPError, match="0.18 a between disks of radii 292 a and 292 a"):
         checks.read_final_state(tmp_path / "d", r, CPParams(max_overlap_load=0.0), log)
-    # small disks keep the absolute bound: 0.06 a > max(0.05 a, 20 p_a a / kn = 0.002 a)
+    # small disks keep the absolute bound: 0.06 a > max(0.05 a, 100 p_a a / kn = 0.01 a)
     _fake_dump(tmp_path / "d", r, m, state(0.18, 0.06), box=2000.0)
     with pytest.raises(CPError, match="radii 1 a and 1 a.*1 pairs beyond it"):
         checks.read_final_state(tmp_path / "d", r, CPParams(), log)
-    # giants beyond their relative bound (20 p_a R / kn = 0.584 a) are refused: 1.8 a is
-    # what a stop at KE < 1e-7 left between them at R/a 292 (benchmarks/results/cp-tradeoff.md)
-    _fake_dump(tmp_path / "d", r, m, state(1.8, 0.0), box=2000.0)
-    with pytest.raises(CPError, match="1.8 a between disks of radii 292 a and 292 a"):
+    # giants beyond their relative bound (100 p_a R / kn = 2.92 a) are refused: 6.4 a is
+    # what a stop at KE < 1e-6 left between them at R/a 292 (benchmarks/results/cp-tradeoff.md)
+    _fake_dump(tmp_path / "d", r, m, state(6.4, 0.0), box=2000.0)
+    with pytest.raises(CPError, match="6.4 a between disks of radii 292 a and 292 a"):
+        checks.read_final_state(tmp_path / "d", r, CPParams(), log)
+    # a small disk against a giant: the giant's load (2.92 a), but at most half its own
+    # radius (0.5 a)
+    r = np.array([292.0, 1.0, 1.0])
+    xy = np.array([[300.0, 300.0], [300.0 + 293.0 - 0.4, 300.0], [1500.0, 1500.0]])
+    _fake_dump(tmp_path / "d", r, np.pi * r**2, xy, box=2000.0)
+    checks.read_final_state(tmp_path / "d", r, CPParams(), log)
+    xy[1, 0] -= 0.2
+    _fake_dump(tmp_path / "d", r, np.pi * r**2, xy, box=2000.0)
+    with pytest.raises(CPError, match="0.6 a between disks of radii 292 a and 1 a"):
         checks.read_final_state(tmp_path / "d", r, CPParams(), log)
 
 

@@ -278,11 +278,11 @@ def test_a_packing_no_stage_can_use_is_refused(tmp_path, positions, radii, attrs
 @pytest.mark.parametrize("radii, attrs", [
     ([0.2 + 1e-8, 0.2], {}),                                           # rounding: hard disks
     ([0.2 + 0.009, 0.2], {"protocol": "cp", "cp_max_overlap": 0.05}),   # soft: its own bound
-    # soft giants within their relative bound: r = 0.2 and 0.2 + 0.0003, under
-    # 20 p_a r / kn = 4e-4 at p_a = 1e-4, where the absolute bound is 0.05 a = 5e-6 with
+    # soft giants within their relative bound: r = 0.2 and 0.2 + 0.0015, under
+    # 100 p_a r / kn = 2e-3 at p_a = 1e-4, where the absolute bound is 0.05 a = 5e-6 with
     # a = 0.0001 (one small disk)
-    ([0.2 + 0.0003, 0.2, 1e-4], {"protocol": "cp", "cp_max_overlap": 0.05,
-                                 "cp_max_overlap_load": 20.0, "cp_pressure": 1e-4}),
+    ([0.2 + 0.0015, 0.2, 1e-4], {"protocol": "cp", "cp_max_overlap": 0.05,
+                                 "cp_max_overlap_load": 100.0, "cp_pressure": 1e-4}),
 ])
 def test_overlaps_within_the_tolerance_are_accepted(tmp_path, radii, attrs):
     positions = (TWO + [[0.1, 0.1]])[:len(radii)]
@@ -292,7 +292,7 @@ def test_overlaps_within_the_tolerance_are_accepted(tmp_path, radii, attrs):
 def test_giant_overlap_needs_the_relative_bound(tmp_path):
     # the same giants without cp_max_overlap_load (a file from before the relative
     # bound): the absolute bound refuses them
-    path = packing_file(tmp_path / "old.h5", TWO + [[0.1, 0.1]], [0.2 + 0.0003, 0.2, 1e-4],
+    path = packing_file(tmp_path / "old.h5", TWO + [[0.1, 0.1]], [0.2 + 0.0015, 0.2, 1e-4],
                         protocol="cp", cp_max_overlap=0.05)
     with pytest.raises(InvalidFile, match=r"tolerance is 0\.05 a for that pair"):
         layouts.read_packing(path)

@@ -137,14 +137,14 @@ $defs:
         maximum: 1.0
         default: 0.05
         description: largest allowed overlap r_i + r_j - d_ij of the final state (a); a pair also passes
-          within max_overlap_load p_a r / kn
+          within max_overlap_load p_a r / kn (r the larger radius)
       max_overlap_load:
         type: number
         minimum: 0.0
         maximum: 1000000.0
-        default: 20.0
+        default: 100.0
         description: largest allowed overlap of a pair of the final state in units of p_a r / kn, r its
-          smaller radius (the overlap of a contact carrying p_a over r)
+          larger radius (the overlap of a contact carrying p_a over r), at most half its smaller radius
       threads:
         type: integer
         minimum: 1

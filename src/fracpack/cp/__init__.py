@@ -45,7 +45,8 @@ Choices (not published, exposed here; see :class:`fracpack.settings.CPParams`)
   packing. ``max_steps`` caps the run; reaching it is an error.
 * Checks of the final state: all disks present, finite, masses pi r^2, and
   every overlap within its pair's bound: ``max_overlap`` (a) or
-  ``max_overlap_load`` times p_a r / kn (r the pair's smaller radius), whichever is larger
+  ``max_overlap_load`` times p_a r / kn (r the pair's larger radius, at most half the
+  smaller one), whichever is larger
   (:func:`fracpack.packing.overlap_bounds`); contacts at p_a overlap by about
   p_a r / kn, so giants overlap far more than small disks.
 * Start: periodic, and the largest disk must stay below a quarter of the box

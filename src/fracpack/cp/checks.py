@@ -80,7 +80,8 @@ def read_final_state(dump: Path, rad_a: np.ndarray, params, logpath: Path):
                       f"radii {rad_a[i[k]]:.4g} a and {rad_a[j[k]]:.4g} a, above the bound of "
                       f"that pair: cp.max_overlap = {params.max_overlap} a or "
                       f"cp.max_overlap_load = {params.max_overlap_load} times p_a r / kn (r the "
-                      f"smaller radius; the state is not relaxed: lower cp.ke_threshold); "
+                      f"larger radius, at most half the smaller; an unrelaxed state: lower "
+                      f"cp.ke_threshold); "
                       f"{int(np.sum(excess > 0))} pairs beyond it; see its log {logpath}")
     mass_dev = float(np.max(np.abs(cols["mass"] / (np.pi * rad_a**2) - 1.0)))
     if mass_dev > 1e-9:
