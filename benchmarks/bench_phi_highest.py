@@ -114,6 +114,7 @@ SAMPLER_HEAD = "## The search with the box sampler and with the cell sampler (is
 #: (label, D, N, m, bc, phi, phi_step, seed)
 SAMPLER_CASES = [
     ("default scene dtcp-34", 1.5, 2000, 10, "periodic", 0.955, 0.005, 4),
+    ("D = 1.5, R/a = 100", 1.5, 20000, 20, "periodic", 0.98, 0.005, 1301),
     ("sweep-dt shape, D = 1.8, R/a = 50", 1.8, 19431, 17, "zero", 0.98, 0.005, 1301),
 ]
 
@@ -141,15 +142,18 @@ def run_samplers(case):
         finally:
             dt.pack = pack
         c0 = time.process_time()
-        dt.pack(disks.radii * np.sqrt(0.955 / phi), bc, make(), sampler=sampler)
-        one_955 = time.process_time() - c0
+        try:  # the issue's yardstick; not every shape reaches 0.955
+            dt.pack(disks.radii * np.sqrt(0.955 / phi), bc, make(), sampler=sampler)
+            one_955 = f"{time.process_time() - c0:.2f}"
+        except dt.PackingFailed:
+            one_955 = f"fails ({time.process_time() - c0:.2f})"
         c0 = time.process_time()
         dt.pack(disks.radii * np.sqrt(got.phi / phi), bc, make(), sampler=sampler)
         one_found = time.process_time() - c0
         rows.append((label, f"{D:g}", N, f"{disks.ratio:.0f}", bc, f"{phi:g}", sampler,
                      f"{got.phi:.4f}", f"{sum(fresh)} + {len(fresh) - sum(fresh)}",
-                     f"{wall:.1f}", f"{cpu:.1f}", f"{one_955:.2f}", f"{one_found:.2f}",
-                     f"{cpu / one_955:.1f}", f"{os.getloadavg()[0]:.1f}"))
+                     f"{wall:.1f}", f"{cpu:.1f}", one_955, f"{one_found:.2f}",
+                     f"{cpu / one_found:.1f}", f"{os.getloadavg()[0]:.1f}"))
         print(" | ".join(map(str, rows[-1])), flush=True)
     return rows
 
@@ -158,7 +162,7 @@ def samplers_section(out):
     head = ("case", "D", "N", "R/a", "bc", "phi target", "sampler", "phi found",
             "packings (from scratch + continued)", "search s", "search CPU s",
             "one packing at 0.955, CPU s", "one packing at the phi found, CPU s",
-            "search CPU / one at 0.955", "load")
+            "search CPU / one at the phi found", "load")
     rows = []
     for case in SAMPLER_CASES:
         rows += run_samplers(case)

@@ -40,8 +40,8 @@ def main():
     for ax, (label, boxes, cells) in zip(axes[0], cases):
         for path, name, style in ((boxes, "boxes (before)", "-"), (cells, "cells (after)", "--")):
             x, y, meta = binned(path)
-            ax.plot(x, y, style, label=f"{name}: {meta['cpu_s']:.0f} CPU s, "
-                                       f"{meta['candidates'] / meta['N']:.0f} a disk")
+            ax.plot(x, y, style, label=f"{name}: {meta['candidates'] / meta['N']:.0f} a disk "
+                                       f"on average")
         ax.set_yscale("log")
         ax.set_xlabel("disk index (placed largest first)")
         ax.set_ylabel("candidates drawn a disk (mean over 1/50 of the disks)")
