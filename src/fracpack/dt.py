@@ -92,6 +92,8 @@ class PackingFailed(RuntimeError):
         self.radius = radius
         #: centres of the disks placed before the failure, shape (placed, 2)
         self.positions = positions
+        #: the failed run's :class:`DTStats` (set by :func:`pack`)
+        self.stats = None
 
 
 @dataclass
