@@ -32,13 +32,14 @@ def nearest_gaps(pos, rad, bc):
     tree = cKDTree(pos, boxsize=1.0 if bc == "periodic" else None)
     reach = 2.0 * rad.max()
     out = np.full(len(rad), np.inf)
-    for i, j in tree.query_pairs(reach + 1e-12, output_type="ndarray"):
-        d = pos[i] - pos[j]
-        if bc == "periodic":
-            d -= np.round(d)
-        g = np.hypot(*d) - rad[i] - rad[j]
-        out[i] = min(out[i], g)
-        out[j] = min(out[j], g)
+    ij = tree.query_pairs(reach + 1e-12, output_type="ndarray")
+    i, j = ij[:, 0], ij[:, 1]
+    d = pos[i] - pos[j]
+    if bc == "periodic":
+        d -= np.round(d)
+    g = np.hypot(d[:, 0], d[:, 1]) - rad[i] - rad[j]
+    np.minimum.at(out, i, g)
+    np.minimum.at(out, j, g)
     return out
 
 
@@ -52,7 +53,7 @@ def observables(packing, bc, r, fit):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--N", type=int, default=10000)
+    ap.add_argument("--N", type=int, default=5000)
     ap.add_argument("--ratio", type=float, default=100)
     ap.add_argument("--bc", default="periodic")
     ap.add_argument("--phi", type=float, default=0.92)
@@ -62,7 +63,7 @@ def main():
     args = ap.parse_args()
     ds = power_law_disks(1.5, args.N, args.phi, ratio=args.ratio)
     a, R = ds.radii[-1], ds.radii[0]
-    r = np.geomspace(2 * a, 0.25, 24)
+    r = np.geomspace(2 * a, 0.2, 24)
     fit = (4 * a, 0.1)
     res, cost = {}, {}
     for sampler in ("boxes", "cells"):
@@ -95,8 +96,9 @@ def main():
         lines.append(f"| {name} | {mb:.4f} ± {sb:.4f} | {mc:.4f} ± {sc:.4f} | {z:+.2f} |")
     (mb, sb), (mc, sc) = stat("boxes", 0), stat("cells", 0)
     z = (mc - mb) / np.hypot(sb, sc)
-    lines += ["", f"M(r) at {len(r)} radii from 2 a to 0.25 box: largest |z| = "
-              f"{np.nanmax(np.abs(z)):.2f} (at r/a = {r[np.nanargmax(np.abs(z))] / a:.1f}); "
+    lines += ["", f"M(r) at {len(r)} radii from 2 a to 0.2 box: largest |z| = "
+              f"{np.nanmax(np.abs(z)):.2f} (at r/a = {r[np.nanargmax(np.abs(z))] / a:.1f}; M(2 a) = 1 "
+              f"exactly in both, no z); "
               f"|z| > 2 at {int(np.sum(np.abs(z) > 2))} of {len(r)} radii (neighbouring radii "
               f"are correlated).", "",
               "| r/a | M boxes | M cells | z |", "|---|---|---|---|"]
