@@ -62,7 +62,7 @@ def main():
     ap.add_argument("--out", default=str(HERE / "results" / "dt-samplers-equiv.md"))
     args = ap.parse_args()
     ds = power_law_disks(1.5, args.N, args.phi, ratio=args.ratio)
-    a, R = ds.radii[-1], ds.radii[0]
+    a = ds.radii[-1]
     r = np.geomspace(2 * a, 0.2, 24)
     fit = (4 * a, 0.1)
     res, cost = {}, {}
@@ -97,8 +97,8 @@ def main():
     (mb, sb), (mc, sc) = stat("boxes", 0), stat("cells", 0)
     z = (mc - mb) / np.hypot(sb, sc)
     lines += ["", f"M(r) at {len(r)} radii from 2 a to 0.2 box: largest |z| = "
-              f"{np.nanmax(np.abs(z)):.2f} (at r/a = {r[np.nanargmax(np.abs(z))] / a:.1f}; M(2 a) = 1 "
-              f"exactly in both, no z); "
+              f"{np.nanmax(np.abs(z)):.2f} (at r/a = {r[np.nanargmax(np.abs(z))] / a:.1f}; "
+              f"M(2 a) = 1 exactly in both, no z); "
               f"|z| > 2 at {int(np.sum(np.abs(z) > 2))} of {len(r)} radii (neighbouring radii "
               f"are correlated).", "",
               "| r/a | M boxes | M cells | z |", "|---|---|---|---|"]
