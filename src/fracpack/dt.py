@@ -113,8 +113,8 @@ class DTStats:
     #: sampler "cells": candidates drawn by each disk, and the cells made
     per_disk: np.ndarray | None = None
     cells: int = 0
-    #: sampler "cells": draws on dead cells, on cells too tight for the disk, rejected
-    #: points, compactions, cells proven empty (:func:`fracpack.dt_sampler.place_cells`)
+    #: sampler "cells": its counters (draws on dead cells, on cells too tight for the disk,
+    #: rejected points, ...; :func:`fracpack.dt_sampler.place_cells`)
     cell_info: np.ndarray | None = None
 
 

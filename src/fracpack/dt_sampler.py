@@ -344,8 +344,10 @@ def place_cells(pos, rad, level_of, start, stop, txy, tr, neg_g, box_b, cum_b, n
     placed_until, candidates, cells made); ``per_disk[k]`` gets disk k's candidates,
     ``info`` adds up the draws on dead cells (0), on cells with u < r (1), the rejected
     points of cells (2), the compactions (3), the pieces proven empty (4), the rejected
-    points in the triangle or its vertex disks (5), overlapping a grid disk (6), the
-    disks placed from the boxes (7).
+    points of cells outside the triangle or in its vertex disks (5) or overlapping a grid
+    disk (6), the disks placed from the boxes (7), the disks gathered to bound pieces
+    (8), the cells copied by compactions (9), the runs that made cells (10) and their
+    root cells (11).
     """
     rho_min = rad[stop - 1]
     built = False
