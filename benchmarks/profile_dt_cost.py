@@ -22,6 +22,7 @@ import numpy as np
 from fracpack.dt import grid
 from fracpack.dt import place as dt
 from fracpack.disks import power_law_disks
+from fracpack.errors import PackingFailed
 
 
 def boxes_per_disk(radii, bc, rng, rebuild_fraction=0.5, max_failures=200_000,
@@ -106,7 +107,7 @@ def main():
             _, st = dt.pack(ds.radii, args.bc, np.random.default_rng(args.seed),
                             sampler="cells")
             placed = ds.N
-        except dt.PackingFailed as err:
+        except PackingFailed as err:
             st, placed = err.stats, err.placed
         per_disk = st.per_disk
         log = st.log

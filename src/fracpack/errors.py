@@ -43,6 +43,8 @@ class PackingFailed(RuntimeError):
         self.radius = radius
         #: centres of the disks placed before the failure, shape (placed, 2)
         self.positions = positions
+        #: the failed run's statistics (``fracpack.dt.place.DTStats``, set by its ``pack``)
+        self.stats = None
 
 
 class CPError(RuntimeError):

@@ -1,6 +1,6 @@
 """DT placement sampler on refined cells (issue 28): RSA that does not slow near saturation.
 
-``dt.pack(..., sampler="cells")``. Within a batch of :func:`fracpack.dt.pack` (the disks
+``place.pack(..., sampler="cells")``. Within a batch of :func:`fracpack.dt.place.pack` (the disks
 placed between two triangulations) the disks go in *runs* of radii within a factor
 SUB_RATIO. A run of radii r >= rho starts from the triangles' free boxes for rho
 (``dt._free_boxes``), each a *cell*: a rectangle tied to its triangle T with an upper
@@ -345,8 +345,10 @@ def place_cells(pos, rad, level_of, start, stop, txy, tr, neg_g, box_b, cum_b, n
     placed_until, candidates, cells made); ``per_disk[k]`` gets disk k's candidates,
     ``info`` adds up the draws on dead cells (0), on cells with u < r (1), the rejected
     points of cells (2), the compactions (3), the pieces proven empty (4), the rejected
-    points in the triangle or its vertex disks (5), overlapping a grid disk (6), the
-    disks placed from the boxes (7).
+    points of cells outside the triangle or in its vertex disks (5) or overlapping a grid
+    disk (6), the disks placed from the boxes (7), the disks gathered to bound pieces
+    (8), the cells copied by compactions (9), the runs that made cells (10) and their
+    root cells (11).
     """
     rho_min = rad[stop - 1]
     built = False
