@@ -15,7 +15,10 @@ DT = {"id": "z", "protocol": "dt", "D": 1.5, "N": 600, "m": 1, "bc": "zero", "ph
       "fit": FIT}
 
 #: a child that runs the fracpack command line under a 4 GiB address-space cap and
-#: prints its exit status and its own peak resident memory (kB) last
+#: prints its exit status and its own peak resident memory (kB) last. The peak is VmHWM,
+#: the high-water mark of the child's own address space: getrusage's ru_maxrss survives
+#: the exec, so it would report the resident size of the forking test process (pytest
+#: grows past 600 MB over the suite) rather than the child's.
 CHILD = """
 import resource, sys
 resource.setrlimit(resource.RLIMIT_AS, (4 << 30, 4 << 30))
@@ -24,7 +27,9 @@ try:
     rc = main(sys.argv[1:])
 except SystemExit as e:
     rc = e.code
-print("RESULT", rc, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)
+peak = next(int(line.split()[1]) for line in open("/proc/self/status")
+            if line.startswith("VmHWM:"))
+print("RESULT", rc, peak)
 """
 
 
