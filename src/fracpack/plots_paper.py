@@ -99,10 +99,15 @@ def _structure_panel(ax, k, cid, data, attrs, kind):
     return line
 
 
-def _missing_note(fig, missing):
+def _finish(fig, title, missing=()):
+    """The study figures' common end: the title, a note of the cases not run, the layout."""
+    if title:
+        fig.suptitle(title)
     if missing:
         fig.text(0.5, -0.02, "not run: " + "; ".join(missing), ha="center", fontsize=7,
                  color="tab:red")
+    fig.tight_layout()
+    return fig
 
 
 def structure_figure(cases, *, missing=(), title=None):
@@ -128,11 +133,7 @@ def structure_figure(cases, *, missing=(), title=None):
         ax.plot([], [], color="0.3", ls=":", lw=0.9, label="fit range borders")
         ax.legend(loc="best", fontsize=6)
         ax.grid(True, which="major", alpha=0.2)
-    if title:
-        fig.suptitle(title)
-    _missing_note(fig, missing)
-    fig.tight_layout()
-    return fig
+    return _finish(fig, title, missing)
 
 
 def supplement_figure(rows, *, title=None):
@@ -162,10 +163,7 @@ def supplement_figure(rows, *, title=None):
             ax.grid(True, which="major", alpha=0.2)
         aS.set(xlabel="$qR$", ylabel=r"$S_{\rm s}(q)$")
         aM.set(xlabel="$r/R$", ylabel="$M(r)$")
-    if title:
-        fig.suptitle(title)
-    fig.tight_layout()
-    return fig
+    return _finish(fig, title)
 
 
 def pores_figure(summaries, *, colours=None, missing=(), title=None):
@@ -187,11 +185,7 @@ def pores_figure(summaries, *, colours=None, missing=(), title=None):
     for ax in axes:
         ax.legend(loc="lower left", fontsize=6)
         ax.grid(True, which="major", alpha=0.2)
-    if title:
-        fig.suptitle(title)
-    _missing_note(fig, missing)
-    fig.tight_layout()
-    return fig
+    return _finish(fig, title, missing)
 
 
 def methods_figure(panels, *, title=None):
@@ -211,10 +205,7 @@ def methods_figure(panels, *, title=None):
             if pores is not None:
                 pores = periodic_images(*pores)
         _draw_disks(ax, np.asarray(pos), np.asarray(rad), (0.0, 0.0, 1.0), pores)
-    if title:
-        fig.suptitle(title)
-    fig.tight_layout()
-    return fig
+    return _finish(fig, title)
 
 
 def trim_figure(positions, radii, trim: float, *, title=None):
