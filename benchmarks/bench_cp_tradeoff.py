@@ -27,6 +27,7 @@ are kept. One LAMMPS process at a time (one core).
 from __future__ import annotations
 
 import argparse
+import fcntl
 import hashlib
 import json
 import math
@@ -92,7 +93,8 @@ QUEUE = ([(c, k, "dt8") for k in STARTS for c in _BOTH]
          + [(c, k, r) for r in ("dt12", "dt6", "dt8-contacts") for k in STARTS for c in _BOTH]
          + [(c, k, r) for r in ("dt8-pm20", "dt8-pm1.25", "dt8-skin0.2") for k in STARTS
             for c in _BOTH]
-         + [("R292", 0, "dt100")])
+         # the reference checked once against a timestep half its size, on the cheaper case
+         + [("R100", 0, "dt100")])
 #: the choice: phi within this of the reference; the other errors below half the spread
 PHI_TOL = 1e-3
 
@@ -156,8 +158,20 @@ def loop_times(log: Path) -> list[tuple[float, int]]:
 
 
 def run_one(runs: Path, case: str, k: int, run: str) -> None:
-    """Make (or resume) the trajectory of ``run`` on start ``k`` of ``case``."""
+    """Make (or resume) the trajectory of ``run`` on start ``k`` of ``case``, unless another
+    worker holds it (two workers may share a queue: each trajectory is locked while it runs)."""
     wd = runs / case / f"start-{k}" / run
+    wd.mkdir(parents=True, exist_ok=True)
+    with open(wd / "worker.lock", "w") as lock:
+        try:
+            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            print(f"{case} start {k} {run}: another worker has it; skipped", flush=True)
+            return
+        _run_locked(runs, case, k, run, wd)
+
+
+def _run_locked(runs: Path, case: str, k: int, run: str, wd: Path) -> None:
     state_path = wd / "state.json"
     state = json.loads(state_path.read_text()) if state_path.exists() else {"segments": []}
     if state.get("finished"):
@@ -167,7 +181,6 @@ def run_one(runs: Path, case: str, k: int, run: str) -> None:
     rad = np.asarray(start.radii)
     a = float(rad.min())
     ratio = float(rad.max() / a)
-    wd.mkdir(parents=True, exist_ok=True)
     data = data_text(np.mod(start.positions, 1.0) / a, rad / a, 1.0 / a)
     fresh = render_input(params, ratio)
     # the start and the run's settings (not the rendered text, which a new CPParams field
