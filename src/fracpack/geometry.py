@@ -10,17 +10,29 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 
-def contact_pairs(positions: np.ndarray, radii: np.ndarray, bc: str, slack: float = 0.0):
-    """Pairs of disks closer than ``r_i + r_j + slack``.
+#: candidate pairs one ball query of :func:`contact_pair_chunks` may return at most: its
+#: memory stays near 100 bytes a candidate times this, whatever the packing (20000 disks at
+#: one centre are 4e8 candidates: 6-7.7 GB and ``bad_alloc`` in one query)
+CANDIDATE_BUDGET = 1 << 20
+#: disks whose candidates are counted at once (``return_length``: no lists, bounded memory)
+COUNT_BLOCK = 1 << 14
 
-    Every such pair has a larger disk j with d < 2 r_j + slack, so one ball
-    query of radius 2 r_j + slack per disk finds them all; the expected work
-    is about 4 phi N, linear in N.
 
-    Returns
-    -------
+def contact_pair_chunks(positions: np.ndarray, radii: np.ndarray, bc: str, slack: float = 0.0,
+                        budget: int = CANDIDATE_BUDGET):
+    """The pairs of :func:`contact_pairs`, chunk by chunk, in bounded memory.
+
+    Every pair closer than ``r_i + r_j + slack`` lies within ``2 r + slack`` of its larger
+    disk (ties: the lower index), its owner, and is yielded once, from the query of its
+    owner. The candidates of each block of :data:`COUNT_BLOCK` disks are counted first and
+    the block is queried in pieces of at most ``budget`` candidates (a single disk may
+    exceed it: at most N), so a caller that stops at the first chunk that fails a check
+    never holds more than that, however many disks share a centre.
+
+    Yields
+    ------
     i, j : ndarray of int, shape (P,)
-        Index pairs with i < j.
+        Index pairs with i < j, in no particular order across chunks.
     gap : ndarray, shape (P,)
         Surface gap d_ij - r_i - r_j (negative: overlap), box units.
     """
@@ -29,26 +41,56 @@ def contact_pairs(positions: np.ndarray, radii: np.ndarray, bc: str, slack: floa
     periodic = bc == "periodic"
     pts = np.mod(positions, 1.0) if periodic else positions
     tree = cKDTree(pts, boxsize=1.0 if periodic else None)
-    balls = tree.query_ball_point(pts, 2.0 * radii + slack, workers=-1)
-    counts = np.fromiter((len(b) for b in balls), dtype=np.int64, count=len(balls))
-    j = np.concatenate([np.asarray(b, dtype=np.int64) for b in balls]) if counts.sum() else \
-        np.zeros(0, dtype=np.int64)
-    i = np.repeat(np.arange(len(pts)), counts)
-    # a pair may be found from one disk or from both: order it, then keep it once
-    i, j = np.minimum(i, j), np.maximum(i, j)
-    keep = i < j
+    reach = 2.0 * radii + slack
     n = len(pts)
-    # one int64 key per pair (i * n + j), sorted, repeats dropped: 50x faster than
-    # np.unique(axis=0) at a million candidates (and than np.unique of the keys)
-    key = np.sort(i[keep] * n + j[keep])
-    key = key[np.concatenate([key[:1] == key[:1], key[1:] != key[:-1]])]
-    i, j = key // n, key % n
-    delta = pts[i] - pts[j]
-    if periodic:
-        delta -= np.round(delta)
-    gap = np.hypot(delta[:, 0], delta[:, 1]) - radii[i] - radii[j]
-    close = gap < slack
-    return i[close], j[close], gap[close]
+    for first in range(0, n, COUNT_BLOCK):
+        last = min(n, first + COUNT_BLOCK)
+        counts = tree.query_ball_point(pts[first:last], reach[first:last], return_length=True,
+                                       workers=-1)
+        # pieces of consecutive disks holding at most `budget` candidates (at least one disk)
+        ends = np.cumsum(counts)
+        cuts = [0]
+        while cuts[-1] < len(counts):
+            base = ends[cuts[-1] - 1] if cuts[-1] else 0
+            cuts.append(max(cuts[-1] + 1, int(np.searchsorted(ends, base + budget, "right"))))
+        for lo, hi in zip(cuts[:-1], cuts[1:]):
+            q = np.arange(first + lo, first + hi)
+            balls = tree.query_ball_point(pts[q], reach[q], workers=-1)
+            size = int(counts[lo:hi].sum())
+            j = (np.concatenate([np.asarray(b, dtype=np.int64) for b in balls]) if size
+                 else np.zeros(0, dtype=np.int64))
+            i = np.repeat(q, counts[lo:hi])
+            own = (radii[i] > radii[j]) | ((radii[i] == radii[j]) & (i < j))
+            i, j = np.minimum(i[own], j[own]), np.maximum(i[own], j[own])
+            delta = pts[i] - pts[j]
+            if periodic:
+                delta -= np.round(delta)
+            gap = np.hypot(delta[:, 0], delta[:, 1]) - radii[i] - radii[j]
+            close = gap < slack
+            yield i[close], j[close], gap[close]
+
+
+def contact_pairs(positions: np.ndarray, radii: np.ndarray, bc: str, slack: float = 0.0):
+    """Pairs of disks closer than ``r_i + r_j + slack``.
+
+    Every such pair has a larger disk j with d < 2 r_j + slack, so one ball
+    query of radius 2 r_j + slack per disk finds them all; the expected work
+    is about 4 phi N, linear in N (:func:`contact_pair_chunks`). The result holds every
+    close pair: check overlaps first (:func:`fracpack.packing.check_packing` stops at the
+    first chunk beyond its bound) where disks may pile up.
+
+    Returns
+    -------
+    i, j : ndarray of int, shape (P,)
+        Index pairs with i < j, sorted by (i, j).
+    gap : ndarray, shape (P,)
+        Surface gap d_ij - r_i - r_j (negative: overlap), box units.
+    """
+    chunks = list(contact_pair_chunks(positions, radii, bc, slack)) or \
+        [(np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros(0))]
+    i, j, gap = (np.concatenate([c[k] for c in chunks]) for k in range(3))
+    order = np.argsort(i * len(radii) + j, kind="stable")
+    return i[order], j[order], gap[order]
 
 
 def max_overlap(positions: np.ndarray, radii: np.ndarray, bc: str) -> float:

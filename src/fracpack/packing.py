@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import ConfigError
-from .geometry import contact_pairs
+from .geometry import contact_pair_chunks
 
 #: boundary conditions: hard walls of the unit square, or the unit torus
 BOUNDARY_CONDITIONS = ("zero", "periodic")
@@ -31,6 +31,12 @@ CP_PROTOCOLS = ("cp", "dt+cp")
 #: of its smallest radius a: rounding only. Soft-disk packings (CP) are held to the bound
 #: they were made with, their attribute ``cp_max_overlap``.
 HARD_OVERLAP = 1e-6
+#: the loosest values of the attributes that set a soft packing's overlap bound: the upper
+#: limits of ``cp.max_overlap`` (a), ``cp.max_overlap_load`` and ``cp.pressure`` (kn/a) in
+#: :class:`fracpack.settings.CPParams`, so the loosest bound any CP run can be made with. A
+#: file's recorded value may only tighten its limit (a NaN or a 1e9 does not loosen it):
+#: tolerances come from fracpack, not from the file they check.
+SOFT_BOUND_LIMITS = {"cp_max_overlap": 1.0, "cp_max_overlap_load": 1e6, "cp_pressure": 1e-2}
 
 
 @dataclass
@@ -107,10 +113,12 @@ def check_packing(packing: Packing) -> None:
     """Refuse a packing that no stage can use: no disks, positions outside [0, 1), N that
     disagrees with the data, phi > 1, overlaps above the tolerance (:data:`HARD_OVERLAP`,
     or for CP packings the pair bound :func:`overlap_bounds` of the ``cp_max_overlap``,
-    ``cp_max_overlap_load`` and ``cp_pressure`` they were made with).
+    ``cp_max_overlap_load`` and ``cp_pressure`` they were made with, each at most its
+    :data:`SOFT_BOUND_LIMITS` value).
 
-    The overlap search is :func:`fracpack.geometry.contact_pairs` (about 4 phi N pair
-    candidates, linear in N).
+    The overlap search is :func:`fracpack.geometry.contact_pair_chunks` (about 4 phi N pair
+    candidates, linear in N); it stops at the first chunk with a pair beyond its bound, so
+    memory stays bounded however many disks share a place.
 
     Raises
     ------
@@ -133,19 +141,27 @@ def check_packing(packing: Packing) -> None:
                     else (packing.phi, "phi"))
     if covered > 1.0:
         raise ConfigError(f"{key} = {covered:.6g} > 1: the disks cover more than the box")
-    i, j, gap = contact_pairs(pos, radii, packing.bc)
-    if len(gap):
-        rmin = float(radii.min())
-        soft = str(a.get("protocol")) in CP_PROTOCOLS
+    rmin = float(radii.min())
+    soft = str(a.get("protocol")) in CP_PROTOCOLS
+    if soft:
+        # files written before the relative bound have no load (0: the absolute bound)
+        limits = {key: soft_bound_value(a, key, default) for key, default in
+                  (("cp_max_overlap", 1.0), ("cp_max_overlap_load", 0.0), ("cp_pressure", 0.0))}
+        why = ("the cp_max_overlap, cp_max_overlap_load and cp_pressure it was made with, "
+               "within fracpack's limits")
+    else:
+        why = "hard disks: rounding only"
+    # the first chunk of pairs with an overlap beyond its bound proves the packing wrong: stop
+    # there (bounded memory, however many disks pile up)
+    for i, j, gap in contact_pair_chunks(pos, radii, packing.bc):
+        if not len(gap):
+            continue
         if soft:
-            # files written before the relative bound have no load (0: the absolute bound)
-            bound = overlap_bounds(radii[i], radii[j], rmin, float(a.get("cp_max_overlap", 1.0)),
-                                   float(a.get("cp_max_overlap_load", 0.0)),
-                                   float(a.get("cp_pressure", 0.0))) * (1 + 1e-9)
-            why = "the cp_max_overlap, cp_max_overlap_load and cp_pressure it was made with"
+            bound = overlap_bounds(radii[i], radii[j], rmin, limits["cp_max_overlap"],
+                                   limits["cp_max_overlap_load"],
+                                   limits["cp_pressure"]) * (1 + 1e-9)
         else:
             bound = np.full(len(gap), HARD_OVERLAP * rmin)
-            why = "hard disks: rounding only"
         excess = -gap - bound
         worst = int(np.argmax(excess))
         if excess[worst] > 0:
@@ -153,4 +169,16 @@ def check_packing(packing: Packing) -> None:
                               f"{-gap[worst] / rmin:.3g} a (radii {radii[i[worst]] / rmin:.4g} "
                               f"and {radii[j[worst]] / rmin:.4g} a, a = smallest radius); the "
                               f"tolerance is {bound[worst] / rmin:.3g} a for that pair ({why}); "
-                              f"{int(np.sum(excess > 0))} pairs overlap beyond theirs")
+                              f"at least {int(np.sum(excess > 0))} pairs overlap beyond theirs")
+
+
+def soft_bound_value(attrs: dict, key: str, default: float) -> float:
+    """A soft packing's recorded ``key`` (cp_max_overlap, cp_max_overlap_load, cp_pressure),
+    ``default`` if absent, clipped to [0, :data:`SOFT_BOUND_LIMITS`]: a value that is not a
+    number, or beyond the limit, gives the limit."""
+    limit = SOFT_BOUND_LIMITS[key]
+    try:
+        value = float(attrs.get(key, default))
+    except (TypeError, ValueError):
+        return limit
+    return max(0.0, value) if value <= limit else limit

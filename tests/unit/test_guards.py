@@ -158,3 +158,20 @@ def test_long_pair_counts_are_announced_and_chunked(monkeypatch, caplog):
     # the announced count is that of uniform points, close to the count of these
     expect = st.expected_pairs(3000, 0.3, "zero")
     assert whole[-1] == pytest.approx(expect, rel=0.02)
+
+
+@pytest.mark.slow
+def test_coincident_disks_are_refused_in_bounded_memory(tmp_path):
+    # 20000 disks at one centre: 2e8 overlapping pairs, 6-7.7 GB and bad_alloc when the
+    # check collected them all; it stops at the first chunk that proves an overlap
+    import h5py
+
+    path = tmp_path / "pile.h5"
+    with h5py.File(path, "w") as f:
+        f.create_dataset("positions", data=np.full((20000, 2), 0.5))
+        f.create_dataset("radii", data=np.full(20000, 1e-3))
+        f.attrs.update({"bc": "periodic", "protocol": "dt"})
+    rc, peak, err = _cli(["structure", str(path), "--out", str(tmp_path / "c.h5")])
+    assert rc == 2, err[-2000:]
+    assert "disks 0 and 1 overlap by 2 a" in err and "Traceback" not in err
+    assert peak < PEAK_KB
