@@ -35,6 +35,8 @@ def setup_logging(logfile: str | None, verbose: bool) -> None:
     handlers: list[logging.Handler] = [logging.StreamHandler(sys.stderr)]
     if logfile:
         Path(logfile).parent.mkdir(parents=True, exist_ok=True)
+        if Path(logfile).is_symlink():
+            Path(logfile).unlink()      # a new log, not the link's target overwritten
         handlers.append(logging.FileHandler(logfile, mode="w"))
     logging.basicConfig(level=logging.DEBUG if verbose else logging.INFO, handlers=handlers,
                         format="%(asctime)s %(name)s %(levelname)s %(message)s", force=True)
@@ -94,9 +96,14 @@ def _run_pack_cp(args) -> int:
     try:
         stages.pack_cp(args.start, args.out, CPParams.from_args(args), protocol=args.protocol,
                        workdir=args.workdir, gsd=_gsd(args), keep_state=args.keep_state,
-                       progress=args.progress)
+                       progress=args.progress, others={"--log": args.log})
     except CPError as err:
         log.error("%s", err)
+        return 1
+    except KeyboardInterrupt:
+        # Ctrl-C outside the LAMMPS run (which raises CPError for it): nothing was written
+        log.error("CP interrupted by SIGINT before or after LAMMPS ran; no output written. "
+                  "Run the same command again (it resumes from the newest restart file)")
         return 1
     return 0
 

@@ -17,7 +17,7 @@ import numpy as np
 from .disks import check_bc
 from .errors import ConfigError, UnsafeOutput
 from .io import layouts
-from .io.atomic import check_outputs
+from .io.atomic import check_outputs, check_workdir
 from .io.gsd import gsd_beside
 from .packing import CP_PROTOCOLS, Packing
 from .settings import (DTSettings, ErosionSettings, FitSettings, GapSettings, PoreSettings,
@@ -114,39 +114,47 @@ def cp_workdir(out) -> Path:
 
 
 def pack_cp(start, out, params, *, protocol: str = "cp", workdir=None, gsd: Path | None = None,
-            keep_state: bool = False, progress: bool = False):
+            keep_state: bool = False, progress: bool = False, others: dict | None = None):
     """A CP or DT+CP packing: the start packing compressed in LAMMPS (docs/methods.md section 3).
 
     Reads the start packing ``start`` (packing.h5 of a periodic packing, e.g. from
     ``fracpack pack dt``), runs :func:`fracpack.cp.run.run_cp` in ``workdir`` (default
     :func:`cp_workdir` of ``out``) and writes the packing to ``out`` and, if ``gsd``, its
     GSD copy. ``params`` is a :class:`fracpack.settings.CPParams`; ``protocol`` one of
-    :data:`fracpack.packing.CP_PROTOCOLS`. ``keep_state`` keeps the LAMMPS data file and
-    final dump (large) after a successful run.
+    :data:`fracpack.packing.CP_PROTOCOLS`. The work directory must be new, empty or one a
+    CP run made (:mod:`fracpack.cp.workdir`), and none of the command's files (``others``:
+    those checked elsewhere, the CLI's ``--log``) may be it, lie in it or hold it. A
+    finished run keeps its final dump there (a rerun takes it when the outputs were lost);
+    ``keep_state`` also keeps the LAMMPS data file (large).
 
     Raises
     ------
+    fracpack.errors.UnsafeOutput
+        A work directory that is not fracpack's, is in use by another run, or collides
+        with a file of the command (before any work).
     fracpack.errors.CPError
         When the LAMMPS run fails or its final state is unusable.
     """
-    from .cp.render import DATA_NAME, DUMP_NAME
     from .cp.run import run_cp
 
     _existing(start, "start packing")
-    workdir_path = cp_workdir(out) if workdir is None else Path(workdir)
+    if workdir is None:
+        workdir_path = cp_workdir(out)
+        option = "the work directory (default: --out without suffix, plus .lammps)"
+    else:
+        workdir_path, option = Path(workdir), "--workdir"
     if workdir_path.exists() and not workdir_path.is_dir():
-        raise UnsafeOutput(f"--workdir {workdir_path} exists and is not a directory")
-    check_outputs({"--from": start}, packing_outputs(out, gsd))
+        raise UnsafeOutput(f"{option} {workdir_path} exists and is not a directory")
+    check_outputs({"--from": start}, packing_outputs(out, gsd), others=others)
+    check_workdir(workdir_path, option, {"--from": start, **packing_outputs(out, gsd),
+                                         **(others or {})})
     if protocol not in CP_PROTOCOLS:
         raise ConfigError(f"protocol = {protocol!r} is not allowed; choose one of {CP_PROTOCOLS}")
     start_path = Path(start)
     result = run_cp(layouts.read_packing(start_path), params, workdir_path, protocol=protocol,
-                    progress=progress)
+                    keep_state=keep_state, progress=progress)
     result.packing.attrs["start_file"] = str(start_path)
     layouts.write_packing(out, result.packing, gsd=gsd)
-    if not keep_state:
-        for name in (DATA_NAME, DUMP_NAME):
-            (workdir_path / name).unlink(missing_ok=True)
     a = result.packing.attrs
     log.info("wrote %s: N = %d, phi %.6f -> %.6f, P/p_a = %.5f, %d steps in %.0f s",
              out, result.packing.N, a["phi_start"], result.packing.phi,

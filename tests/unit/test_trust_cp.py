@@ -1,14 +1,28 @@
 """Trust, second round (issue 27), the CP run and packing files: no work directory, process
 or file makes fracpack destroy data or accept a wrong result."""
 
+import hashlib
+import logging
+import os
+import signal
+import subprocess
+import sys
+import time
+
 import h5py
 import numpy as np
 import pytest
+from test_cp import rsa_start
 
-from fracpack.errors import InvalidFile
+from fracpack import stages
+from fracpack.cli import main
+from fracpack.cp import render, restart, workdir
+from fracpack.errors import CPError, InvalidFile, UnsafeOutput
 from fracpack.io import layouts
 from fracpack.packing import SOFT_BOUND_LIMITS
 from fracpack.settings import CPParams
+
+FAST = CPParams(ke_threshold=1e-8, restart_every=1000)
 
 
 def raw_packing(path, positions, radii, **attrs):
@@ -52,3 +66,215 @@ def test_the_soft_bound_limits_are_the_settings_limits():
     fields = {f.name: f.metadata for f in CPParams.__dataclass_fields__.values()}
     for key, limit in SOFT_BOUND_LIMITS.items():
         assert fields[key[len("cp_"):]]["high"] == limit, key
+
+
+# ---------------------------------------------------------------- a fake LAMMPS
+
+#: a stand-in for LAMMPS (``FRACPACK_LMP``), run in the work directory; FAKE_LMP picks what
+#: it does, FAKE_LOG (a path outside the work directory) gets its pid, its parent's, and
+#: the restart file it was asked to resume from
+FAKE = r'''
+import math, os, sys, time
+mode = os.environ.get("FAKE_LMP", "fail")
+note = open(os.environ["FAKE_LOG"], "a")
+note.write(f"pid {os.getpid()} {os.getppid()}\n")
+note.flush()
+text = open("in.lammps").read()
+resume = next((l.split()[1] for l in text.splitlines() if l.startswith("read_restart")), None)
+MAGIC = b"LammpS RestartT"
+
+
+def fail():
+    open("log.lammps", "a").write("ERROR: the fake LAMMPS stops here\n")
+    sys.exit(1)
+
+
+if resume:
+    note.write(f"resumed {resume}\n")
+    fail()
+if mode == "sleep":
+    time.sleep(120)
+    fail()
+if mode == "restarts":
+    # three restart files and the thermo rows before them, then a crash
+    rows = "".join(f"{s} 0.66 1e-6 1e-3 1e-3 10 300\n" for s in range(0, 3001, 1000))
+    open("thermo.txt", "w").write("# step phi P KE KE_contact n_contact L\n" + rows)
+    for step in (1000, 2000, 3000):
+        open(f"restart.{step}", "wb").write(MAGIC + os.urandom(2000) + MAGIC + b"\0")
+    time.sleep(1.5)      # fracpack records their checksums meanwhile
+    fail()
+if mode == "start-state":
+    # a converged-looking last row and, as the final state, the uncompressed start
+    lines = open("start.data").read().splitlines()
+    box = float(next(l for l in lines if l.endswith("xlo xhi")).split()[1])
+    atoms = [l.split() for l in lines[lines.index("Atoms # sphere") + 2:] if l.strip()]
+    area = sum(math.pi * (float(a[2]) / 2) ** 2 for a in atoms)
+    phi = area / box**2
+    open("thermo.txt", "w").write(
+        "# step phi P KE KE_contact n_contact L\n"
+        f"0 {phi:.12g} 0 0 0 0 {box:.15g}\n"
+        f"1000 {phi:.12g} 0.0001 1e-12 1e-12 {len(atoms)} {box:.15g}\n")
+    rows = "".join(f"{a[0]} {float(a[2]) / 2!r} {math.pi * (float(a[2]) / 2) ** 2!r} {a[4]} "
+                   f"{a[5]} 0 0\n" for a in atoms)
+    open("final.dump", "w").write(
+        f"ITEM: TIMESTEP\n1000\nITEM: NUMBER OF ATOMS\n{len(atoms)}\n"
+        f"ITEM: BOX BOUNDS pp pp pp\n0 {box!r}\n0 {box!r}\n-1 1\n"
+        "ITEM: ATOMS id radius mass x y vx vy\n" + rows)
+    sys.exit(0)
+fail()
+'''
+
+
+@pytest.fixture
+def fake_lammps(tmp_path, monkeypatch):
+    """Point FRACPACK_LMP at the fake; returns (set its mode, read its notes)."""
+    exe = tmp_path / "fake-lammps"
+    exe.write_text(f"#!{sys.executable}\n" + FAKE)
+    exe.chmod(0o755)
+    notes = tmp_path / "fake.notes"
+    monkeypatch.setenv("FRACPACK_LMP", str(exe))
+    monkeypatch.setenv("FAKE_LOG", str(notes))
+
+    def mode(name):
+        monkeypatch.setenv("FAKE_LMP", name)
+
+    def read():
+        return notes.read_text() if notes.exists() else ""
+    mode.notes = read
+    mode.exe = exe
+    return mode
+
+
+@pytest.fixture
+def start_file(tmp_path):
+    path = tmp_path / "start.h5"
+    layouts.write_packing(path, rsa_start(n=60, m=3, phi=0.5))
+    return path
+
+
+def sha(path) -> str:
+    return hashlib.sha256(open(path, "rb").read()).hexdigest()
+
+
+def refused(argv, capsys) -> str:
+    """Run the CLI, assert it exits 2 (a refusal, not a traceback); its message."""
+    with pytest.raises(SystemExit) as exc:
+        main([str(a) for a in argv])
+    assert exc.value.code == 2
+    return capsys.readouterr().err
+
+
+def tree(root) -> dict:
+    """Every file under ``root``: its content's hash (symbolic links: their target)."""
+    return {str(p.relative_to(root)): (os.readlink(p) if p.is_symlink() else sha(p))
+            for p in sorted(root.rglob("*")) if p.is_symlink() or p.is_file()}
+
+
+# ---------------------------------------------------------------- 2: the work directory
+
+
+def test_a_workdir_fracpack_did_not_make_is_refused_and_kept(tmp_path, start_file, fake_lammps,
+                                                            capsys):
+    fake_lammps("fail")
+    here = tmp_path / "here"
+    here.mkdir()
+    layouts.write_packing(here / "restart.h5", rsa_start(n=60, m=3, phi=0.5))
+    for name in ("restart.notes", "log.lammps", "start.data", "in.lammps", "thermo.txt"):
+        (here / name).write_text(f"the user's {name}\n")
+    before = tree(here)
+    # `--workdir .` where the start is: the input inside the work directory
+    err = refused(["pack", "cp", "--from", here / "restart.h5", "--out", tmp_path / "p.h5",
+                   "--workdir", here, "--no-progress"], capsys)
+    assert f"--workdir {here} holds --from {here / 'restart.h5'}" in err
+    # the same directory with the start elsewhere: not fracpack's
+    err = refused(["pack", "cp", "--from", start_file, "--out", tmp_path / "p.h5",
+                   "--workdir", here, "--no-progress"], capsys)
+    assert f"--workdir {here} holds 6 files that fracpack did not put there" in err
+    assert tree(here) == before and fake_lammps.notes() == ""
+
+
+def test_symlinked_run_files_and_log_never_overwrite_their_targets(tmp_path, start_file,
+                                                                  fake_lammps):
+    fake_lammps("fail")
+    work = tmp_path / "run"
+    argv = ["pack", "cp", "--from", start_file, "--out", tmp_path / "p.h5", "--workdir", work,
+            "--no-progress", "--no-gsd"]
+    assert main([str(a) for a in argv]) == 1         # the fake fails: a work directory of ours
+    victims = {}
+    for name in (render.INPUT_NAME, render.LOG_NAME, render.THERMO_NAME, render.DATA_NAME):
+        victims[name] = tmp_path / f"victim-{name}"
+        victims[name].write_text("unrelated\n")
+        (work / name).unlink(missing_ok=True)
+        (work / name).symlink_to(victims[name])
+    (tmp_path / "log-victim").write_text("unrelated\n")
+    (tmp_path / "link.log").symlink_to(tmp_path / "log-victim")
+    assert main([str(a) for a in argv + ["--log", tmp_path / "link.log"]]) == 1
+    for name, victim in victims.items():
+        assert victim.read_text() == "unrelated\n", name
+        assert not (work / name).is_symlink()
+    assert (tmp_path / "log-victim").read_text() == "unrelated\n"
+    assert "the fake LAMMPS stops here" in (tmp_path / "link.log").read_text()
+
+
+def test_only_run_files_are_removed_from_a_workdir(tmp_path, start_file, fake_lammps):
+    fake_lammps("fail")
+    work = tmp_path / "run"
+    with pytest.raises(CPError):
+        stages.pack_cp(start_file, tmp_path / "p.h5", FAST, workdir=work)
+    # files that only look like fracpack's, put into its directory later
+    for name in ("restart.h5", "restart.notes", "restart.1000.bak", "thermo.txt.orig"):
+        (work / name).write_text("keep\n")
+    with pytest.raises(CPError):
+        stages.pack_cp(start_file, tmp_path / "p.h5", dataclasses_replace(FAST, pressure=2e-4),
+                       workdir=work)
+    for name in ("restart.h5", "restart.notes", "restart.1000.bak", "thermo.txt.orig"):
+        assert (work / name).read_text() == "keep\n"
+
+
+def dataclasses_replace(params, **changes):
+    import dataclasses
+
+    return dataclasses.replace(params, **changes)
+
+
+# ---------------------------------------------------------------- 3: workdir against outputs
+
+
+@pytest.mark.parametrize("argv, what", [
+    (["--out", "{d}/g/foo.lammps"], "is --out {d}/g/foo.lammps"),              # the default
+    (["--out", "{d}/p.h5", "--workdir", "{d}/p.h5"], "is --out {d}/p.h5"),
+    (["--out", "{d}/baz.h5", "--workdir", "{d}/baz.gsd"], "is --gsd"),
+    (["--out", "{d}/w/p.h5", "--workdir", "{d}/w"], "holds --out {d}/w/p.h5"),
+    (["--out", "{d}/p.h5", "--workdir", "{d}/start.h5/w"], "lies under --from"),
+])
+def test_a_workdir_colliding_with_a_file_is_refused_before_any_work(tmp_path, start_file,
+                                                                   fake_lammps, capsys, argv,
+                                                                   what):
+    fake_lammps("fail")
+    (tmp_path / "g").mkdir()
+    before = tree(tmp_path)
+    err = refused(["pack", "cp", "--from", start_file, "--no-progress",
+                   *[a.format(d=tmp_path) for a in argv]], capsys)
+    assert what.format(d=tmp_path) in err and "must be apart" in err
+    assert fake_lammps.notes() == "" and tree(tmp_path) == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(["g", "start.h5", "fake-lammps"])
+
+
+def test_log_inside_the_workdir_is_refused(tmp_path, start_file, fake_lammps, capsys):
+    fake_lammps("fail")
+    err = refused(["pack", "cp", "--from", start_file, "--out", tmp_path / "p.h5", "--workdir",
+                   tmp_path / "w", "--log", tmp_path / "w/log.lammps", "--no-progress"], capsys)
+    assert f"holds --log {tmp_path / 'w/log.lammps'}" in err and fake_lammps.notes() == ""
+
+
+# ---------------------------------------------------------------- 4: a wrong result
+
+
+def test_a_final_state_that_fails_fracpacks_own_check_is_not_accepted(tmp_path, start_file,
+                                                                     fake_lammps):
+    fake_lammps("start-state")
+    out = tmp_path / "p.h5"
+    with pytest.raises(CPError, match=r"fracpack's own check of the final state disagrees: "
+                                      r"P/p_a = 0 from its contacts"):
+        stages.pack_cp(start_file, out, FAST)
+    assert not out.exists() and not out.with_suffix(".gsd").exists()

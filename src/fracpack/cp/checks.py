@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ConfigError, CPError
-from ..geometry import contact_pairs
+from ..geometry import contact_pair_chunks, contact_pairs
 from ..packing import Packing, overlap_bounds
 from .parse import read_dump
 from .render import GAMMA_N, KN
@@ -66,31 +66,100 @@ def read_final_state(dump: Path, rad_a: np.ndarray, params, logpath: Path):
         raise CPError(f"final box is not square ({lx} x {ly}); see its log {logpath}")
     pos = np.stack([np.mod(cols["x"] - box[0, 0], lx), np.mod(cols["y"] - box[1, 0], lx)], 1)
     vel = np.stack([cols["vx"], cols["vy"]], axis=1)
-    p_final = granular_pressure(pos, rad_a, lx, vel, cols["mass"])
     unit_pos = np.mod(pos / lx, 1.0)
     unit_rad = rad_a / lx
-    i, j, gap = contact_pairs(unit_pos, unit_rad, "periodic")
-    overlap = float(max(0.0, -gap.min()) * lx) if len(gap) else 0.0
-    # in units of a = 1: the pair bound of cp.max_overlap and cp.max_overlap_load
-    excess = -gap * lx - overlap_bounds(rad_a[i], rad_a[j], 1.0, params.max_overlap,
-                                        params.max_overlap_load, params.pressure)
-    if len(gap) and excess.max() > 0:
-        k = int(np.argmax(excess))
-        raise CPError(f"final state has an overlap of {-gap[k] * lx:.4g} a between disks of "
-                      f"radii {rad_a[i[k]]:.4g} a and {rad_a[j[k]]:.4g} a, above the bound of "
-                      f"that pair: cp.max_overlap = {params.max_overlap} a or "
-                      f"cp.max_overlap_load = {params.max_overlap_load} times p_a r / kn (r the "
-                      f"larger radius, at most half the smaller; an unrelaxed state: lower "
-                      f"cp.ke_threshold); "
-                      f"{int(np.sum(excess > 0))} pairs beyond it; see its log {logpath}")
+    # overlaps first, chunk by chunk: a state beyond the bound is refused at its first chunk
+    # (bounded memory however many disks pile up), before the pressure sums every contact
+    overlap = 0.0
+    in_contact = np.zeros(n, dtype=bool)
+    for i, j, gap in contact_pair_chunks(unit_pos, unit_rad, "periodic"):
+        if not len(gap):
+            continue
+        # in units of a = 1: the pair bound of cp.max_overlap and cp.max_overlap_load
+        excess = -gap * lx - overlap_bounds(rad_a[i], rad_a[j], 1.0, params.max_overlap,
+                                            params.max_overlap_load, params.pressure)
+        if excess.max() > 0:
+            k = int(np.argmax(excess))
+            raise CPError(f"final state has an overlap of {-gap[k] * lx:.4g} a between disks of "
+                          f"radii {rad_a[i[k]]:.4g} a and {rad_a[j[k]]:.4g} a, above the bound "
+                          f"of that pair: cp.max_overlap = {params.max_overlap} a or "
+                          f"cp.max_overlap_load = {params.max_overlap_load} times p_a r / kn (r "
+                          f"the larger radius, at most half the smaller; an unrelaxed state: "
+                          f"lower cp.ke_threshold); {int(np.sum(excess > 0))} pairs beyond it; "
+                          f"see its log {logpath}")
+        overlap = max(overlap, float(-gap.min() * lx))
+        touching = gap < 0
+        in_contact[i[touching]] = in_contact[j[touching]] = True
+    p_final = granular_pressure(pos, rad_a, lx, vel, cols["mass"])
+    ke_disk = 0.5 * cols["mass"] * np.sum(vel**2, axis=1)
     mass_dev = float(np.max(np.abs(cols["mass"] / (np.pi * rad_a**2) - 1.0)))
     if mass_dev > 1e-9:
         raise CPError(f"masses read back are not pi r^2 (relative deviation {mass_dev:.3g}); "
                       f"see its log {logpath}")
     checks = {"step": step, "attrs": {
         "cp_P_final": p_final, "cp_max_overlap_a": overlap, "cp_box_a": float(lx),
-        "cp_mass_rel_dev": mass_dev}}
+        "cp_mass_rel_dev": mass_dev},
+        # the stop criterion's values of this state, computed here (check_stop)
+        "own": {"P": p_final, "ke_all": float(ke_disk.mean()),
+                "ke_contact": float(ke_disk[in_contact].sum() / max(1, in_contact.sum())),
+                "phi": float(np.pi * np.sum(rad_a**2) / (lx * lx)), "L": float(lx)}}
     return Packing(positions=unit_pos, radii=unit_rad, attrs={}), checks
+
+
+#: how far fracpack's pressure of the final state (from its contacts) may lie from p_a
+#: beyond ``cp.pressure_tol``, in units of p_a: LAMMPS's barostat pressure takes the damping
+#: forces at the half-step velocities, fracpack's at the final ones
+PRESSURE_AGREEMENT = 1e-3
+#: the relative rounding allowed between the thermo table (%.12g) and fracpack's values
+ROUNDING = 1e-9
+
+
+def check_stop(last, found: dict, params, logpath: Path) -> None:
+    """Accept the final state only if it meets the stop criterion by fracpack's own account.
+
+    LAMMPS's last thermo row must be at the final state's step and meet the criterion;
+    then the state read back must agree: its pressure from the contacts within
+    ``cp.pressure_tol`` (plus :data:`PRESSURE_AGREEMENT`) of p_a, its kinetic energy per
+    disk below ``cp.ke_threshold``, its phi and box edge those of the row.
+
+    Parameters
+    ----------
+    last : ndarray, shape (7,)
+        The last thermo row (step, phi, P, KE, KE_contact, n_contact, L).
+    found : dict
+        :func:`read_final_state`'s checks.
+
+    Raises
+    ------
+    CPError
+        The criterion not met within ``max_steps``, or a final state that is not the one
+        LAMMPS reported (a broken or foreign LAMMPS, a dump of another state).
+    """
+    step = int(found["step"])
+    ke_stop = last[3] if params.stop_on == "all" else last[4]
+    if not (int(last[0]) == step and ke_stop < params.ke_threshold
+            and abs(last[2] / params.pressure - 1.0) < params.pressure_tol):
+        raise CPError(
+            f"CP did not meet the stop criterion within max_steps = {params.max_steps} "
+            f"(step {step}: P/p_a = {last[2] / params.pressure:.4g}, KE per disk "
+            f"{ke_stop:.3g}, threshold {params.ke_threshold:g}); see its log {logpath}")
+    own = found["own"]
+    ke_own = own["ke_all"] if params.stop_on == "all" else own["ke_contact"]
+    problems = []
+    if not abs(own["P"] / params.pressure - 1.0) < params.pressure_tol + PRESSURE_AGREEMENT:
+        problems.append(f"P/p_a = {own['P'] / params.pressure:.5g} from its contacts")
+    if not ke_own < params.ke_threshold * (1.0 + ROUNDING):
+        problems.append(f"KE per disk {ke_own:.4g}")
+    for key, column in (("phi", 1), ("L", 6)):
+        if not abs(own[key] / last[column] - 1.0) < ROUNDING:
+            problems.append(f"{key} = {own[key]:.10g} where the thermo table says "
+                            f"{last[column]:.10g}")
+    if problems:
+        raise CPError(f"LAMMPS reported the stop criterion met at step {step} (P/p_a = "
+                      f"{last[2] / params.pressure:.5g}, KE per disk {ke_stop:.3g}), but "
+                      f"fracpack's own check of the final state disagrees: "
+                      f"{'; '.join(problems)} (stop at |P/p_a - 1| < {params.pressure_tol:g}, "
+                      f"KE < {params.ke_threshold:g}): not accepted; see its log {logpath}")
 
 
 def granular_pressure(positions, radii, box: float, velocities=None, masses=None) -> float:

@@ -12,22 +12,55 @@ def is_thermo_row(line: str) -> bool:
     return bool(line.strip()) and not line.startswith("#") and not line.startswith("step")
 
 
+#: the columns of a thermo row: step phi P KE KE_contact n_contact L
+THERMO_COLUMNS = 7
+
+
+def thermo_lines(path) -> list[str]:
+    """The complete lines of a thermo table (none if it does not exist): a last line without
+    its newline is one a killed run was writing, and is left out.
+
+    Raises
+    ------
+    ValueError
+        The file is not text (random bytes).
+    """
+    path = Path(path)
+    if not path.exists():
+        return []
+    try:
+        text = path.read_bytes().decode("ascii")
+    except UnicodeDecodeError as err:
+        raise ValueError(f"{path} is not a thermo table (byte {err.start} is not text)") from None
+    lines = text.splitlines()
+    if lines and not text.endswith("\n"):
+        lines.pop()
+    return lines
+
+
 def read_thermo(path) -> np.ndarray:
     """The thermo table as an array of shape (T, 7); empty (0, 7) if no row was written.
 
-    A last line without its newline is one a killed run was writing: it is left out.
+    A last line without its newline is left out (:func:`thermo_lines`).
+
+    Raises
+    ------
+    ValueError
+        A damaged table: a line that is not a row of 7 numbers; the message names it.
     """
     rows = []
-    path = Path(path)
-    if path.exists():
-        text = path.read_text()
-        lines = text.splitlines()
-        if lines and not text.endswith("\n"):
-            lines.pop()
-        for line in lines:
-            if is_thermo_row(line):
-                rows.append([float(v) for v in line.split()])
-    return np.array(rows, dtype=np.float64).reshape(-1, 7)
+    for k, line in enumerate(thermo_lines(path), start=1):
+        if not is_thermo_row(line):
+            continue
+        try:
+            row = [float(v) for v in line.split()]
+        except ValueError:
+            row = []
+        if len(row) != THERMO_COLUMNS:
+            raise ValueError(f"{path}, line {k} ({line[:60]!r}) is not a row of "
+                             f"{THERMO_COLUMNS} numbers")
+        rows.append(row)
+    return np.array(rows, dtype=np.float64).reshape(-1, THERMO_COLUMNS)
 
 
 def read_dump(path):

@@ -21,8 +21,16 @@ DATA_NAME = "start.data"
 LOG_NAME = "log.lammps"
 THERMO_NAME = "thermo.txt"
 DUMP_NAME = "final.dump"
-#: restart files are RESTART_PREFIX + step; FINGERPRINT_NAME says which run they belong to
+#: LAMMPS's standard output and error
+SCREEN_NAME = "screen.txt"
+#: restart files are RESTART_PREFIX + step, each with its SHA-256 in RESTART_PREFIX + step +
+#: CHECKSUM_SUFFIX; FINGERPRINT_NAME says which run they belong to
 RESTART_PREFIX = "restart."
+CHECKSUM_SUFFIX = ".sha256"
+FINGERPRINT_NAME = "run.sha256"
+#: the record of a finished run: its fingerprint, resume step, and the checksums of its
+#: final dump and thermo table (a rerun takes them instead of running LAMMPS again)
+FINISHED_NAME = "finished.json"
 
 
 def collision_time(m_min: float = math.pi, kn: float = KN) -> float:

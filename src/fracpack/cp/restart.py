@@ -1,21 +1,33 @@
-"""Restart files of a CP run: which are complete, which run they belong to, resuming.
+"""Restart files of a CP run: which are complete and intact, which run they belong to,
+resuming, and the record of a finished run.
 
 Every ``restart_every`` steps LAMMPS writes ``restart.<step>`` into the run directory;
-the two newest complete ones are kept, and ``run.sha256`` (:func:`fingerprint` of the
-input and the start) records which run they belong to. A run started again with the
-same input and start resumes from the newest complete, readable one
+fracpack records the SHA-256 of each complete one beside it (``restart.<step>.sha256``)
+as soon as it sees it, and keeps the two newest; ``run.sha256`` (:func:`fingerprint` of
+the input and the start) records which run they belong to. A run started again with the
+same input and start resumes from the newest complete restart file whose content still
+has its checksum; a damaged one (or fingerprint, or thermo table) is set aside as
+``<name>.unreadable`` with a sentence. A finished run keeps its final state and thermo
+table with their checksums in ``finished.json``: a rerun (after Snakemake removed the
+outputs of an interrupted workflow) takes them instead of running LAMMPS again
 (:mod:`fracpack.cp`, "Resuming").
 """
 
 from __future__ import annotations
 
 import hashlib
+import json
+import logging
+import os
 from pathlib import Path
 
-from .parse import is_thermo_row
-from .render import DUMP_NAME, LOG_NAME, RESTART_PREFIX, THERMO_NAME
+from .parse import is_thermo_row, thermo_lines
+from .render import (CHECKSUM_SUFFIX, DUMP_NAME, FINGERPRINT_NAME, FINISHED_NAME,
+                     RESTART_PREFIX, THERMO_NAME)
+from .workdir import TEMPORARY, UNREADABLE, run_files, set_aside
 
-FINGERPRINT_NAME = "run.sha256"
+log = logging.getLogger("fracpack.cp")
+
 #: LAMMPS writes this string at the start and the end of every complete restart file
 RESTART_MAGIC = b"LammpS RestartT"
 
@@ -23,6 +35,22 @@ RESTART_MAGIC = b"LammpS RestartT"
 def fingerprint(input_text: str, data: str) -> str:
     """What identifies a run: the SHA-256 of its fresh input and its data file."""
     return hashlib.sha256((input_text + data).encode()).hexdigest()
+
+
+def file_sha256(path: Path) -> str:
+    """The SHA-256 of a file's content (hex)."""
+    digest = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
+def _write_replacing(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary name (never half-written)."""
+    tmp = path.with_name(path.name + TEMPORARY)
+    tmp.write_text(text)
+    os.replace(tmp, path)
 
 
 def _step_named(workdir) -> list[tuple[int, Path]]:
@@ -33,6 +61,10 @@ def _step_named(workdir) -> list[tuple[int, Path]]:
         if step.isdigit():
             found.append((int(step), path))
     return found
+
+
+def _checksum_path(path: Path) -> Path:
+    return path.with_name(path.name + CHECKSUM_SUFFIX)
 
 
 def restart_files(workdir) -> list[tuple[int, Path]]:
@@ -57,9 +89,46 @@ def _is_complete_restart(path: Path) -> bool:
     return head == RESTART_MAGIC and RESTART_MAGIC in tail
 
 
+def record_checksums(workdir: Path) -> None:
+    """Record the SHA-256 of each complete restart file that has none yet (run while
+    LAMMPS runs, every fraction of a second: a file LAMMPS finished is hashed before it
+    can be damaged)."""
+    for _, path in restart_files(workdir):
+        check = _checksum_path(path)
+        if not check.exists():
+            _write_replacing(check, file_sha256(path) + "\n")
+
+
+def checked_restarts(workdir: Path) -> list[tuple[int, Path]]:
+    """The complete restart files whose content has its recorded checksum, newest first.
+
+    One whose content differs from its checksum is set aside (both files renamed to
+    ``<name>.unreadable``); one without a checksum (fracpack was killed before it recorded
+    it) is left out.
+    """
+    found = []
+    for step, path in restart_files(workdir):
+        check = _checksum_path(path)
+        try:
+            recorded = check.read_bytes().decode().strip()
+        except (OSError, UnicodeDecodeError):
+            recorded = None
+        if recorded is None:
+            log.info("CP: %s has no checksum (fracpack stopped before recording it); not "
+                     "resumed from", path)
+        elif recorded != file_sha256(path):
+            log.warning("CP: %s differs from its checksum (damaged); set aside as %s", path,
+                        set_aside(path))
+            set_aside(check)
+        else:
+            found.append((step, path))
+    return found
+
+
 def prune_restarts(workdir: Path, keep: int = 2) -> None:
     """Delete all but the ``keep`` newest complete restart files, and incomplete ones older
-    than the newest complete one (a newer incomplete one may be being written)."""
+    than the newest complete one (a newer incomplete one may be being written), with their
+    checksums."""
     complete = restart_files(workdir)
     kept = {path for _, path in complete[:keep]}
     complete_paths = {path for _, path in complete}
@@ -67,39 +136,81 @@ def prune_restarts(workdir: Path, keep: int = 2) -> None:
     for step, path in _step_named(workdir):
         if path not in kept and (step < newest or path in complete_paths):
             path.unlink(missing_ok=True)
+            _checksum_path(path).unlink(missing_ok=True)
+
+
+def _read_fingerprint(workdir: Path) -> str | None:
+    """The fingerprint of the run in ``workdir``; None if there is none, or a damaged one
+    (set aside with a sentence)."""
+    path = workdir / FINGERPRINT_NAME
+    try:
+        text = path.read_bytes().decode("ascii").strip()
+    except FileNotFoundError:
+        return None
+    except (OSError, UnicodeDecodeError):
+        text = ""
+    if len(text) == 64 and all(c in "0123456789abcdef" for c in text):
+        return text
+    log.warning("CP: %s is damaged (not a SHA-256); set aside as %s, and what it described "
+                "is not resumed", path, set_aside(path))
+    return None
 
 
 def resumable(workdir: Path, fingerprint: str) -> list[tuple[int, Path]]:
-    """Complete restart files of an earlier run of the same input and start, newest first."""
-    try:
-        same = (workdir / FINGERPRINT_NAME).read_text().strip() == fingerprint
-    except OSError:
-        same = False
-    return restart_files(workdir) if same else []
+    """Intact restart files of an earlier run of the same input and start, newest first
+    (:func:`checked_restarts`); none if the fingerprint differs or is damaged."""
+    return checked_restarts(workdir) if _read_fingerprint(workdir) == fingerprint else []
+
+
+def start_record(workdir: Path, fingerprint: str) -> None:
+    """Record which run the restart files that will follow belong to."""
+    _write_replacing(workdir / FINGERPRINT_NAME, fingerprint + "\n")
 
 
 def clear_run(workdir: Path) -> None:
-    """Remove what an earlier run left in ``workdir`` (its thermo table, dump, log, restarts)."""
-    for name in (THERMO_NAME, DUMP_NAME, LOG_NAME, FINGERPRINT_NAME):
-        (workdir / name).unlink(missing_ok=True)
-    for path in workdir.glob(RESTART_PREFIX + "*"):
+    """Remove what an earlier run left in ``workdir``: its run files, nothing else."""
+    for path in run_files(workdir):
         path.unlink()
 
 
 def truncate_thermo(path: Path, step: int) -> None:
-    """Drop the thermo rows from ``step`` on: the resumed run writes the row of its first step
-    again, and the rows after it came from the interrupted run."""
-    if not path.exists():
-        return
-    keep = [line for line in path.read_text().splitlines()
+    """Drop the thermo rows from ``step`` on (the resumed run writes the row of its first
+    step again, and the rows after it came from the interrupted run), and a last line cut
+    short by the kill."""
+    keep = [line for line in thermo_lines(path)
             if not is_thermo_row(line) or float(line.split()[0]) < step]
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text("".join(line + "\n" for line in keep))
-    tmp.replace(path)
+    _write_replacing(path, "".join(line + "\n" for line in keep))
 
 
-def forget(workdir: Path) -> None:
-    """Delete the restart files and the fingerprint of a finished run: nothing to resume."""
-    for _, path in restart_files(workdir):
+def record_finished(workdir: Path, fingerprint: str, resumed_from: int) -> None:
+    """Keep a finished run: delete its restart files, record its final dump and thermo
+    table (checksummed) as the result of ``fingerprint``."""
+    for _, path in _step_named(workdir):
         path.unlink()
-    (workdir / FINGERPRINT_NAME).unlink(missing_ok=True)
+        _checksum_path(path).unlink(missing_ok=True)
+    record = {"fingerprint": fingerprint, "resumed_from_step": int(resumed_from),
+              "sha256": {name: file_sha256(workdir / name) for name in (DUMP_NAME, THERMO_NAME)}}
+    _write_replacing(workdir / FINISHED_NAME, json.dumps(record, indent=1) + "\n")
+
+
+def finished_run(workdir: Path, fingerprint: str) -> int | None:
+    """The resume step of the finished run of ``fingerprint`` in ``workdir``, if its final
+    dump and thermo table are there with their recorded checksums; else None (a damaged
+    record is set aside with a sentence)."""
+    path = workdir / FINISHED_NAME
+    if not path.exists():
+        return None
+    try:
+        record = json.loads(path.read_bytes().decode())
+        if record["fingerprint"] != fingerprint:
+            return None
+        intact = all(file_sha256(workdir / name) == record["sha256"][name]
+                     for name in (DUMP_NAME, THERMO_NAME))
+        step = int(record["resumed_from_step"])
+    except (OSError, UnicodeDecodeError, ValueError, KeyError, TypeError):
+        intact = False
+    if not intact:
+        log.warning("CP: the record of a finished run %s, or the files it names, is damaged; "
+                    "set aside as %s, running again", path, set_aside(path))
+        return None
+    return step

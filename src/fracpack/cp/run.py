@@ -15,12 +15,14 @@ import numpy as np
 
 from ..errors import CPError, CPInterrupted
 from ..packing import CP_PROTOCOLS, Packing
-from .checks import check_start, read_final_state
+from .checks import check_start, check_stop, read_final_state
 from .parse import read_thermo
 from .process import lammps_command, run_lammps
-from .render import DATA_NAME, DUMP_NAME, INPUT_NAME, LOG_NAME, THERMO_NAME, data_text, render_input
-from .restart import (FINGERPRINT_NAME, clear_run, fingerprint, forget, resumable,
-                      truncate_thermo)
+from .render import (DATA_NAME, DUMP_NAME, FINISHED_NAME, INPUT_NAME, LOG_NAME, THERMO_NAME,
+                     data_text, render_input)
+from .restart import (clear_run, fingerprint, finished_run, record_finished, resumable,
+                      start_record, truncate_thermo)
+from .workdir import claimed, set_aside
 
 #: the package's logger (its messages read "fracpack.cp" as they did before the split)
 log = logging.getLogger("fracpack.cp")
@@ -49,7 +51,7 @@ class CPResult:
     wall_seconds: float
 
 
-def run_cp(start: Packing, params, workdir, *, protocol: str = "cp",
+def run_cp(start: Packing, params, workdir, *, protocol: str = "cp", keep_state: bool = False,
            progress: bool = False) -> CPResult:
     """Compress a periodic start packing to the pressure ``params.pressure`` in LAMMPS.
 
@@ -59,9 +61,14 @@ def run_cp(start: Packing, params, workdir, *, protocol: str = "cp",
         Periodic packing on the unit square (radii in box units).
     params : fracpack.settings.CPParams
     workdir : path
-        Directory for the rendered input, data file, log, thermo table and dump.
+        Directory for the rendered input, data file, log, thermo table, restart files and
+        dump: new, empty or one a CP run made, locked while the run holds it
+        (:mod:`fracpack.cp.workdir`). A finished run leaves its final dump and thermo
+        table there, checksummed: the same run again takes them without LAMMPS.
     protocol : {"cp", "dt+cp"}
         Label stored with the result (:data:`fracpack.packing.CP_PROTOCOLS`).
+    keep_state : bool
+        Keep the LAMMPS data file of the start (large) after a finished run.
     progress : bool
         Show a tqdm bar fed from the thermo table.
 
@@ -74,10 +81,13 @@ def run_cp(start: Packing, params, workdir, *, protocol: str = "cp",
     ConfigError
         A start packing CP cannot use, or a LAMMPS command that cannot run (nothing is
         run). The parameters were checked when the CPParams were built.
+    UnsafeOutput
+        A work directory that is not fracpack's or is in use by another run (nothing run).
     CPError
-        LAMMPS failed, did not meet the stop criterion within ``max_steps``,
-        or left a final state with NaN, missing disks or overlaps above
-        ``params.max_overlap``; the message names the log.
+        LAMMPS failed, did not meet the stop criterion within ``max_steps``, left a final
+        state with NaN, missing disks or overlaps above their bound, or one whose pressure,
+        kinetic energy or phi by fracpack's own account disagree with the stop
+        (:func:`fracpack.cp.checks.check_stop`); the message names the log.
     """
     assert protocol in CP_PROTOCOLS, protocol
     check_start(start)
@@ -85,18 +95,73 @@ def run_cp(start: Packing, params, workdir, *, protocol: str = "cp",
     a = float(rad0.min())
     ratio = float(rad0.max() / a)
     cmd, env = lammps_command(params)
-    workdir = Path(workdir)
-    workdir.mkdir(parents=True, exist_ok=True)
     fresh_input = render_input(params, ratio)
     data = data_text(np.mod(start.positions, 1.0) / a, rad0 / a, 1.0 / a)
     run_id = fingerprint(fresh_input, data)
-    log.info("CP: N = %d, R/a = %.4g, phi %.4f -> p_a = %g in %s", len(rad0), ratio,
-             start.phi, params.pressure, workdir)
-    logpath = workdir / LOG_NAME
-    wall, resumed_from = None, 0
-    for step0, restart in resumable(workdir, run_id):
+    with claimed(workdir) as workdir:
+        log.info("CP: N = %d, R/a = %.4g, phi %.4f -> p_a = %g in %s", len(rad0), ratio,
+                 start.phi, params.pressure, workdir)
+        logpath = workdir / LOG_NAME
+        resumed_from = finished_run(workdir, run_id)
+        if resumed_from is None:
+            wall, resumed_from = _run(cmd, env, workdir, params, ratio, run_id, fresh_input,
+                                      data, progress)
+        else:
+            log.info("CP: %s holds this run finished (its final state and thermo table, "
+                     "checksummed); taken without running LAMMPS again", workdir)
+            wall = 0.0
+        try:
+            thermo = read_thermo(workdir / THERMO_NAME)
+        except ValueError as err:
+            raise CPError(f"LAMMPS left a damaged thermo table: {err}; see its log "
+                          f"{logpath}") from None
+        if not (workdir / DUMP_NAME).exists() or not len(thermo):
+            raise CPError(f"LAMMPS wrote no final state or thermo table; see its log {logpath}")
+        packing, checks = read_final_state(workdir / DUMP_NAME, rad0 / a, params, logpath)
+        last = thermo[-1]
+        check_stop(last, checks, params, logpath)
+        step = int(checks["step"])
+        # drift of phi over the last tenth of the run (a jammed state has stopped compressing)
+        earlier = thermo[thermo[:, 0] <= 0.9 * step]
+        phi_ref = earlier[-1, 1] if len(earlier) else thermo[0, 1]
+        attrs = {k: start.attrs[k] for k in ("D", "ratio", "m", "seed", "trial", "N0")
+                 if k in start.attrs}
+        attrs.update({
+            "protocol": protocol, "bc": "periodic",
+            "start_protocol": start.attrs.get("protocol", "unknown"),
+            "phi_start": start.phi,
+            "cp_steps": step, "cp_resumed_from_step": resumed_from,
+            "cp_P_lammps": float(last[2]), "cp_ke_per_disk": float(last[3]),
+            "cp_ke_contact": float(last[4]),
+            "cp_rattler_fraction": 1.0 - float(last[5]) / len(rad0),
+            "cp_phi_drift_last_tenth": float(last[1] - phi_ref),
+            **checks["attrs"], **params.attrs(),
+        })
+        packing.attrs = attrs
+        # a finished run keeps its result, not its restart files: a rerun takes the result
+        record_finished(workdir, run_id, resumed_from)
+        if not keep_state:
+            (workdir / DATA_NAME).unlink(missing_ok=True)
+    return CPResult(packing=packing, thermo=thermo, workdir=workdir, wall_seconds=wall)
+
+
+def _run(cmd, env, workdir: Path, params, ratio: float, run_id: str, fresh_input: str,
+         data: str, progress: bool) -> tuple[float, int]:
+    """Run LAMMPS to the stop: resumed from the newest intact restart file of this run if
+    there is one, else from the start; (wall seconds, step resumed from or 0)."""
+    restarts = resumable(workdir, run_id)
+    thermo_path = workdir / THERMO_NAME
+    if restarts:
+        try:
+            read_thermo(thermo_path)
+        except ValueError as err:
+            log.warning("CP: the thermo table is damaged (%s); set aside as %s, and the run "
+                        "starts again from step 0", err, set_aside(thermo_path))
+            restarts = []
+    for step0, restart in restarts:
         log.info("CP: resuming from %s (step %d)", restart, step0)
-        truncate_thermo(workdir / THERMO_NAME, step0)
+        (workdir / FINISHED_NAME).unlink(missing_ok=True)
+        truncate_thermo(thermo_path, step0)
         (workdir / INPUT_NAME).write_text(render_input(params, ratio, restart_file=restart.name))
         try:
             wall = run_lammps(cmd, env, workdir, params.max_steps, progress, first_step=step0)
@@ -106,51 +171,19 @@ def run_cp(start: Packing, params, workdir, *, protocol: str = "cp",
             # the rest of the input ran before: a resume that fails before its first thermo
             # row failed on the restart file (LAMMPS may not say so: a garbled one can end
             # in std::bad_alloc)
-            rows = read_thermo(workdir / THERMO_NAME)
+            try:
+                rows = read_thermo(thermo_path)
+            except ValueError:
+                raise err from None
             if len(rows) and rows[-1, 0] >= step0:
                 raise
             log.warning("CP: LAMMPS could not read %s (%s); trying the previous one",
                         restart.name, err)
-            restart.rename(restart.with_name(restart.name + ".unreadable"))
+            set_aside(restart)
             continue
-        resumed_from = step0
-        break
-    if wall is None:
-        clear_run(workdir)
-        (workdir / DATA_NAME).write_text(data)
-        (workdir / INPUT_NAME).write_text(fresh_input)
-        (workdir / FINGERPRINT_NAME).write_text(run_id + "\n")
-        wall = run_lammps(cmd, env, workdir, params.max_steps, progress)
-    thermo = read_thermo(workdir / THERMO_NAME)
-    if not (workdir / DUMP_NAME).exists() or not len(thermo):
-        raise CPError(f"LAMMPS wrote no final state or thermo table; see its log {logpath}")
-    packing, checks = read_final_state(workdir / DUMP_NAME, rad0 / a, params, logpath)
-    step = int(checks["step"])
-    last = thermo[-1]
-    ke_stop = last[3] if params.stop_on == "all" else last[4]
-    converged = (int(last[0]) == step and ke_stop < params.ke_threshold
-                 and abs(last[2] / params.pressure - 1.0) < params.pressure_tol)
-    if not converged:
-        raise CPError(
-            f"CP did not meet the stop criterion within max_steps = {params.max_steps} "
-            f"(step {step}: P/p_a = {last[2] / params.pressure:.4g}, KE per disk "
-            f"{ke_stop:.3g}, threshold {params.ke_threshold:g}); see its log {logpath}")
-    # drift of phi over the last tenth of the run (a jammed state has stopped compressing)
-    earlier = thermo[thermo[:, 0] <= 0.9 * step]
-    phi_ref = earlier[-1, 1] if len(earlier) else thermo[0, 1]
-    attrs = {k: start.attrs[k] for k in ("D", "ratio", "m", "seed", "trial", "N0")
-             if k in start.attrs}
-    attrs.update({
-        "protocol": protocol, "bc": "periodic",
-        "start_protocol": start.attrs.get("protocol", "unknown"),
-        "phi_start": start.phi,
-        "cp_steps": step, "cp_resumed_from_step": resumed_from,
-        "cp_P_lammps": float(last[2]), "cp_ke_per_disk": float(last[3]),
-        "cp_ke_contact": float(last[4]),
-        "cp_rattler_fraction": 1.0 - float(last[5]) / len(rad0),
-        "cp_phi_drift_last_tenth": float(last[1] - phi_ref),
-        **checks["attrs"], **params.attrs(),
-    })
-    packing.attrs = attrs
-    forget(workdir)     # a finished run has nothing to resume
-    return CPResult(packing=packing, thermo=thermo, workdir=workdir, wall_seconds=wall)
+        return wall, step0
+    clear_run(workdir)
+    (workdir / DATA_NAME).write_text(data)
+    (workdir / INPUT_NAME).write_text(fresh_input)
+    start_record(workdir, run_id)
+    return run_lammps(cmd, env, workdir, params.max_steps, progress), 0

@@ -170,3 +170,36 @@ def check_outputs(inputs: dict, outputs: dict, *, others: dict | None = None) ->
         seen[resolved] = f"the output {where}"
         if inode is not None:
             seen[inode] = seen[resolved]
+
+
+def check_workdir(workdir, option: str, files: dict) -> None:
+    """Refuse, before any work, a work directory that is one of a command's files, holds
+    one, or lies under one (the same resolved path: symbolic links followed).
+
+    Parameters
+    ----------
+    workdir : path
+    option : str
+        How the work directory was given, for the message.
+    files : dict
+        The command's inputs and outputs, as for :func:`check_outputs`.
+
+    Raises
+    ------
+    UnsafeOutput
+        Naming both paths.
+    """
+    work = Path(workdir).resolve()
+    for name, path in _named(files):
+        resolved = Path(path).resolve()
+        if resolved == work:
+            relation = "is"
+        elif work in resolved.parents:
+            relation = "holds"
+        elif resolved in work.parents:
+            relation = "lies under"
+        else:
+            continue
+        raise UnsafeOutput(f"{option} {workdir} {relation} {name} {path}: the run directory "
+                           "and the command's files must be apart (give another --workdir, or "
+                           "another path for the file)")
