@@ -1,3 +1,4 @@
+import os
 import shlex
 import subprocess
 from pathlib import Path
@@ -44,12 +45,19 @@ def pytest_collection_modifyitems(config, items):
             item.add_marker(pytest.mark.slow)
 
 
-def _launches_lammps(args) -> bool:
-    """A command line that runs LAMMPS: lmp or an MPI launcher, or `fracpack pack cp`."""
+def _is_lammps(name: str) -> bool:
+    return name.startswith("lmp") or name in ("mpiexec", "mpirun", "mpiexec.hydra")
+
+
+def _launches_lammps(args, env=None) -> bool:
+    """A command line that runs LAMMPS: lmp or an MPI launcher, or `fracpack pack cp`
+    unless its FRACPACK_LMP names a stand-in (tests/unit/test_trust_cp.py's fake)."""
     argv = shlex.split(args) if isinstance(args, str) else [str(a) for a in args]
-    names = [Path(a).name for a in argv]
-    if any(n.startswith("lmp") or n in ("mpiexec", "mpirun", "mpiexec.hydra") for n in names):
+    if any(_is_lammps(Path(a).name) for a in argv):
         return True
+    stand_in = (os.environ if env is None else env).get("FRACPACK_LMP", "")
+    if stand_in and not any(_is_lammps(Path(a).name) for a in shlex.split(stand_in)):
+        return False
     return any(a == "pack" and b == "cp" for a, b in zip(argv, argv[1:]))
 
 
@@ -64,7 +72,7 @@ def _lammps_only_in_tests_marked_lammps(request, monkeypatch):
 
     class Guarded(real):
         def __init__(self, args, *a, **kw):
-            if _launches_lammps(args):
+            if _launches_lammps(args, kw.get("env")):
                 raise AssertionError(f"{request.node.nodeid} launches LAMMPS ({args!r}) but "
                                      "is not marked lammps (tests/conftest.py)")
             super().__init__(args, *a, **kw)

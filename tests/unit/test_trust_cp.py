@@ -278,3 +278,173 @@ def test_a_final_state_that_fails_fracpacks_own_check_is_not_accepted(tmp_path, 
                                       r"P/p_a = 0 from its contacts"):
         stages.pack_cp(start_file, out, FAST)
     assert not out.exists() and not out.with_suffix(".gsd").exists()
+
+
+# ---------------------------------------------------------------- 5, 7, 26: processes
+
+
+def test_a_workdir_in_use_is_refused_naming_its_run(tmp_path, start_file, fake_lammps):
+    fake_lammps("fail")
+    work = tmp_path / "p.lammps"
+    with workdir.claimed(work):          # a live run holds it (here: this process)
+        with pytest.raises(UnsafeOutput, match=rf"--workdir {work} is in use by another CP "
+                                               rf"run \(pid {os.getpid()}: "):
+            stages.pack_cp(start_file, tmp_path / "p.h5", FAST)
+    assert fake_lammps.notes() == ""
+    with pytest.raises(CPError):         # released: the next run goes on
+        stages.pack_cp(start_file, tmp_path / "p.h5", FAST)
+
+
+def _pids(notes_text) -> tuple[int, int]:
+    """(fake LAMMPS pid, its parent's) from the fake's notes."""
+    _, pid, parent = next(l for l in notes_text.splitlines() if l.startswith("pid")).split()
+    return int(pid), int(parent)
+
+
+def _alive(pid) -> bool:
+    try:
+        state = open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state not in "ZX"
+
+
+def _wait_gone(pids, seconds=10.0) -> bool:
+    deadline = time.time() + seconds
+    while any(_alive(p) for p in pids) and time.time() < deadline:
+        time.sleep(0.05)
+    return not any(_alive(p) for p in pids)
+
+
+def _cp_argv(start_file, tmp_path, *extra):
+    return [sys.executable, "-m", "fracpack.cli", "pack", "cp", "--from", str(start_file),
+            "--out", str(tmp_path / "p.h5"), "--no-gsd", "--no-progress", *map(str, extra)]
+
+
+def _wait_for_fake(fake_lammps, proc, seconds=60.0):
+    deadline = time.time() + seconds
+    while "pid" not in fake_lammps.notes():
+        assert proc.poll() is None and time.time() < deadline, "the fake LAMMPS did not start"
+        time.sleep(0.05)
+    return _pids(fake_lammps.notes())
+
+
+def test_a_launcher_that_does_not_exec_dies_with_fracpack(tmp_path, start_file, fake_lammps,
+                                                          monkeypatch):
+    fake_lammps("sleep")
+    wrapper = tmp_path / "wrapper"
+    wrapper.write_text(f'#!/bin/sh\n"{fake_lammps.exe}" "$@"\necho wrapper done\n')   # no exec
+    wrapper.chmod(0o755)
+    monkeypatch.setenv("FRACPACK_LMP", str(wrapper))
+    proc = subprocess.Popen(_cp_argv(start_file, tmp_path), stderr=subprocess.DEVNULL)
+    try:
+        lammps, shell = _wait_for_fake(fake_lammps, proc)
+        assert shell != proc.pid             # a grandchild of fracpack
+        proc.kill()
+        proc.wait()
+        assert _wait_gone([lammps, shell]), "the launched LAMMPS outlived fracpack"
+    finally:
+        for pid in _pids(fake_lammps.notes()) if "pid" in fake_lammps.notes() else ():
+            if _alive(pid):
+                os.kill(pid, signal.SIGKILL)
+
+
+def test_a_cp_job_dies_with_the_workflow_that_started_it(tmp_path, start_file, fake_lammps):
+    fake_lammps("sleep")
+    # a workflow's job: a shell in a process group of its own, fracpack under it (as
+    # Snakemake runs `bash -c "set -euo pipefail; fracpack pack cp ..."`), then the
+    # workflow killed with -9 and not its job
+    job = " ".join(map(str, _cp_argv(start_file, tmp_path))) + "; echo the job went on"
+    workflow = subprocess.Popen(["bash", "-c", job], start_new_session=True,
+                                stderr=subprocess.PIPE, text=True)
+    try:
+        lammps, fracpack = _wait_for_fake(fake_lammps, workflow)
+        workflow.kill()
+        workflow.wait()
+        assert _wait_gone([fracpack, lammps]), "the CP job outlived its workflow"
+    finally:
+        for pid in _pids(fake_lammps.notes()):
+            if _alive(pid):
+                os.kill(pid, signal.SIGKILL)
+
+
+def test_ctrl_c_ends_a_cp_job_like_sigterm(tmp_path, start_file, fake_lammps):
+    fake_lammps("sleep")
+    log = tmp_path / "job.log"
+    proc = subprocess.Popen(_cp_argv(start_file, tmp_path, "--log", log),
+                            stderr=subprocess.PIPE, text=True)
+    lammps, _ = _wait_for_fake(fake_lammps, proc)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 1
+    assert "Traceback" not in err and "KeyboardInterrupt" not in err
+    sentence = "CP interrupted by SIGINT; LAMMPS stopped. Run the same command again to resume"
+    assert sentence in err and sentence in log.read_text()
+    assert _wait_gone([lammps])
+
+
+# ---------------------------------------------------------------- 14: damaged run files
+
+
+@pytest.fixture
+def crashed_run(tmp_path, start_file, fake_lammps):
+    """A run that crashed after three restart files (fake LAMMPS): its work directory."""
+    fake_lammps("restarts")
+    with pytest.raises(CPError, match="the fake LAMMPS stops here"):
+        stages.pack_cp(start_file, tmp_path / "p.h5", FAST)
+    work = tmp_path / "p.lammps"
+    assert [s for s, _ in restart.restart_files(work)][:2] == [3000, 2000]
+    return work
+
+
+def _rerun(start_file, tmp_path, caplog) -> str:
+    """Run the same command again (the fake fails again); the log."""
+    caplog.clear()
+    with caplog.at_level(logging.INFO, logger="fracpack.cp"):
+        with pytest.raises(CPError, match="the fake LAMMPS stops here"):
+            stages.pack_cp(start_file, tmp_path / "p.h5", FAST)
+    return caplog.text
+
+
+def test_a_thermo_table_cut_in_a_line_resumes(crashed_run, tmp_path, start_file, fake_lammps,
+                                              caplog):
+    with open(crashed_run / render.THERMO_NAME, "a") as f:
+        f.write("17")                                    # a kill in the middle of a row
+    text = _rerun(start_file, tmp_path, caplog)
+    assert "resuming from" in text and "restart.3000" in fake_lammps.notes()
+    assert "17" not in (crashed_run / render.THERMO_NAME).read_text().splitlines()
+
+
+@pytest.mark.parametrize("damage", [b"garbage line\n", b"\xff\xfe\x00\x81 random\n",
+                                    b"4000 0.66 1e-6 1e-3\n"])
+def test_a_damaged_thermo_table_is_set_aside(crashed_run, tmp_path, start_file, fake_lammps,
+                                             caplog, damage):
+    table = crashed_run / render.THERMO_NAME
+    data = table.read_bytes()
+    table.write_bytes(data[:60] + damage + data[60:])
+    text = _rerun(start_file, tmp_path, caplog)
+    assert "the thermo table is damaged" in text and "starts again from step 0" in text
+    assert (crashed_run / (render.THERMO_NAME + ".unreadable")).read_bytes().count(damage) == 1
+    assert "resumed" not in fake_lammps.notes()
+
+
+def test_a_damaged_fingerprint_is_set_aside(crashed_run, tmp_path, start_file, fake_lammps,
+                                            caplog):
+    (crashed_run / render.FINGERPRINT_NAME).write_bytes(os.urandom(64))
+    text = _rerun(start_file, tmp_path, caplog)
+    assert "run.sha256 is damaged (not a SHA-256); set aside" in text
+    assert "resumed" not in fake_lammps.notes()
+
+
+def test_a_restart_file_with_flipped_bytes_is_not_resumed(crashed_run, tmp_path, start_file,
+                                                          fake_lammps, caplog):
+    assert [s for s, _ in restart.checked_restarts(crashed_run)] == [3000, 2000]
+    path = crashed_run / "restart.3000"
+    data = bytearray(path.read_bytes())
+    data[500] ^= 0xFF
+    data[1500] ^= 0x01                                   # two bytes; the magic ends intact
+    path.write_bytes(bytes(data))
+    text = _rerun(start_file, tmp_path, caplog)
+    assert "restart.3000 differs from its checksum (damaged); set aside" in text
+    assert "resumed restart.2000" in fake_lammps.notes()
+    assert "resumed restart.3000" not in fake_lammps.notes()

@@ -168,9 +168,11 @@ def start_record(workdir: Path, fingerprint: str) -> None:
 
 
 def clear_run(workdir: Path) -> None:
-    """Remove what an earlier run left in ``workdir``: its run files, nothing else."""
+    """Remove what an earlier run left in ``workdir``: its run files, nothing else (the
+    files set aside as damaged stay, to be looked at, until set aside again)."""
     for path in run_files(workdir):
-        path.unlink()
+        if not path.name.endswith(UNREADABLE):
+            path.unlink()
 
 
 def truncate_thermo(path: Path, step: int) -> None:
