@@ -393,7 +393,9 @@ def test_killed_run_leaves_no_lammps_and_resumes(tmp_path, caplog, signum):
     assert _no_lammps_left(work), "LAMMPS outlived the killed fracpack"
     restarts = restart.restart_files(work)
     assert restarts and restarts[0][0] >= kill_at - RESUMABLE.restart_every
-    newest = restarts[0][0]
+    # the newest with its checksum (fracpack records it within a quarter of a second)
+    newest = restart.checked_restarts(work)[0][0]
+    assert newest >= restarts[0][0] - RESUMABLE.restart_every
     with caplog.at_level("INFO", logger="fracpack.cp"):
         result = stages.pack_cp(start, out, RESUMABLE)
     assert f"resuming from {work / f'restart.{newest}'} (step {newest})" in caplog.text
@@ -407,16 +409,17 @@ def test_killed_run_leaves_no_lammps_and_resumes(tmp_path, caplog, signum):
     assert abs(p.attrs["cp_P_final"] / RESUMABLE.pressure - 1) < RESUMABLE.pressure_tol * 1.01
     assert brute_overlap(p.positions, p.radii) / p.radii.min() < RESUMABLE.max_overlap
     assert p.phi > 0.85
-    assert restart.restart_files(work) == [] and not (work / restart.FINGERPRINT_NAME).exists()
+    # a finished run keeps its result, not its restart files
+    assert restart.restart_files(work) == [] and (work / render.FINISHED_NAME).is_file()
 
 
 @pytest.mark.lammps
 def test_corrupt_newest_restart_falls_back_to_the_previous(tmp_path, caplog):
     start, out, work = _interrupted_run(tmp_path, 60000, RESUMABLE)
-    (newest, path), (previous, _) = restart.restart_files(work)[:2]
+    (newest, path), (previous, _) = restart.checked_restarts(work)[:2]
     # cut short, as by a kill while LAMMPS writes it
     path.write_bytes(path.read_bytes()[: path.stat().st_size // 2])
-    assert restart.restart_files(work)[0][0] == previous
+    assert restart.checked_restarts(work)[0][0] == previous
     with caplog.at_level("INFO", logger="fracpack.cp"):
         stages.pack_cp(start, out, RESUMABLE)
     assert f"(step {previous})" in caplog.text and f"(step {newest})" not in caplog.text
@@ -426,10 +429,12 @@ def test_corrupt_newest_restart_falls_back_to_the_previous(tmp_path, caplog):
 @pytest.mark.lammps
 def test_restart_with_a_garbled_body_is_skipped(tmp_path, caplog):
     start, out, work = _interrupted_run(tmp_path, 60000, RESUMABLE)
-    (newest, path), (previous, _) = restart.restart_files(work)[:2]
+    (newest, path), (previous, _) = restart.checked_restarts(work)[:2]
     data = bytearray(path.read_bytes())
     data[24:400] = b"\xff" * 376      # complete (magic at both ends) but unreadable
     path.write_bytes(bytes(data))
+    # with its checksum made to match (a file LAMMPS itself wrote wrong): LAMMPS fails on it
+    path.with_name(path.name + render.CHECKSUM_SUFFIX).write_text(restart.file_sha256(path))
     with caplog.at_level("INFO", logger="fracpack.cp"):
         stages.pack_cp(start, out, RESUMABLE)
     assert "could not read restart." + str(newest) in caplog.text

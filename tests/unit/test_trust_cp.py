@@ -1,7 +1,6 @@
 """Trust, second round (issue 27), the CP run and packing files: no work directory, process
 or file makes fracpack destroy data or accept a wrong result."""
 
-import hashlib
 import logging
 import os
 import signal
@@ -13,6 +12,7 @@ import h5py
 import numpy as np
 import pytest
 from test_cp import rsa_start
+from test_output_paths import refused, sha
 
 from fracpack import stages
 from fracpack.cli import main
@@ -150,18 +150,6 @@ def start_file(tmp_path):
     path = tmp_path / "start.h5"
     layouts.write_packing(path, rsa_start(n=60, m=3, phi=0.5))
     return path
-
-
-def sha(path) -> str:
-    return hashlib.sha256(open(path, "rb").read()).hexdigest()
-
-
-def refused(argv, capsys) -> str:
-    """Run the CLI, assert it exits 2 (a refusal, not a traceback); its message."""
-    with pytest.raises(SystemExit) as exc:
-        main([str(a) for a in argv])
-    assert exc.value.code == 2
-    return capsys.readouterr().err
 
 
 def tree(root) -> dict:
@@ -448,3 +436,29 @@ def test_a_restart_file_with_flipped_bytes_is_not_resumed(crashed_run, tmp_path,
     assert "restart.3000 differs from its checksum (damaged); set aside" in text
     assert "resumed restart.2000" in fake_lammps.notes()
     assert "resumed restart.3000" not in fake_lammps.notes()
+
+
+# ---------------------------------------------------------------- 18: a finished CP job
+
+
+@pytest.mark.lammps
+def test_a_finished_run_is_taken_again_when_its_outputs_are_lost(tmp_path, monkeypatch):
+    from fracpack.cp import run
+
+    start = tmp_path / "start.h5"
+    layouts.write_packing(start, rsa_start(n=120, m=3, phi=0.6))
+    out, gsd = tmp_path / "p.h5", tmp_path / "p.gsd"
+    stages.pack_cp(start, out, FAST, gsd=gsd)
+    first = (sha(out), sha(gsd))
+    # Snakemake removes the outputs of a job it was running when it was interrupted
+    out.unlink()
+    gsd.unlink()
+
+    def no_lammps(*args, **kwargs):
+        raise AssertionError("LAMMPS ran again for a finished run")
+    monkeypatch.setattr(run, "run_lammps", no_lammps)
+    stages.pack_cp(start, out, FAST, gsd=gsd)
+    assert (sha(out), sha(gsd)) == first
+    # a changed setting is another run: LAMMPS runs
+    with pytest.raises(AssertionError, match="LAMMPS ran again"):
+        stages.pack_cp(start, out, dataclasses_replace(FAST, pressure=2e-4), gsd=gsd)

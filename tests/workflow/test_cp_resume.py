@@ -44,12 +44,12 @@ def test_killed_snakemake_run_resumes_the_cp_job(tmp_path):
     # job's shell, fracpack and LAMMPS
     proc = _snakemake(tmp_path, start_new_session=True)
     deadline = time.time() + 300
-    while time.time() < deadline and not restart.restart_files(work):
+    while time.time() < deadline and not (work.exists() and restart.checked_restarts(work)):
         assert proc.poll() is None, proc.stderr.read()[-2000:]
         time.sleep(0.05)
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
-    newest = restart.restart_files(work)[0][0]
+    newest = restart.checked_restarts(work)[0][0]
     assert not (tmp_path / PACKING).exists()
     # a killed Snakemake leaves its lock: `snakemake --unlock`, then the plain rerun (the
     # output is missing, the work directory with its restart files is kept)

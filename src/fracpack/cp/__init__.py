@@ -48,7 +48,12 @@ Choices (not published, exposed here; see :class:`fracpack.settings.CPParams`)
   ``max_overlap_load`` times p_a r / kn (r the pair's larger radius, at most half the
   smaller one), whichever is larger
   (:func:`fracpack.packing.overlap_bounds`); contacts at p_a overlap by about
-  p_a r / kn, so giants overlap far more than small disks.
+  p_a r / kn, so giants overlap far more than small disks. And the stop by
+  fracpack's own account (:func:`fracpack.cp.checks.check_stop`): the state read
+  back has the last thermo row's step, phi and box, its pressure from the contacts
+  is within ``pressure_tol`` (plus 1e-3) of p_a and its kinetic energy per disk is
+  below ``ke_threshold``; a LAMMPS (or ``$FRACPACK_LMP``) whose final state is not
+  the one it reported is not accepted.
 * Start: periodic, and the largest disk must stay below a quarter of the box
   up to phi = 1 (minimum image); at D = 1.5 this needs m >= 2.
 
@@ -58,10 +63,18 @@ The LAMMPS console (``lmp`` of the PyPI ``lammps`` package) runs as a child
 process, started directly with the environment its Python wrapper would set
 (the mpich package's libmpi on LD_LIBRARY_PATH): in-process use needs libmpi
 preloaded before Python starts, and a LAMMPS crash cannot take the Python
-process down with it. It runs in a session of its own, killed whole when
-fracpack leaves by an exception, Ctrl-C or SIGTERM, and the kernel sends it
-SIGKILL when fracpack dies otherwise (prctl PR_SET_PDEATHSIG), so no LAMMPS
-outlives a killed ``fracpack pack cp``. ``$FRACPACK_LMP`` overrides the
+process down with it. It runs in a session of its own, killed whole (a launcher's
+children too) when fracpack leaves by an exception, Ctrl-C or SIGTERM (one
+sentence, exit status 1, resumable), or when the workflow that started fracpack
+ends (a process of fracpack's process group above it, such as Snakemake and its
+job's shell: a CP job killed with its workflow stops and resumes on the rerun;
+``setsid`` detaches a run); when fracpack dies otherwise (SIGKILL, the OOM
+killer), a guard process kills the session and the kernel sends LAMMPS SIGKILL
+(prctl PR_SET_PDEATHSIG), so no LAMMPS outlives a killed ``fracpack pack cp``.
+The work directory is fracpack's own (:mod:`fracpack.cp.workdir`): new, empty or
+marked by an earlier run, locked while a run holds it, and only the files a run
+writes are ever removed there.
+``$FRACPACK_LMP`` overrides the
 executable (e.g. a cluster build). ``ranks`` > 1 runs it under
 ``mpiexec -n ranks`` (the mpich package's), or under ``launcher``.
 One rank and one thread is the default; every setting is bitwise
@@ -74,14 +87,19 @@ shared cores two OpenMP threads ran a 120-disk run 400 times slower than one
 Resuming
 --------
 Every ``restart_every`` steps LAMMPS writes a restart file
-``restart.<step>`` into the run directory; the two newest complete ones are
-kept (LAMMPS ends a complete file with its magic string), and ``run.sha256``
-records which input and start packing they belong to. A run started again
-in the same directory with the same input and start resumes from the newest
-complete, readable restart file (a cut-short or unreadable one is skipped for
-the previous one), truncates the thermo table to the rows before that step,
-and continues to the same stop criterion (``run ... upto``); the packing
-records ``cp_resumed_from_step``. A finished run deletes its restart files.
+``restart.<step>`` into the run directory; fracpack records its SHA-256 beside it
+as soon as it is complete (LAMMPS ends a complete file with its magic string),
+the two newest are kept, and ``run.sha256`` records which input and start packing
+they belong to. A run started again in the same directory with the same input and
+start resumes from the newest complete restart file whose content still has its
+checksum (a cut-short, damaged or unreadable one is set aside for the previous
+one), truncates the thermo table to the rows before that step, and continues to
+the same stop criterion (``run ... upto``); the packing records
+``cp_resumed_from_step``. A damaged thermo table or fingerprint is set aside
+(``<name>.unreadable``) and the run starts again from step 0, with a sentence.
+A finished run deletes its restart files and keeps its final dump and thermo table
+with their checksums (``finished.json``): the same run again (after Snakemake
+removed the outputs of an interrupted workflow) takes them without running LAMMPS.
 Writing restart files changes the trajectory at rounding level, and so does
 a resume (the neighbour lists are rebuilt): measured on one 300-disk start,
 171000 steps to the stop (KE < 1e-8) without restart files and 215000 with

@@ -99,38 +99,63 @@ def record_checksums(workdir: Path) -> None:
             _write_replacing(check, file_sha256(path) + "\n")
 
 
-def checked_restarts(workdir: Path) -> list[tuple[int, Path]]:
-    """The complete restart files whose content has its recorded checksum, newest first.
+def _recorded(path: Path) -> str | None:
+    """The checksum recorded for a restart file, or None."""
+    try:
+        return _checksum_path(path).read_bytes().decode().strip()
+    except (OSError, UnicodeDecodeError):
+        return None
 
-    One whose content differs from its checksum is set aside (both files renamed to
-    ``<name>.unreadable``); one without a checksum (fracpack was killed before it recorded
-    it) is left out.
-    """
+
+def checked_restarts(workdir: Path) -> list[tuple[int, Path]]:
+    """The complete restart files whose content has its recorded checksum, newest first."""
+    return [(step, path) for step, path in restart_files(workdir)
+            if _recorded(path) == file_sha256(path)]
+
+
+def set_aside_restart(path: Path) -> Path:
+    """Set a restart file aside with its checksum (:func:`fracpack.cp.workdir.set_aside`):
+    LAMMPS may write a new file of that step, which must get a checksum of its own."""
+    if _checksum_path(path).exists():
+        set_aside(_checksum_path(path))
+    return set_aside(path)
+
+
+def _sort_out(workdir: Path) -> list[tuple[int, Path]]:
+    """Before a resume: the intact restart files, newest first; the rest is removed (cut
+    short by a kill) or set aside (no checksum, or content that differs from it), and a
+    checksum without its file is removed."""
+    complete = restart_files(workdir)
+    paths = {path for _, path in complete}
+    for _, path in _step_named(workdir):
+        if path not in paths:
+            path.unlink()
+    for check in Path(workdir).glob(RESTART_PREFIX + "*" + CHECKSUM_SUFFIX):
+        if not check.with_name(check.name[:-len(CHECKSUM_SUFFIX)]).exists():
+            check.unlink()
     found = []
-    for step, path in restart_files(workdir):
-        check = _checksum_path(path)
-        try:
-            recorded = check.read_bytes().decode().strip()
-        except (OSError, UnicodeDecodeError):
-            recorded = None
+    for step, path in complete:
+        recorded = _recorded(path)
         if recorded is None:
-            log.info("CP: %s has no checksum (fracpack stopped before recording it); not "
-                     "resumed from", path)
+            log.info("CP: %s has no checksum (fracpack stopped before recording it); set "
+                     "aside as %s, not resumed from", path, set_aside(path))
         elif recorded != file_sha256(path):
             log.warning("CP: %s differs from its checksum (damaged); set aside as %s", path,
-                        set_aside(path))
-            set_aside(check)
+                        set_aside_restart(path))
         else:
             found.append((step, path))
     return found
 
 
 def prune_restarts(workdir: Path, keep: int = 2) -> None:
-    """Delete all but the ``keep`` newest complete restart files, and incomplete ones older
-    than the newest complete one (a newer incomplete one may be being written), with their
-    checksums."""
+    """Delete all but the ``keep`` newest complete restart files with a checksum (and the
+    newer ones still waiting for theirs), and incomplete ones older than the newest
+    complete one (a newer incomplete one may be being written), with their checksums."""
     complete = restart_files(workdir)
-    kept = {path for _, path in complete[:keep]}
+    checked = [(step, path) for step, path in complete if _checksum_path(path).exists()]
+    kept = {path for _, path in checked[:keep]}
+    newest_checked = checked[0][0] if checked else -1
+    kept |= {path for step, path in complete if step > newest_checked}
     complete_paths = {path for _, path in complete}
     newest = complete[0][0] if complete else -1
     for step, path in _step_named(workdir):
@@ -158,8 +183,8 @@ def _read_fingerprint(workdir: Path) -> str | None:
 
 def resumable(workdir: Path, fingerprint: str) -> list[tuple[int, Path]]:
     """Intact restart files of an earlier run of the same input and start, newest first
-    (:func:`checked_restarts`); none if the fingerprint differs or is damaged."""
-    return checked_restarts(workdir) if _read_fingerprint(workdir) == fingerprint else []
+    (:func:`_sort_out`); none if the fingerprint differs or is damaged."""
+    return _sort_out(workdir) if _read_fingerprint(workdir) == fingerprint else []
 
 
 def start_record(workdir: Path, fingerprint: str) -> None:

@@ -21,7 +21,7 @@ from .process import lammps_command, run_lammps
 from .render import (DATA_NAME, DUMP_NAME, FINISHED_NAME, INPUT_NAME, LOG_NAME, THERMO_NAME,
                      data_text, render_input)
 from .restart import (clear_run, fingerprint, finished_run, record_finished, resumable,
-                      start_record, truncate_thermo)
+                      set_aside_restart, start_record, truncate_thermo)
 from .workdir import claimed, set_aside
 
 #: the package's logger (its messages read "fracpack.cp" as they did before the split)
@@ -179,7 +179,7 @@ def _run(cmd, env, workdir: Path, params, ratio: float, run_id: str, fresh_input
                 raise
             log.warning("CP: LAMMPS could not read %s (%s); trying the previous one",
                         restart.name, err)
-            set_aside(restart)
+            set_aside_restart(restart)
             continue
         return wall, step0
     clear_run(workdir)
