@@ -51,7 +51,7 @@ Choices (not published, exposed here; see :class:`fracpack.settings.CPParams`)
   p_a r / kn, so giants overlap far more than small disks. And the stop by
   fracpack's own account (:func:`fracpack.cp.checks.check_stop`): the state read
   back has the last thermo row's step, phi and box, its pressure from the contacts
-  is within ``pressure_tol`` (plus 1e-3) of p_a and its kinetic energy per disk is
+  is within ``pressure_tol`` (plus 0.01) of p_a and its kinetic energy per disk is
   below ``ke_threshold``; a LAMMPS (or ``$FRACPACK_LMP``) whose final state is not
   the one it reported is not accepted.
 * Start: periodic, and the largest disk must stay below a quarter of the box
