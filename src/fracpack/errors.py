@@ -5,7 +5,8 @@
   :class:`InvalidFile` are kinds of it (an output path, an input file).
 * :class:`PackingFailed`: a DT packing whose target packing fraction is not reachable.
 * :class:`CPError`: a LAMMPS run that failed or left an unusable state;
-  :class:`CPInterrupted`: one stopped by SIGTERM (it resumes when run again).
+  :class:`CPInterrupted`: one stopped by SIGTERM, Ctrl-C or the end of its workflow (it
+  resumes when run again).
 """
 
 from __future__ import annotations
@@ -52,4 +53,5 @@ class CPError(RuntimeError):
 
 
 class CPInterrupted(CPError):
-    """SIGTERM (Slurm's scancel or time limit, a job cancel) while LAMMPS ran."""
+    """SIGTERM (Slurm's scancel or time limit, a job cancel), SIGINT (Ctrl-C), or the end of
+    the workflow that started the run, while LAMMPS ran; the run resumes when started again."""

@@ -344,7 +344,8 @@ def test_a_cp_job_dies_with_the_workflow_that_started_it(tmp_path, start_file, f
     # workflow killed with -9 and not its job
     job = " ".join(map(str, _cp_argv(start_file, tmp_path))) + "; echo the job went on"
     workflow = subprocess.Popen(["bash", "-c", job], start_new_session=True,
-                                stderr=subprocess.PIPE, text=True)
+                                stderr=subprocess.PIPE, text=True,
+                                preexec_fn=lambda: signal.signal(signal.SIGHUP, signal.SIG_DFL))
     try:
         lammps, fracpack = _wait_for_fake(fake_lammps, workflow)
         workflow.kill()
@@ -354,6 +355,19 @@ def test_a_cp_job_dies_with_the_workflow_that_started_it(tmp_path, start_file, f
         for pid in _pids(fake_lammps.notes()):
             if _alive(pid):
                 os.kill(pid, signal.SIGKILL)
+
+
+def test_nohup_detaches_a_run_from_its_workflow(monkeypatch):
+    from fracpack.cp import process
+
+    monkeypatch.setattr(process, "_stat_fields", lambda pid: ["S", "1", str(os.getpgid(0))]
+                        + ["0"] * 17)
+    assert process.workflow_processes()          # the parent, in this process group
+    old = signal.signal(signal.SIGHUP, signal.SIG_IGN)
+    try:
+        assert process.workflow_processes() == []
+    finally:
+        signal.signal(signal.SIGHUP, old)
 
 
 def test_ctrl_c_ends_a_cp_job_like_sigterm(tmp_path, start_file, fake_lammps):

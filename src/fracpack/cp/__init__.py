@@ -68,7 +68,7 @@ children too) when fracpack leaves by an exception, Ctrl-C or SIGTERM (one
 sentence, exit status 1, resumable), or when the workflow that started fracpack
 ends (a process of fracpack's process group above it, such as Snakemake and its
 job's shell: a CP job killed with its workflow stops and resumes on the rerun;
-``setsid`` detaches a run); when fracpack dies otherwise (SIGKILL, the OOM
+``setsid`` or ``nohup`` detaches a run); when fracpack dies otherwise (SIGKILL, the OOM
 killer), a guard process kills the session and the kernel sends LAMMPS SIGKILL
 (prctl PR_SET_PDEATHSIG), so no LAMMPS outlives a killed ``fracpack pack cp``.
 The work directory is fracpack's own (:mod:`fracpack.cp.workdir`): new, empty or

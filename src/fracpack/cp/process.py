@@ -146,8 +146,11 @@ def _stat_fields(pid: int) -> list[str] | None:
 def workflow_processes() -> list[tuple[int, str]]:
     """The processes that started this one within its process group, nearest first, as
     (pid, start time): a workflow and its job's shell (Snakemake runs each job's shell
-    in its own group). Empty for a command typed in an interactive shell (job control gives
-    it a group of its own) or started with ``setsid``, or without /proc."""
+    in its group). Empty for a command typed in an interactive shell (job control gives
+    it a group of its own), one started with ``setsid`` or ``nohup`` (SIGHUP ignored: meant
+    to outlive what started it), or without /proc."""
+    if signal.getsignal(signal.SIGHUP) == signal.SIG_IGN:
+        return []
     group = os.getpgid(0)
     found = []
     pid = os.getppid()

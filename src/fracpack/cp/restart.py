@@ -131,7 +131,8 @@ def _sort_out(workdir: Path) -> list[tuple[int, Path]]:
         if path not in paths:
             path.unlink()
     for check in Path(workdir).glob(RESTART_PREFIX + "*" + CHECKSUM_SUFFIX):
-        if not check.with_name(check.name[:-len(CHECKSUM_SUFFIX)]).exists():
+        step = check.name[len(RESTART_PREFIX):-len(CHECKSUM_SUFFIX)]
+        if step.isdigit() and not check.with_name(RESTART_PREFIX + step).exists():
             check.unlink()
     found = []
     for step, path in complete:
