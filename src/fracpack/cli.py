@@ -149,7 +149,8 @@ def _add_packings(sub) -> None:
     p.add_argument("--workdir", help="LAMMPS run directory (default: beside --out, "
                                      "<out without suffix>.lammps/)")
     p.add_argument("--keep-state", action="store_true",
-                   help="keep the LAMMPS data file and final dump (large)")
+                   help="keep the LAMMPS data file of the start (large); the final dump "
+                        "is always kept, for a rerun to take")
     CPParams.add_arguments(p)
     _packing_output(p)
     _common(p)
