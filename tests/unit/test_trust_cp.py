@@ -1,6 +1,7 @@
 """Trust, second round (issue 27), the CP run and packing files: no work directory, process
 or file makes fracpack destroy data or accept a wrong result."""
 
+import dataclasses
 import logging
 import os
 import signal
@@ -213,16 +214,10 @@ def test_only_run_files_are_removed_from_a_workdir(tmp_path, start_file, fake_la
     for name in ("restart.h5", "restart.notes", "restart.1000.bak", "thermo.txt.orig"):
         (work / name).write_text("keep\n")
     with pytest.raises(CPError):
-        stages.pack_cp(start_file, tmp_path / "p.h5", dataclasses_replace(FAST, pressure=2e-4),
+        stages.pack_cp(start_file, tmp_path / "p.h5", dataclasses.replace(FAST, pressure=2e-4),
                        workdir=work)
     for name in ("restart.h5", "restart.notes", "restart.1000.bak", "thermo.txt.orig"):
         assert (work / name).read_text() == "keep\n"
-
-
-def dataclasses_replace(params, **changes):
-    import dataclasses
-
-    return dataclasses.replace(params, **changes)
 
 
 # ---------------------------------------------------------------- 3: workdir against outputs
@@ -475,4 +470,4 @@ def test_a_finished_run_is_taken_again_when_its_outputs_are_lost(tmp_path, monke
     assert (sha(out), sha(gsd)) == first
     # a changed setting is another run: LAMMPS runs
     with pytest.raises(AssertionError, match="LAMMPS ran again"):
-        stages.pack_cp(start, out, dataclasses_replace(FAST, pressure=2e-4), gsd=gsd)
+        stages.pack_cp(start, out, dataclasses.replace(FAST, pressure=2e-4), gsd=gsd)
