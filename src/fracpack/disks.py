@@ -21,6 +21,12 @@ from .packing import BOUNDARY_CONDITIONS
 
 #: relative tolerance between a configured size ratio and N0**(1/D)
 RATIO_RTOL = 0.01
+#: largest size ratio R/a of a disk set: a = R/1e8 still has 8 digits of float64 position
+#: resolution left in the unit box (above it N0**(1/D) soon overflows: D = 1e-4, N0 = 600)
+RATIO_MAX = 1e8
+#: most disks of a DT disk set: 16 GB at DT's 1600 B a disk; a periodic case's set is built
+#: at parse time (0.6 CPU s at this N; N 1e12 was a 7.28 TiB MemoryError, 1e8 a 24 s dry run)
+MAX_DISKS = 10_000_000
 
 
 def check_range(name: str, value, low, high, *, low_open=True, high_open=True):
@@ -44,8 +50,15 @@ def check_bc(bc: str) -> str:
     return bc
 
 
+def is_integral(value) -> bool:
+    """An int, or a float with an integer value (``N: 6e2``, ``seed: 3.0``): the one rule for
+    integer fields (without a float conversion, which overflows at 400 digits)."""
+    return (isinstance(value, int) and not isinstance(value, bool)
+            or isinstance(value, float) and value.is_integer())
+
+
 def _check_int(name: str, value, low: int, high=np.inf) -> int:
-    if isinstance(value, bool) or not float(value).is_integer():
+    if not is_integral(value):
         raise ConfigError(f"{name} = {value!r} must be an integer >= {low}")
     v = int(value)
     if not low <= v <= high:
@@ -110,21 +123,37 @@ def resolve_counts(D: float, N: int, m: int | None = None, ratio: float | None =
         if N % m:
             raise ConfigError(f"N = {N} must be a multiple of m = {m}")
     if ratio is not None:
-        ratio = check_range("ratio", ratio, 1.0, np.inf)
+        ratio = check_range("ratio", ratio, 1.0, RATIO_MAX, high_open=False)
         m_from_ratio = max(1, round(N / ratio**D))
         if m is None:
             m = m_from_ratio
             if N % m:
+                fits = [n for n in (N // m * m, N // m * m + m) if n >= 1 and _fits(D, n, ratio)]
                 raise ConfigError(
                     f"ratio = {ratio} with N = {N} and D = {D} needs m = {m}, "
-                    f"but N is not a multiple of it; give m instead")
+                    f"but N is not a multiple of it; give N = "
+                    f"{' or '.join(map(str, fits)) or f'a multiple of {m}'} (multiples of "
+                    f"m = {m} that keep it), or give m instead of ratio")
     N0 = N // m
+    if np.log(N0) / D > np.log(RATIO_MAX):
+        raise ConfigError(
+            f"D = {D} with N0 = N/m = {N0} gives R/a = N0**(1/D) = 10**{np.log10(N0) / D:.4g}, "
+            f"above the largest size ratio {RATIO_MAX:.0e}: raise D or lower N0 = N/m")
     derived = N0 ** (1.0 / D)
     if ratio is not None and abs(derived / ratio - 1.0) > RATIO_RTOL:
         raise ConfigError(
             f"ratio = {ratio} is inconsistent with N = {N}, m = {m}, D = {D}: "
             f"N0**(1/D) = {derived:.6g} (allowed relative difference {RATIO_RTOL})")
     return m, N0, derived
+
+
+def _fits(D: float, N: int, ratio: float) -> bool:
+    """Whether N disks resolve with this ratio (for the message that names the N that do)."""
+    try:
+        resolve_counts(D, N, ratio=ratio)
+    except ConfigError:
+        return False
+    return True
 
 
 def power_law_disks(D: float, N: int, phi: float, m: int | None = None,

@@ -104,7 +104,7 @@ class BearingGeometry:
 def _check_n(name, value):
     try:
         ok = not isinstance(value, bool) and float(value).is_integer() and 0 <= value <= N_MAX
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):    # OverflowError: a 400-digit int
         ok = False
     if not ok:
         raise ConfigError(f"{name} = {value!r} must be an integer in [0, {N_MAX}]")

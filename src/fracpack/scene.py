@@ -29,7 +29,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from . import sweep as sweeps
-from .disks import power_law_disks, resolve_counts
+from .disks import is_integral, power_law_disks, resolve_counts
 from .errors import ConfigError
 from .packing import STORED_PROTOCOL
 from .settings import (ID_PATTERN, MAX_TRIALS, CPParams, DTSettings, ErosionSettings, FitSettings, GapSettings,
@@ -279,7 +279,7 @@ def resolve_n_min(raw: dict, where: str) -> dict:
         D, ratio = raw.get("D"), raw["ratio"]
         DTSettings.check_fields(D=D, ratio=ratio)      # the DT settings' rules, before N exists
         n_min = raw["N_min"]
-        if isinstance(n_min, bool) or not float(n_min).is_integer() or n_min < 1:
+        if not is_integral(n_min) or n_min < 1:
             raise ConfigError(f"N_min = {n_min!r} must be an integer >= 1")
     except (ConfigError, TypeError, ValueError) as err:
         raise ConfigError(f"config: {where}: {err}") from None

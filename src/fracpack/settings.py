@@ -14,8 +14,8 @@ rule the value must obey) and inherits from :class:`Settings`:
   rules call the command line with them);
 * ``schema_properties()`` gives the JSON-schema properties of the config block, with the
   range or the choices of every field (tests/unit/test_settings.py proves
-  workflow/schemas/config.schema.yaml agrees);
-* :func:`document` writes the class docstring's Attributes section from the same fields.
+  workflow/schemas/config.schema.yaml agrees); :func:`document` writes the docstrings'
+  Attributes sections from the same fields.
 
 Where a field lives in the workflow config: the class's ``section`` names its block
 (``dt``, ``cp``, ``structure``, ``pores``, ...); a field with ``case_level=True`` is a key
@@ -33,7 +33,7 @@ import shlex
 from dataclasses import dataclass
 
 from .cp.params import DT_FRACTION_MAX, EXECUTION, NEIGHBOR_STYLES, PRESSURE_MAX, STOP_ON
-from .disks import SEED_MAX, check_range, resolve_counts
+from .disks import MAX_DISKS, SEED_MAX, check_range, is_integral, resolve_counts
 from .errors import ConfigError
 from .packing import BOUNDARY_CONDITIONS
 from .pores import COUNTS, EROSION_DEFAULTS, MAX_PIXELS, NEIGHBOURHOODS, READINGS
@@ -50,6 +50,7 @@ PHI_POLICIES = ("target", "highest")
 MAX_TRIALS = 1000
 #: case ids and sweep names: they name paths
 ID_PATTERN = r"[A-Za-z0-9][A-Za-z0-9._-]*"
+MAX_PHI_STEPS = 100_000   #: most phi values phi_policy highest tries (1e-17 steps never ended)
 #: most points of an S(q) or M(r) grid (the default is 300; the pair counter keeps
 #: 8 * threads * 4 histogram bins per r value)
 MAX_GRID = 100_000
@@ -111,7 +112,7 @@ def _check_field(name: str, value, m) -> None:
         if m["pattern"] is not None and not re.fullmatch(m["pattern"], value):
             raise ConfigError(f"{name} = {value!r} must match {m['pattern']}")
     elif kind is int:
-        if not _is_number(value) or not float(value).is_integer():
+        if not is_integral(value):
             raise ConfigError(f"{name} = {value!r} must be an integer in [{m['low']}, {m['high']}]")
         # exactly, as integers: a seed of 2**64 is 2**64 - 1 as a float
         if not m["low"] <= int(value) <= m["high"]:
@@ -133,8 +134,11 @@ def _check_field(name: str, value, m) -> None:
         if hi is not None:
             check_range(f"{name}[1]", hi, lo, math.inf)
     elif kind == NAMES:
-        if not isinstance(value, (list, tuple)) or not all(isinstance(v, str) for v in value):
-            raise ConfigError(f"{name} = {value!r} must be a list of names")
+        other = next((v for v in value if not isinstance(v, str)), None) \
+            if isinstance(value, (list, tuple)) else value
+        if other is not None:
+            raise ConfigError(f"{name} = {value!r} must be a list of names; {other!r} is none "
+                              f"(write a name as a string, quoted in YAML: '{other}')")
     else:
         raise TypeError(f"field {name}: unknown kind {kind!r}")
 
@@ -189,7 +193,10 @@ class Settings:
         """Check every field, then the rules between fields (``ConfigError``: the first field
         out of its rule, and the rule): once, when the object is built."""
         for f in dataclasses.fields(self):
-            _check_field(self.field_name(f.name), getattr(self, f.name), _meta(f))
+            value = getattr(self, f.name)
+            _check_field(self.field_name(f.name), value, _meta(f))
+            if _meta(f)["kind"] is int and isinstance(value, float):   # N: 6e2 passes as 600
+                object.__setattr__(self, f.name, int(value))
         self._check()
 
     def _check(self) -> None:
@@ -372,7 +379,7 @@ class DTSettings(Settings):
 
     D: float = setting(help_text="exponent of N(r) ~ r^-D", low=0.0, high=2.0,
                        kind=float, case_level=True)
-    N: int = setting(help_text="number of disks", low=1, kind=int, case_level=True)
+    N: int = setting(help_text="number of disks", low=1, high=MAX_DISKS, kind=int, case_level=True)
     bc: str = setting(help_text="boundary condition", choices=BOUNDARY_CONDITIONS, kind=str,
                       case_level=True)
     phi: float = setting(help_text="target packing fraction", low=0.0, high=1.0, kind=float,
@@ -387,7 +394,7 @@ class DTSettings(Settings):
     phi_policy: str = setting("target", "target: fail if phi is not reached; highest: lower "
                                         "phi in steps of phi_step until every disk is placed",
                               choices=PHI_POLICIES, case_level=True)
-    phi_step: float = setting(0.005, "phi decrement of phi_policy highest", low=0.0)
+    phi_step: float = setting(0.005, "phi decrement of phi_policy highest (>= phi/1e5, 1e-9)", low=0.0)
     triangulation: str = setting("power", "power (weighted Delaunay) or delaunay",
                                  choices=TRIANGULATIONS)
     placement: str = setting("uniform", "where a disk goes in a drawn gap: uniform (a uniform "
@@ -402,9 +409,10 @@ class DTSettings(Settings):
         if (self.ratio is None) == (self.m is None):
             raise ConfigError("give one of ratio (R/a) or m, not both")
         resolve_counts(self.D, self.N, self.m, self.ratio)   # N a multiple of the m needed
-        if self.phi_step >= self.phi:
-            raise ConfigError(f"dt.phi_step = {self.phi_step} is outside the allowed range "
-                              f"(0, phi = {self.phi})")
+        low = max(self.phi / MAX_PHI_STEPS, 1e-9)
+        if not low <= self.phi_step < self.phi:
+            raise ConfigError(f"dt.phi_step = {self.phi_step} is outside the allowed range [{low:.3g}"
+                              f", phi = {self.phi}): at most {MAX_PHI_STEPS} steps, and >= 1e-9")
 
 
 @document

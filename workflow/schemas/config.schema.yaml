@@ -224,6 +224,7 @@ properties:
         N:
           type: integer
           minimum: 1
+          maximum: 10000000
           description: number of disks
         bc:
           enum:
@@ -348,7 +349,7 @@ properties:
               type: number
               exclusiveMinimum: 0.0
               default: 0.005
-              description: phi decrement of phi_policy highest
+              description: phi decrement of phi_policy highest (>= phi/1e5, 1e-9)
             triangulation:
               enum:
               - power
