@@ -202,18 +202,6 @@ class Scene:
         return list(self.listed) if named is None else list(named)
 
 
-def numbers_from_yaml(node, key=None):
-    """PyYAML (YAML 1.1) reads 1e-6, without a dot, as a string: make such values numbers."""
-    if isinstance(node, dict):
-        return {k: numbers_from_yaml(v, k) for k, v in node.items()}
-    if isinstance(node, list):
-        return [numbers_from_yaml(v, key) for v in node]
-    if isinstance(node, str) and key not in ("id", "source") and \
-            re.fullmatch(r"[+-]?\d+[eE][+-]?\d+", node):
-        return float(node)
-    return node
-
-
 def default_results(configfiles) -> str:
     """The results directory of a scene that names none: ``results`` for the repository's
     config.yaml, ``results-<stem>`` for files given with ``--configfile`` (so that a scene
@@ -222,16 +210,41 @@ def default_results(configfiles) -> str:
     return "results-" + "-".join(stems) if stems else "results"
 
 
+#: the characters of a results path: it is written into shell commands and Snakemake
+#: patterns, where a space, a shell metacharacter or a brace would be executed or expanded
+RESULTS_CHARACTERS = r"[A-Za-z0-9._/+-]"
+#: longest name in a results path (NAME_MAX), and longest results path (room under PATH_MAX
+#: for the case ids and file names below it)
+NAME_MAX, RESULTS_MAX = 255, 1024
+
+
 def check_results(results) -> str:
-    """The results directory of a config, normalised: a non-empty path; one outside the
-    project directory (the working directory) only when given as an absolute path, so
-    that ``results: ../x`` cannot write elsewhere by a slip."""
+    """The results directory of a config, normalised: a non-empty path of the characters
+    :data:`RESULTS_CHARACTERS`, not over-long, that is a directory or can be made one;
+    one outside the project directory (the working directory) only when given as an
+    absolute path, so that ``results: ../x`` cannot write elsewhere by a slip."""
     if not isinstance(results, str) or not results.strip():
         raise ConfigError(f"config: results = {results!r} must be a non-empty directory path")
+    bad = sorted(set(re.sub(RESULTS_CHARACTERS, "", results)))
+    if bad:
+        raise ConfigError(f"config: results = {results!r} holds {''.join(bad)!r}: a results "
+                          f"path may hold letters, digits and . _ / + - only (it is written "
+                          f"into shell commands)")
     path = os.path.normpath(results)
+    longest = max(path.split(os.sep), key=len)
+    if len(path) > RESULTS_MAX or len(longest) > NAME_MAX:
+        raise ConfigError(f"config: results = {results[:40]!r}... is too long: at most "
+                          f"{RESULTS_MAX} characters, {NAME_MAX} between two slashes")
     if not os.path.isabs(path) and (path == os.pardir or path.startswith(os.pardir + os.sep)):
         raise ConfigError(f"config: results = {results!r} lies outside the project directory; "
                           f"give it as an absolute path to write there")
+    existing = path
+    while not os.path.lexists(existing):
+        existing = os.path.dirname(existing) or os.curdir
+    if not os.path.isdir(existing):
+        what = "is" if existing == path else f"lies under {existing!r}, which is"
+        raise ConfigError(f"config: results = {results!r} {what} an existing file, not a "
+                          f"directory: give a directory path")
     return path
 
 
@@ -344,26 +357,30 @@ def _read_case(raw, config: dict) -> Case:
     where = f"case {raw.get('id', '?')}"
     keys = _settings(CaseSettings, where, {}, raw)
     where = f"case {keys.id}"
-    if keys.protocol in DT_PROTOCOLS:
-        raw = resolve_n_min(raw, where)
+    # unknown keys first: a typo (a sweep axis `ratoi`) must not read as a missing key
     _unknown(raw, COMMON_KEYS + protocol_keys(keys.protocol), f"{where} (protocol {keys.protocol})")
-    for key in PROTOCOL_RULES[keys.protocol].needs:
+    rule = PROTOCOL_RULES[keys.protocol]
+    out = {"keys": keys}
+    if DTSettings in rule.settings:
+        raw = resolve_n_min(raw, where)
+        if not any(k in raw for k in ("ratio", "m")) or "N" not in raw:
+            raise ConfigError(f"config: {where}: the disk count is missing: give N with ratio "
+                              f"or m, or N_min with ratio (docs/methods.md section 8)")
+        # the disk set before the fit ranges that its R/a converts
+        out["dt"] = _settings(DTSettings, where, _block(raw, "dt", where), raw)
+    for key in rule.needs:
         if raw.get(key) is None:
             raise ConfigError(f"config: {where}: protocol {keys.protocol} needs {key} "
                               f"({CaseSettings._field(key).metadata['help']})")
-    fit = _settings(FitSettings, where, resolve_fit(_block(raw, "fit", where),
-                                                    case_ratio(keys.protocol, raw), where))
-    structure = _settings(StructureSettings, where,
-                          {**_block(config, "structure", "structure"),
-                           **_block(raw, "structure", where)}, raw)
+    out["fit"] = fit = _settings(FitSettings, where, resolve_fit(
+        _block(raw, "fit", where), case_ratio(keys.protocol, raw), where))
+    out["structure"] = structure = _settings(StructureSettings, where,
+                                             {**_block(config, "structure", "structure"),
+                                              **_block(raw, "structure", where)}, raw)
     try:
         fit.check_grid(structure)
     except ConfigError as err:
         raise ConfigError(f"config: {where}: {err}") from None
-    out = {"keys": keys, "fit": fit, "structure": structure}
-    rule = PROTOCOL_RULES[keys.protocol]
-    if DTSettings in rule.settings:
-        out["dt"] = _settings(DTSettings, where, _block(raw, "dt", where), raw)
     if CPParams in rule.settings:
         out["cp"], hints = _cp_settings({**_block(config, "cp", "cp"),
                                          **_block(raw, "cp", where)}, where)
@@ -424,7 +441,7 @@ def read_scene(config: dict, *, default_results: str = "results") -> Scene:
     Parameters
     ----------
     config : dict
-        The parsed config (after :func:`numbers_from_yaml`).
+        The parsed config (after :func:`fracpack.configfile.numbers_from_yaml`).
     default_results : str
         The results directory when the config names none (:func:`default_results`).
 

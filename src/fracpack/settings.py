@@ -48,8 +48,8 @@ PHI_POLICIES = ("target", "highest")
 #: most trials of one case: Snakemake's DAG holds a few jobs per trial (a dry run of one
 #: case took 18 s at 3000 trials and did not finish in 190 s, 1.2 GB, at 30000)
 MAX_TRIALS = 1000
-#: case ids and sweep names: they name paths
-ID_PATTERN = r"[A-Za-z0-9][A-Za-z0-9._-]*"
+#: case ids and sweep names: they name paths (a file name holds an id and a few letters)
+ID_PATTERN = r"[A-Za-z0-9][A-Za-z0-9._-]{0,99}"
 MAX_PHI_STEPS = 100_000   #: most phi values phi_policy highest tries (1e-17 steps never ended)
 #: most points of an S(q) or M(r) grid (the default is 300; the pair counter keeps
 #: 8 * threads * 4 histogram bins per r value)

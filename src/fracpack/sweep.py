@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import copy
 import itertools
+import math
 import re
 from dataclasses import dataclass
 
@@ -29,6 +30,10 @@ from .settings import ID_PATTERN, Settings, document, setting
 
 #: the axis that only names points (ids, tables): not a case key
 LABEL = "label"
+#: most points of one sweep, counted before it is expanded: each point is a case with its
+#: jobs in Snakemake's DAG (1e4 points did not finish a dry run in 400 s; 1e9 was a
+#: MemoryError at 7.6 GB)
+MAX_POINTS = 1000
 #: the keys of a sweep that are mappings (the others: :class:`SweepKeys`)
 BLOCK_KEYS = ("base", "product", "zip", "fewer_trials", "figure")
 FIGURE_KEYS = ("x", "series", "panels")
@@ -251,6 +256,13 @@ def expand(raw: dict) -> tuple[dict, list[tuple[tuple, dict]], list[tuple[tuple,
         raise ConfigError(f"config: {where}: zip lists must have equal lengths, got "
                           f"{ {k: len(v) for k, v in zipped.items()} }")
     axes = tuple(zipped) + tuple(product)
+    sizes = {"zip": len(next(iter(zipped.values())))} if zipped else {}
+    sizes.update((axis, len(v)) for axis, v in product.items())
+    count = math.prod(sizes.values())
+    if count > MAX_POINTS:
+        raise ConfigError(f"config: {where}: {count} points ("
+                          f"{' x '.join(f'{k} {n}' for k, n in sizes.items())}), more than "
+                          f"the {MAX_POINTS} a sweep may have: split it or give fewer values")
     max_n0 = keys.max_N0
     fewer = _fewer_trials(raw.get("fewer_trials"), where)
     if fewer is not None and "trials" in axes:

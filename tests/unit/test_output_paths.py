@@ -14,6 +14,7 @@ import pytest
 from fracpack import stages
 from fracpack.cli import main
 from fracpack.errors import ConfigError, UnsafeOutput
+from fracpack.io import atomic
 from fracpack.io.atomic import check_outputs
 from fracpack.scene import read_scene
 from fracpack.settings import DTSettings
@@ -186,9 +187,20 @@ def _seed(argv, seed):
     return argv
 
 
+def _dead_pid() -> int:
+    """The PID of a process that has ended."""
+    child = subprocess.Popen([sys.executable, "-c", "pass"])
+    child.wait()
+    return child.pid
+
+
 def test_leftover_temporary_files_are_removed_by_the_next_write(tmp_path):
-    leftovers = [".p.h5.k3j_9x2a.h5", ".p.gsd.0abc1234.gsd", ".p.h5.zzzzzzzz.tmp"]
-    kept = [".p.h5.notmine", "p.h5.abcdefgh.h5", ".q.h5.abcdefgh.h5"]   # not temporaries of p
+    host, dead = atomic._host(), _dead_pid()
+    leftovers = [f".p.h5.{dead}@{host}.k3j_9x2a.h5", f".p.gsd.{dead}@{host}.0abc1234.gsd",
+                 f".p.h5.{dead}@{host}.zzzzzzzz.tmp"]
+    # not temporaries of p, or those of a live process (this one)
+    kept = [".p.h5.notmine", f"p.h5.{dead}@{host}.abcdefgh.h5", f".q.h5.{dead}@{host}.abcdefgh.h5",
+            f".p.h5.{os.getpid()}@{host}.abcdefgh.h5"]
     for name in leftovers + kept:
         (tmp_path / name).write_text("partial")
     assert main(DT + ["--out", str(tmp_path / "p.h5")]) == 0
@@ -218,6 +230,33 @@ def test_a_write_killed_midway_leaves_no_output_and_its_temporaries_go_next_time
     assert "p.h5" not in left and "p.gsd" not in left and left      # only temporaries
     assert main(DT + ["--out", str(out)]) == 0
     assert sorted(f.name for f in tmp_path.iterdir()) == ["p.gsd", "p.h5"]
+
+
+SLOW_WRITE = """
+import sys
+from fracpack.io.atomic import output_set
+with output_set([sys.argv[1]]) as (tmp,):
+    open(tmp, "w").write("first scene")
+    print("writing", flush=True)
+    sys.stdin.readline()                # the other scene writes the same output meanwhile
+"""
+
+
+def test_a_live_write_keeps_its_temporary_when_another_writes_the_same_output(tmp_path):
+    """Issue 27.6: two scenes sharing results:, the second's clean-up deleted the first's
+    live temporary file (both failed). Only temporaries of dead processes are removed."""
+    out = tmp_path / "p.h5"
+    first = subprocess.Popen([sys.executable, "-c", SLOW_WRITE, str(out)], text=True,
+                             stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE)
+    assert first.stdout.readline() == "writing\n"
+    live = [f.name for f in tmp_path.iterdir()]
+    assert main(DT + ["--out", str(out), "--no-gsd"]) == 0     # the second scene's write
+    assert set(live) <= {f.name for f in tmp_path.iterdir()}   # its temporary is still there
+    _, err = first.communicate("\n", timeout=60)
+    assert first.returncode == 0, err
+    assert out.read_text() == "first scene"        # the later rename wins, whole
+    assert sorted(f.name for f in tmp_path.iterdir()) == ["p.h5"]
 
 
 def test_check_outputs_allows_a_new_file_in_a_new_directory(tmp_path):

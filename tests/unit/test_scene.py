@@ -7,9 +7,9 @@ import jsonschema
 import pytest
 import yaml
 
+from fracpack.configfile import numbers_from_yaml
 from fracpack.errors import ConfigError
-from fracpack.scene import (PROTOCOL_RULES, PROTOCOLS, config_schema, default_results,
-                            numbers_from_yaml, read_scene)
+from fracpack.scene import PROTOCOL_RULES, PROTOCOLS, config_schema, default_results, read_scene
 
 REPO = Path(__file__).resolve().parents[2]
 FIT = {"q": [5.0, 30.0], "r": [0.05, 0.5]}

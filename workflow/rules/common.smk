@@ -7,16 +7,26 @@ import shlex
 
 from snakemake.utils import validate
 
+from fracpack import configfile as fconfig
 from fracpack import scene as fscene
 from fracpack import sweep as fsweep
 from fracpack.packing import STORED_PROTOCOL
 
-config.update(fscene.numbers_from_yaml(config))
+# each config file again, strictly (a key given twice, an alias bomb), then the whole config
+for _path in workflow.configfiles:
+    fconfig.check_config_file(_path)
+config.update(fconfig.numbers_from_yaml(config))
 SCENE = fscene.read_scene(
     config, default_results=fscene.default_results(workflow.overwrite_configfiles))
 validate(config, "../schemas/config.schema.yaml", set_default=False)
+fconfig.check_results_owner(SCENE.results, workflow.configfiles)
 
 RESULTS = SCENE.results
+
+
+onstart:
+    fconfig.claim_results(RESULTS, workflow.configfiles)
+
 CASES = SCENE.cases
 LOGS = f"{RESULTS}/logs"
 # wall and CPU seconds and peak memory of each heavy job (Snakemake's benchmark TSV): what
@@ -113,7 +123,7 @@ def packing_figure_inputs(wildcards):
 
 
 def packing_figure_pores(wildcards, input):
-    return f"--pores {input.pores}" if "pores" in input.keys() else ""
+    return shlex.join(["--pores", input.pores]) if "pores" in input.keys() else ""
 
 
 def case_curves():
@@ -170,7 +180,7 @@ def erosion_options(wildcards):
     erosion = SCENE.erosion.to_argv(prefix="erosion-")
     pores = SCENE.pores
     return (f"{erosion} --neighbourhood {pores.neighbourhood} --count {pores.count} "
-            f"--case {erosion_case()}")
+            f"--case {shlex.quote(erosion_case())}")
 
 
 def pore_trial_paths(case_id, name):

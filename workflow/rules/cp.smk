@@ -24,8 +24,8 @@ rule cp_start:
         mem_mb=4000,
         runtime=60,
     shell:
-        "fracpack pack dt {params.options} --out {output.start} --no-gsd --no-progress "
-        "> {log} 2>&1"
+        "fracpack pack dt {params.options} --out {output.start:q} --no-gsd --no-progress "
+        "> {log:q} 2>&1"
 
 
 rule cp_packing:
@@ -51,6 +51,6 @@ rule cp_packing:
         mem_mb=cp_mem_mb,
         runtime=cp_runtime,
     shell:
-        "fracpack pack cp --from {input.start} --out {output.packing} --gsd {output.gsd} "
-        "--workdir {params.workdir} {params.options} --no-progress "
-        "> {log} 2>&1"
+        "fracpack pack cp --from {input.start:q} --out {output.packing:q} --gsd {output.gsd:q} "
+        "--workdir {params.workdir:q} {params.options} --no-progress "
+        "> {log:q} 2>&1"

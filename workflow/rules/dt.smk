@@ -22,8 +22,8 @@ rule dt_packing:
         mem_mb=4000,
         runtime=60,
     shell:
-        "fracpack pack dt {params.options} --out {output.packing} --gsd {output.gsd} "
-        "--no-progress > {log} 2>&1"
+        "fracpack pack dt {params.options} --out {output.packing:q} --gsd {output.gsd:q} "
+        "--no-progress > {log:q} 2>&1"
 
 
 rule trim_packing:
@@ -46,5 +46,5 @@ rule trim_packing:
         mem_mb=2000,
         runtime=10,
     shell:
-        "fracpack trim {input} {params.options} --out {output.packing} --gsd {output.gsd} "
-        "--no-progress > {log} 2>&1"
+        "fracpack trim {input:q} {params.options} --out {output.packing:q} --gsd {output.gsd:q} "
+        "--no-progress > {log:q} 2>&1"

@@ -20,5 +20,5 @@ rule gap_packing:
         mem_mb=2000,
         runtime=10,
     shell:
-        "fracpack pack gap {params.options} --out {output.packing} --gsd {output.gsd} "
-        "--no-progress > {log} 2>&1"
+        "fracpack pack gap {params.options} --out {output.packing:q} --gsd {output.gsd:q} "
+        "--no-progress > {log:q} 2>&1"

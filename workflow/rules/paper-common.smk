@@ -48,7 +48,7 @@ def paper_options(name, input):
         words += ["--trim", str(CASES[trims[0]].trim.trim)]
     if name == "algor":
         words += SCENE.erosion.to_argv(prefix="erosion-").split()
-    return " ".join(words)
+    return shlex.join(words)
 
 
 def paper_targets():

@@ -25,11 +25,11 @@ rule reproduction:
         runtime=5,
     params:
         stem=table_stem,
-        pores=lambda wildcards, input: f"--pores {input.pores}" if input.pores else "",
+        pores=lambda wildcards, input: shlex.join(["--pores", *input.pores]) if input.pores else "",
         study=lambda wildcards, input: os.path.dirname(input.study[0]),
     shell:
-        "fracpack reproduction --study {params.study} --exponents {input.exponents} "
-        "{params.pores} --out {params.stem} --no-progress > {log} 2>&1"
+        "fracpack reproduction --study {params.study:q} --exponents {input.exponents:q} "
+        "{params.pores} --out {params.stem:q} --no-progress > {log:q} 2>&1"
 
 
 rule study_tables:
@@ -53,11 +53,12 @@ rule study_tables:
         runtime=5,
     params:
         stem=table_stem,
-        pores=lambda wildcards, input: (f"--pores {input.pores} --out-pores "
-                                        f"{RESULTS}/tables/study-table2" if input.pores else ""),
+        pores=lambda wildcards, input: shlex.join(["--pores", *input.pores, "--out-pores",
+                                                   f"{RESULTS}/tables/study-table2"])
+        if input.pores else "",
     shell:
-        "fracpack study-tables --exponents {input.exponents} {params.pores} "
-        "--out {params.stem} --no-progress > {log} 2>&1"
+        "fracpack study-tables --exponents {input.exponents:q} {params.pores} "
+        "--out {params.stem:q} --no-progress > {log:q} 2>&1"
 
 
 # one rule per figure, so that each report entry has its own generated caption (a report
@@ -88,6 +89,6 @@ for _name in frep.PAPER_FIGURES:
             study=lambda wildcards, input: os.path.dirname(input.study[0]),
             name=_name,
         shell:
-            "fracpack plot-paper {params.name} --study {params.study} {params.options} "
-            "--caption {output.caption} --out {output.png} --out {output.pdf} --no-progress "
-            "> {log} 2>&1"
+            "fracpack plot-paper {params.name:q} --study {params.study:q} {params.options} "
+            "--caption {output.caption:q} --out {output.png:q} --out {output.pdf:q} --no-progress "
+            "> {log:q} 2>&1"

@@ -26,8 +26,8 @@ rule pores:
         mem_mb=pores_mem_mb,
         runtime=30,
     shell:
-        "fracpack pores {input} {params.options} --threads {threads} --out {output} "
-        "--no-progress > {log} 2>&1"
+        "fracpack pores {input:q} {params.options} --threads {threads} --out {output:q} "
+        "--no-progress > {log:q} 2>&1"
 
 
 rule pores_summary:
@@ -46,8 +46,8 @@ rule pores_summary:
         mem_mb=2000,
         runtime=10,
     shell:
-        "fracpack pores-summary {input.pores} --packings {input.packings} --out {output} "
-        "--case {wildcards.case} --no-progress > {log} 2>&1"
+        "fracpack pores-summary {input.pores:q} --packings {input.packings:q} --out {output:q} "
+        "--case {wildcards.case:q} --no-progress > {log:q} 2>&1"
 
 
 rule pores_table:
@@ -70,8 +70,8 @@ rule pores_table:
     params:
         stem=table_stem,
     shell:
-        "fracpack pores-table {input.summaries} --alpha {input.alpha} --out {params.stem} "
-        "--no-progress > {log} 2>&1"
+        "fracpack pores-table {input.summaries:q} --alpha {input.alpha:q} --out {params.stem:q} "
+        "--no-progress > {log:q} 2>&1"
 
 
 rule pores_figures:
@@ -97,7 +97,7 @@ rule pores_figures:
         mem_mb=erosion_mem_mb,
         runtime=10,
     shell:
-        "(fracpack plot pores {input.summaries} --out {output.distributions[0]} "
-        "--out {output.distributions[1]} --no-progress && "
-        "fracpack plot erosion {input.packing} {params.options} --out {output.erosion[0]} "
-        "--out {output.erosion[1]} --no-progress) > {log} 2>&1"
+        "(fracpack plot pores {input.summaries:q} --out {output.distributions[0]:q} "
+        "--out {output.distributions[1]:q} --no-progress && "
+        "fracpack plot erosion {input.packing:q} {params.options} --out {output.erosion[0]:q} "
+        "--out {output.erosion[1]:q} --no-progress) > {log:q} 2>&1"

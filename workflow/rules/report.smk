@@ -23,7 +23,7 @@ rule exponents_table:
     params:
         stem=table_stem,
     shell:
-        "fracpack table {input} --out {params.stem} --no-progress > {log} 2>&1"
+        "fracpack table {input:q} --out {params.stem:q} --no-progress > {log:q} 2>&1"
 
 
 rule structure_figure:
@@ -45,8 +45,8 @@ rule structure_figure:
         mem_mb=2000,
         runtime=10,
     shell:
-        "fracpack plot curves {input} --kind {wildcards.kind} --out {output.png} "
-        "--out {output.pdf} --no-progress > {log} 2>&1"
+        "fracpack plot curves {input:q} --kind {wildcards.kind:q} --out {output.png:q} "
+        "--out {output.pdf:q} --no-progress > {log:q} 2>&1"
 
 
 rule packing_figure:
@@ -69,5 +69,5 @@ rule packing_figure:
         mem_mb=4000,
         runtime=10,
     shell:
-        "fracpack plot packing {input.packing} {params.pores} --case {wildcards.case} "
-        "--out {output.png} --out {output.pdf} --no-progress > {log} 2>&1"
+        "fracpack plot packing {input.packing:q} {params.pores} --case {wildcards.case:q} "
+        "--out {output.png:q} --out {output.pdf:q} --no-progress > {log:q} 2>&1"

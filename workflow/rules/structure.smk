@@ -25,8 +25,8 @@ rule structure_trial:
         mem_mb=4000,
         runtime=30,
     shell:
-        "fracpack structure {input} --out {output} {params.options} --threads {threads} "
-        "--no-progress > {log} 2>&1"
+        "fracpack structure {input:q} --out {output:q} {params.options} --threads {threads} "
+        "--no-progress > {log:q} 2>&1"
 
 
 rule structure_case:
@@ -47,5 +47,5 @@ rule structure_case:
         mem_mb=1000,
         runtime=5,
     shell:
-        "fracpack average {input} --out {output} --case {wildcards.case} {params.options} "
-        "--no-progress > {log} 2>&1"
+        "fracpack average {input:q} --out {output:q} --case {wildcards.case:q} {params.options} "
+        "--no-progress > {log:q} 2>&1"

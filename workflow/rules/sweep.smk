@@ -26,8 +26,8 @@ rule sweep_table:
         mem_mb=2000,
         runtime=10,
     shell:
-        "fracpack sweep-table {input.curves} {params.options} --out {params.stem} "
-        "--no-progress > {log} 2>&1"
+        "fracpack sweep-table {input.curves:q} {params.options} --out {params.stem:q} "
+        "--no-progress > {log:q} 2>&1"
 
 
 rule sweep_figure:
@@ -51,5 +51,5 @@ rule sweep_figure:
         mem_mb=2000,
         runtime=10,
     shell:
-        "fracpack plot sweep {input} {params.options} --out {output.png} --out {output.pdf} "
-        "--no-progress > {log} 2>&1"
+        "fracpack plot sweep {input:q} {params.options} --out {output.png:q} --out {output.pdf:q} "
+        "--no-progress > {log:q} 2>&1"

@@ -4,7 +4,7 @@ Output paths are checked before any work (:func:`check_outputs`). The outputs of
 command are written as a set (:func:`output_set`): temporary names in the target
 directories first, then the renames, so an interrupted or failed run never leaves a
 half-written result, and leftover temporary files of a killed run are removed by the
-next write (:func:`remove_leftovers`).
+next write (:func:`remove_leftovers`), never those of a live process.
 """
 
 from __future__ import annotations
@@ -13,8 +13,10 @@ import contextlib
 import logging
 import os
 import re
+import socket
 import stat
 import tempfile
+import time
 from pathlib import Path
 
 from ..errors import UnsafeOutput
@@ -28,31 +30,63 @@ def _umask() -> int:
     return mask
 
 
-#: a temporary file of :func:`output_set` beside ``name``: ``.{name}.{8 random}{suffix}``
-#: (mkstemp's alphabet); older fracpack versions used the same names
-_TEMP_NAME = r"\.{name}\.[a-z0-9_]{{8}}(\.[A-Za-z0-9]+)?"
+#: a temporary file of :func:`output_set` beside ``name``:
+#: ``.{name}.{pid}@{host}.{8 random}{suffix}`` (mkstemp's alphabet): the process that
+#: writes it and its host, so that a clean-up removes only what no live process owns
+_TEMP_NAME = r"\.{name}\.(?P<pid>\d+)@(?P<host>[A-Za-z0-9-]+)\.[a-z0-9_]{{8}}(\.[A-Za-z0-9]+)?"
+#: age after which a temporary of another host (a shared file system) counts as left over:
+#: a write of one output set takes seconds, and that host's process cannot be asked
+FOREIGN_AGE_S = 24 * 3600
+
+
+def _host() -> str:
+    return re.sub(r"[^A-Za-z0-9-]", "-", socket.gethostname().split(".")[0])[:63] or "host"
 
 
 def _temp_pattern(path: Path) -> re.Pattern:
     return re.compile(_TEMP_NAME.format(name=re.escape(path.name)))
 
 
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OverflowError):   # another user's process; a huge number
+        return True
+    return True
+
+
+def _owned(match: re.Match, entry: os.DirEntry) -> bool:
+    """Whether a temporary may still be written: its process lives (this host), or it is
+    younger than :data:`FOREIGN_AGE_S` (another host)."""
+    if match["host"] == _host():
+        return _alive(int(match["pid"]))
+    try:
+        return time.time() - entry.stat(follow_symlinks=False).st_mtime < FOREIGN_AGE_S
+    except FileNotFoundError:
+        return True
+
+
 def remove_leftovers(path) -> list[Path]:
     """Remove the temporary files an interrupted write of ``path`` left beside it.
 
-    Run before each new write of ``path``: such a file only ever belongs to a write of
-    the same output, and two commands writing one output at the same time are not
-    supported (the workflow never runs them). Returns the removed paths.
+    Run before each new write of ``path``. A temporary whose process still runs (two
+    scenes sharing a results directory, two commands writing one output) is left alone:
+    only those of dead processes (or another host's, a day old) go. Returns the removed
+    paths.
     """
     path = Path(path)
     pattern = _temp_pattern(path)
     removed = []
     with contextlib.suppress(FileNotFoundError, NotADirectoryError):
         for entry in os.scandir(path.parent):
-            if pattern.fullmatch(entry.name) and entry.is_file(follow_symlinks=False):
-                os.unlink(entry.path)
-                removed.append(Path(entry.path))
-                log.info("removed %s, left by an interrupted write of %s", entry.path, path)
+            match = pattern.fullmatch(entry.name)
+            if match and entry.is_file(follow_symlinks=False) and not _owned(match, entry):
+                with contextlib.suppress(FileNotFoundError):   # another clean-up was first
+                    os.unlink(entry.path)
+                    removed.append(Path(entry.path))
+                    log.info("removed %s, left by an interrupted write of %s", entry.path, path)
     return removed
 
 
@@ -73,8 +107,8 @@ def output_set(paths):
         for path in paths:
             path.parent.mkdir(parents=True, exist_ok=True)
             remove_leftovers(path)
-            fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix or ".tmp",
-                                       dir=path.parent)
+            fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.{os.getpid()}@{_host()}.",
+                                       suffix=path.suffix or ".tmp", dir=path.parent)
             os.close(fd)
             tmps.append(Path(tmp))
         yield tmps
