@@ -113,3 +113,166 @@ def test_a_numeric_case_id_in_packing_figures_says_to_quote_it():
     text = _refused({"cases": [dict(DT, id="100")], "report": {"packing_figures": [100]}},
                     "report.packing_figures", "quoted")
     assert "'100'" in text
+
+
+# ---- 27.1, 27.15, 26: results: and ids that a path should not hold
+
+
+@pytest.mark.parametrize("results,bad", [("/tmp/out space/r", "' '"), ("res{case}", "'{}'"),
+                                         ("r;rm -rf x", "' ;'"), ("r$(id)", "'$()'"),
+                                         ("a`b`", "'`'"), ("r>x", "'>'")])
+def test_results_with_shell_or_pattern_characters_is_refused(results, bad):
+    """`results: /x/out space/r` passed -n and the job's `> {log}` truncated /x/out."""
+    _refused({"results": results, "cases": [DT]}, "config: results = ", f"holds {bad}",
+             "letters, digits")
+
+
+def test_results_that_is_or_lies_under_a_file_is_refused(tmp_path):
+    """An existing file as results: was a NotADirectoryError traceback from Snakemake."""
+    (tmp_path / "f").write_text("a user's file")
+    for results in (tmp_path / "f", tmp_path / "f" / "r"):
+        _refused({"results": str(results), "cases": [DT]}, "an existing file, not a directory")
+    assert (tmp_path / "f").read_text() == "a user's file"
+
+
+def test_over_long_ids_and_results_names_are_refused():
+    """A 300-character id was `File name too long` at run time."""
+    _refused({"cases": [dict(DT, id="a" * 300)]}, "id = ", "must match")
+    read_scene({"cases": [dict(DT, id="a" * 100)]})
+    _refused({"results": "r/" + "x" * 300, "cases": [DT]}, "too long", "255")
+
+
+# ---- 27.9: sweeps counted before they are expanded
+
+
+def _sweep(**axes):
+    base = {"protocol": "dt", "D": 1.5, "bc": "zero", "phi": 0.8, "m": 1, "fit": FIT}
+    return {"sweeps": [{"name": "big", "base": base, "product": axes}]}
+
+
+def test_a_sweep_over_too_many_points_is_refused_naming_it_and_the_count():
+    """1e4 points did not finish `snakemake -n` in 400 s; 1e9 was a MemoryError at 7.6 GB.
+    Here 10^9 points: refused without expanding (expanding would not end in a test)."""
+    axes = {"N": list(range(100, 1100, 100)), "seed": list(range(10)), "phi": [0.1 * k for k in
+            range(1, 11)], **{f"dt.{k}": list(range(1, 11)) for k in ("max_failures",)},
+            "trials": list(range(1, 11)), "sigma_r": [0.1 * k for k in range(1, 11)],
+            "structure.nq": list(range(10, 110, 10)), "structure.nr": list(range(10, 110, 10)),
+            "structure.max_vectors": list(range(1, 11))}
+    text = _refused(_sweep(**axes), "sweep big", "1000000000 points", "more than the 1000")
+    assert "N 10" in text
+
+
+def test_a_sweep_at_the_bound_expands():
+    scene = read_scene(_sweep(N=list(range(100, 1100, 100)), seed=list(range(100))))
+    assert len(scene.sweeps["big"].points) == 1000
+
+
+# ---- 26: a typo in a sweep axis, a sweep without N
+
+
+def test_a_misspelt_sweep_axis_is_an_unknown_key():
+    """`ratoi` with N_min in the base was reported as "N_min needs ratio"."""
+    base = {"protocol": "dt", "D": 1.4, "N_min": 50, "bc": "zero", "phi": 0.8,
+            "fit": {"q_frac": [0.2, 0.6], "r_frac": [0.2, 0.6]}}
+    text = _refused({"sweeps": [{"name": "dt", "base": base, "product": {"ratoi": [50]}}]},
+                    "unknown keys ['ratoi']")
+    assert "N_min" not in text.split("allowed")[0]
+
+
+def test_a_sweep_without_N_is_told_about_N():
+    """Was refused with a message about fit.q_frac."""
+    base = {"protocol": "dt", "D": 1.4, "ratio": 10, "bc": "zero", "phi": 0.8,
+            "fit": {"q_frac": [0.2, 0.6], "r_frac": [0.2, 0.6]}}
+    text = _refused({"sweeps": [{"name": "s", "base": base, "product": {"D": [1.2, 1.4]}}]},
+                    "disk count is missing", "give N with ratio or m, or N_min with ratio")
+    assert "q_frac" not in text
+
+
+# ---- 27.10: the config files read strictly
+
+
+def test_a_key_given_twice_is_refused_naming_both_lines(tmp_path):
+    from fracpack.configfile import check_config_file
+
+    path = tmp_path / "c.yaml"
+    path.write_text("cases:\n  - {id: z, phi: 0.8, phi: 0.7}\n")
+    with pytest.raises(ConfigError, match=r"key 'phi' is given twice \(lines 2 and 2\)"):
+        check_config_file(path)
+    path.write_text("cases: []\nresults: r\ncases: []\n")
+    with pytest.raises(ConfigError, match=r"key 'cases' is given twice \(lines 1 and 3\)"):
+        check_config_file(path)
+    path.write_text("base: &b {x: 1, y: 2}\nother: {<<: *b, x: 3}\n")   # a merge overrides
+    assert check_config_file(path) == {"base": {"x": 1, "y": 2}, "other": {"x": 3, "y": 2}}
+
+
+def _alias_bomb(depth: int) -> str:
+    lines = ['a0: &a0 ["x", "x", "x", "x", "x", "x", "x", "x", "x", "x"]']
+    lines += [f"a{i}: &a{i} [" + ", ".join([f"*a{i - 1}"] * 10) + "]" for i in range(1, depth)]
+    return "\n".join(lines) + f"\ncases: [*a{depth - 1}]\n"
+
+
+def test_an_alias_bomb_is_refused_before_it_is_expanded(tmp_path):
+    """10^9 values: fracpack's own number parsing expanded it before read_scene refused it."""
+    import yaml
+
+    from fracpack.configfile import check_config_file, numbers_from_yaml
+
+    path = tmp_path / "bomb.yaml"
+    path.write_text(_alias_bomb(9))
+    with pytest.raises(ConfigError, match="expands to more than 100000 values"):
+        check_config_file(path)
+    with pytest.raises(ConfigError, match="more than 100000 values"):
+        numbers_from_yaml(yaml.safe_load(path.read_text()))     # what Snakemake loaded
+    path.write_text(_alias_bomb(3))                             # 1000 values: not a bomb
+    assert len(check_config_file(path)["cases"][0][0]) == 10
+
+
+def test_the_shipped_configs_read_strictly_as_they_read_loosely():
+    import glob
+
+    import yaml
+
+    from fracpack.configfile import check_config_file
+
+    for path in ["config.yaml", *glob.glob("configs/*.yaml")]:
+        assert check_config_file(path) == yaml.safe_load(open(path)), path
+
+
+# ---- 26: a results directory belongs to one scene
+
+
+def test_another_scenes_results_directory_is_refused(tmp_path, monkeypatch):
+    from fracpack.configfile import check_results_owner, claim_results
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "config.yaml").write_text("{}")
+    mine, other = tmp_path / "mine.yaml", tmp_path / "other.yaml"
+    with pytest.raises(ConfigError, match="is the default scene's directory"):
+        check_results_owner("results", [mine])
+    check_results_owner("results", ["config.yaml"])           # the default scene's own
+    claim_results("shared", [other])
+    check_results_owner("shared", [other])                     # a rerun of that scene
+    with pytest.raises(ConfigError, match="results directory of the scene of .*other.yaml"):
+        check_results_owner("shared", [mine])
+
+
+# ---- 27.1: every path a rule gives a shell is quoted
+
+
+def test_every_path_in_a_rule_shell_command_is_quoted():
+    """No rule quoted {input}, {output}, {log}: a space or a shell metacharacter in a path
+    was executed. Option strings ({params.options}, built by to_argv/shlex) are quoted
+    where they are made."""
+    import re
+    from pathlib import Path
+
+    repo = Path(__file__).resolve().parents[2]
+    placeholders = []
+    for path in [repo / "Snakefile", *sorted((repo / "workflow/rules").glob("*.smk"))]:
+        text = path.read_text()
+        for block in re.findall(r"shell:\n((?:\s+(?:f?\"[^\n]*\"|'[^\n]*')\n)+)", text):
+            placeholders += [(path.name, p) for p in re.findall(r"\{([^{}]+)\}", block)]
+    assert len(placeholders) > 50
+    bare = [(name, p) for name, p in placeholders if not p.endswith(":q")
+            and p not in ("threads", "params.options", "params.pores")]
+    assert bare == []
