@@ -10,11 +10,12 @@ from __future__ import annotations
 
 import argparse
 import logging
+import os
 import sys
 from pathlib import Path
 
 from . import __version__, stages
-from .errors import ConfigError
+from .errors import ConfigError, WriteFailed
 from .io.atomic import check_outputs
 from .settings import (DTSettings, ErosionSettings, FitSettings, GapSettings, PoreSettings,
                        StructureSettings, TrimSettings)
@@ -30,12 +31,22 @@ class _Parser(argparse.ArgumentParser):
         super().__init__(*args, **kwargs)
 
 
+class _LogFile(logging.FileHandler):
+    """The --log file; a record it cannot write (a full disk) fails the command at its end
+    instead of leaving an empty log behind an exit status 0."""
+
+    failure: OSError | None = None
+
+    def handleError(self, record) -> None:
+        self.failure = self.failure or sys.exc_info()[1]
+
+
 def setup_logging(logfile: str | None, verbose: bool) -> None:
     """Log to stderr and, if ``logfile`` is given, to that file."""
     handlers: list[logging.Handler] = [logging.StreamHandler(sys.stderr)]
     if logfile:
         Path(logfile).parent.mkdir(parents=True, exist_ok=True)
-        handlers.append(logging.FileHandler(logfile, mode="w"))
+        handlers.append(_LogFile(logfile, mode="w"))
     logging.basicConfig(level=logging.DEBUG if verbose else logging.INFO, handlers=handlers,
                         format="%(asctime)s %(name)s %(levelname)s %(message)s", force=True)
     logging.getLogger("gsd").setLevel(logging.WARNING)
@@ -454,14 +465,31 @@ def _check_log(args) -> None:
 
 
 def main(argv=None) -> int:
+    from . import ENVIRONMENT_ERROR
+
     parser = build_parser()
+    if ENVIRONMENT_ERROR:
+        parser.exit(2, f"fracpack: error: {ENVIRONMENT_ERROR}\n")
     args = parser.parse_args(argv)
     try:
         _check_log(args)
         setup_logging(getattr(args, "log", None), getattr(args, "verbose", False))
-        return args.func(args)
+        status = args.func(args)
     except ConfigError as err:
         parser.exit(2, f"fracpack: error: {err}\n")
+    except WriteFailed as err:
+        # h5py's objects of a file whose close failed crash the interpreter's exit (SIGSEGV,
+        # a full disk): end here, the message and the log written
+        sys.stderr.write(f"fracpack: error: {err}\n")
+        logging.shutdown()
+        os._exit(1)
+    except OSError as err:      # a read-only or missing directory, a full disk elsewhere
+        parser.exit(1, f"fracpack: error: {err}\n")
+    failed = [h for h in logging.getLogger().handlers if getattr(h, "failure", None)]
+    if failed:
+        parser.exit(1, f"fracpack: error: the log {failed[0].baseFilename} could not be "
+                       f"written: {failed[0].failure}\n")
+    return status
 
 
 if __name__ == "__main__":

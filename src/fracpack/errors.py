@@ -34,6 +34,11 @@ class InvalidFile(ConfigError):
                          f"{kind} {path} {problem}")
 
 
+class WriteFailed(OSError):
+    """Outputs that could not be written (a full disk, a file-size limit, a read-only file
+    system): none of them was renamed into place."""
+
+
 class PackingFailed(RuntimeError):
     """The target packing fraction is not reachable: not every disk found a place."""
 

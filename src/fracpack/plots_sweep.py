@@ -49,13 +49,14 @@ def _numbers(frame, column):
 
 
 @styled
-def plot_sweep(table_csv, outs, *, x: str, series=(), panels=()) -> None:
+def plot_sweep(frame, outs, *, x: str, series=(), panels=()) -> None:
     """Draw a sweep table's exponents against its axis ``x``.
 
     Parameters
     ----------
-    table_csv : path
-        A sweep table (:func:`fracpack.tables.write_sweep`), columns ``set_<axis>``.
+    frame : pandas.DataFrame
+        A sweep table (:func:`fracpack.tables.write_sweep`), columns ``set_<axis>`` (the
+        series and panel ones as strings), read by :func:`fracpack.stages.figure_sweep`.
     outs : list of path
         Output files (PNG, PDF).
     x : str
@@ -63,10 +64,7 @@ def plot_sweep(table_csv, outs, *, x: str, series=(), panels=()) -> None:
     series, panels : sequence of str
         Axes whose values make the marker series and the panel columns.
     """
-    import pandas as pd
-
     plt = pyplot()
-    frame = pd.read_csv(table_csv, dtype={f"set_{a}": str for a in (*series, *panels)})
     frame = frame[frame["case"].notna()]
     categories = None          # a non-numeric x axis (labels, sources): one tick per value
     if frame[f"set_{x}"].map(lambda v: _is_number(v)).all():

@@ -517,6 +517,8 @@ def figure_packing(packing_path, outs, *, window=None, pores_path=None, case=Non
     from .disks import check_range
 
     if window:
+        for name, value in zip(("window x0", "window y0"), window[:2]):
+            check_range(name, value, 0.0, 1.0, low_open=False, high_open=False)
         check_range("window side", window[2], 0.0, 1.0, high_open=False)
     check_outputs({"packing": packing_path, "--pores": pores_path}, {"--out": list(outs)})
     packing = layouts.read_packing(packing_path)
@@ -572,8 +574,13 @@ def figure_erosion(packing_path, outs, erosion: ErosionSettings, *,
 
 def figure_sweep(table_csv, outs, *, x: str, series=(), panels=()) -> None:
     """The sweep figure from its table (:func:`fracpack.plots_sweep.plot_sweep`)."""
-    from .plots_sweep import plot_sweep
+    from .plots_sweep import ROWS, plot_sweep
+    from .tables import read_csv
 
     check_outputs({"table": table_csv}, {"--out": list(outs)})
-    plot_sweep(_existing(table_csv, "sweep table"), outs, x=x, series=series, panels=panels)
+    axes = [f"set_{a}" for a in (x, *series, *panels)]
+    frame = read_csv(_existing(table_csv, "sweep table"), "sweep table",
+                     ["sweep", "case", "D", *axes, *(c + e for c, _ in ROWS for e in ("", "_err"))],
+                     dtype={a: str for a in axes[1:]})
+    plot_sweep(frame, outs, x=x, series=series, panels=panels)
     log.info("wrote %s", ", ".join(map(str, outs)))

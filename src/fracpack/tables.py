@@ -289,27 +289,42 @@ def write_exponents(rows, csv_path, md_path, tex_path) -> None:
     write_table(rows, EXPONENTS, csv_path, md_path, tex_path)
 
 
-def read_alpha(path) -> dict:
-    """Case id -> (alpha, alpha_err) from Table I's CSV; {} when the file is absent.
+def read_csv(path, what: str, columns, **kwargs):
+    """A table's CSV as a pandas DataFrame holding ``columns``; ``kwargs`` go to
+    ``pandas.read_csv``.
 
-    Accepts a CSV with a ``case`` (or ``id``) column and an ``alpha`` column
-    (and optionally ``alpha_err``).
+    Raises
+    ------
+    InvalidFile
+        Naming the file, ``what`` it should be, and what is wrong (unreadable, a missing
+        column).
     """
     import pandas as pd
 
-    path = Path(path)
-    if not path.is_file():
-        return {}
     try:
-        df = pd.read_csv(path)
-        key = "case" if "case" in df.columns else "id" if "id" in df.columns else None
-        if key is None or "alpha" not in df.columns:
-            return {}
-        err = df["alpha_err"] if "alpha_err" in df.columns else [float("nan")] * len(df)
+        frame = pd.read_csv(path, **kwargs)
+    except (ValueError, UnicodeDecodeError, pd.errors.ParserError) as err:  # EmptyData too
+        raise InvalidFile(path, None, "", f"is not a readable {what} CSV: {err}") from None
+    missing = [c for c in columns if c not in frame.columns]
+    if missing:
+        raise InvalidFile(path, None, "", f"is not a {what} CSV: it has no column "
+                                          f"{', '.join(missing)}")
+    return frame
+
+
+def read_alpha(path) -> dict:
+    """Case id -> (alpha, alpha_err) from Table I's CSV (:func:`read_csv`): its ``case`` (or
+    ``id``) and ``alpha`` columns, and ``alpha_err`` where it has one."""
+    df = read_csv(path, "Table I", ("alpha",))
+    key = "case" if "case" in df.columns else "id"
+    if key not in df.columns:
+        raise InvalidFile(path, None, "", "is not a Table I CSV: it has no column case")
+    err = df["alpha_err"] if "alpha_err" in df.columns else [float("nan")] * len(df)
+    try:
         return {str(c): (float(a), float(e)) for c, a, e in zip(df[key], df["alpha"], err)}
-    except (ValueError, UnicodeDecodeError, pd.errors.ParserError) as err:
-        raise InvalidFile(path, None, "", f"is not a readable Table I CSV (a case and an alpha "
-                                          f"column of numbers): {err}") from None
+    except (TypeError, ValueError) as exc:
+        raise InvalidFile(path, None, "", f"is not a readable Table I CSV: alpha is no number "
+                                          f"({exc})") from None
 
 
 # ----------------------------------------------------------------------------

@@ -156,15 +156,16 @@ def test_figure_and_table_outputs_must_differ(zero, tmp_path, capsys):
     assert "same file as the output --out" in err
 
 
-def test_a_gsd_that_cannot_be_written_leaves_neither_file(tmp_path, monkeypatch):
+def test_a_gsd_that_cannot_be_written_leaves_neither_file(tmp_path, monkeypatch, capsys):
     import gsd.hoomd
 
     def broken(*args, **kwargs):
         raise OSError("no space left on device")
 
     monkeypatch.setattr(gsd.hoomd, "open", broken)
-    with pytest.raises(OSError, match="no space"):
+    with pytest.raises(SystemExit) as exc:          # a sentence and exit 1, no traceback
         main(DT + ["--out", str(tmp_path / "p.h5")])
+    assert exc.value.code == 1 and "no space left on device" in capsys.readouterr().err
     assert list(tmp_path.iterdir()) == []            # no .h5, no temporary files
 
 
@@ -175,7 +176,7 @@ def test_a_rewrite_that_fails_keeps_the_old_pair(tmp_path, monkeypatch):
     import gsd.hoomd
 
     monkeypatch.setattr(gsd.hoomd, "open", lambda *a, **k: (_ for _ in ()).throw(OSError("io")))
-    with pytest.raises(OSError):
+    with pytest.raises(SystemExit):
         main(_seed(DT, "4") + ["--out", str(out)])
     assert (sha(out), sha(tmp_path / "p.gsd")) == before
     assert sorted(f.name for f in tmp_path.iterdir()) == ["p.gsd", "p.h5"]

@@ -17,6 +17,11 @@ PACK_DT = ["pack", "dt", "--D", "1.5", "--N", "600", "--m", "1", "--bc", "zero",
            "--no-progress"]
 
 
+def _pack_dt(N, D="1.5"):
+    """`fracpack pack dt` of N disks (m = 1) at exponent D."""
+    return ["pack", "dt", "--D", D, "--N", str(N), *PACK_DT[6:]]
+
+
 def _refused(config, *words):
     with pytest.raises(ConfigError) as err:
         read_scene(config)
@@ -68,7 +73,7 @@ def test_a_400_digit_seed_is_a_sentence_not_an_overflow():
 def test_a_small_D_is_a_sentence_not_an_overflow(capsys):
     """N0^(1/D) = 600^10000 overflowed (OverflowError at parse time and from `--D 1e-4`)."""
     _refused({"cases": [dict(DT, D=1e-4)]}, "D = 0.0001", "R/a", "raise D")
-    _cli_refused(PACK_DT[:3] + ["1e-4"] + PACK_DT[4:] + ["--out", "x.h5"], capsys,
+    _cli_refused(_pack_dt(600, D="1e-4") + ["--out", "x.h5"], capsys,
                  "D = 0.0001", "raise D")
 
 
@@ -276,3 +281,98 @@ def test_every_path_in_a_rule_shell_command_is_quoted():
     bare = [(name, p) for name, p in placeholders if not p.endswith(":q")
             and p not in ("threads", "params.options", "params.pores")]
     assert bare == []
+
+
+# ---- 27.15: sentences instead of tracebacks
+
+
+def test_plot_sweep_of_a_bad_csv_is_a_sentence(tmp_path, capsys):
+    """A CSV without the sweep columns was a KeyError traceback; random bytes a
+    UnicodeDecodeError."""
+    for name, data in (("cols.csv", b"a,b\n1,2\n"), ("bytes.csv", b"garbage\x00\xff\xfe\n")):
+        path = tmp_path / name
+        path.write_bytes(data)
+        text = _cli_refused(["plot", "sweep", str(path), "--x", "ratio", "--out",
+                             str(tmp_path / "s.png")], capsys, str(path), "sweep table CSV")
+        assert "no column" in text or "readable" in text
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["bytes.csv", "cols.csv"]
+
+
+@pytest.fixture(scope="module")
+def small_packing(tmp_path_factory):
+    out = tmp_path_factory.mktemp("packing") / "p.h5"
+    assert main(_pack_dt(300) + ["--out", str(out), "--no-gsd"]) == 0
+    return out
+
+
+@pytest.mark.parametrize("window", [["nan", "0", "0.5"], ["0", "inf", "0.5"], ["-5", "0", "0.3"],
+                                    ["0", "0", "nan"]])
+def test_plot_packing_with_a_window_outside_the_box_is_a_sentence(small_packing, tmp_path,
+                                                                  capsys, window):
+    """--window nan 0 0.5 was `ValueError: Axis limits cannot be NaN or Inf`."""
+    _cli_refused(["plot", "packing", str(small_packing), "--window", *window, "--out",
+                  str(tmp_path / "w.png")], capsys, "window", "allowed range")
+    assert not (tmp_path / "w.png").exists()
+
+
+@pytest.mark.parametrize("value", ["0", "abc", "-1"])
+def test_a_bad_numba_thread_count_is_a_sentence(value):
+    """NUMBA_NUM_THREADS=0 was numba's ValueError traceback on `fracpack --help`."""
+    import os
+    import subprocess
+    import sys
+
+    proc = subprocess.run([sys.executable, "-m", "fracpack.cli", "--help"], capture_output=True,
+                          text=True, env=dict(os.environ, NUMBA_NUM_THREADS=value))
+    assert proc.returncode == 2
+    assert "Traceback" not in proc.stderr
+    assert f"NUMBA_NUM_THREADS = '{value}'" in proc.stderr and "unset it" in proc.stderr
+
+
+FILE_SIZE_LIMIT = """
+import resource, signal, sys
+signal.signal(signal.SIGXFSZ, signal.SIG_IGN)      # a write past the limit fails with EFBIG
+resource.setrlimit(resource.RLIMIT_FSIZE, (20000, 20000))
+from fracpack.cli import main
+sys.exit(main(sys.argv[1:]))
+"""
+
+
+def test_a_write_that_the_disk_refuses_is_a_sentence_and_leaves_nothing(tmp_path):
+    """A full disk was a traceback (and a crash at exit): here the OS refuses the write by a
+    file-size limit (RLIMIT_FSIZE, EFBIG: no root or tmpfs needed), as a full disk
+    refuses it with ENOSPC."""
+    import subprocess
+    import sys
+
+    out = tmp_path / "p.h5"
+    proc = subprocess.run([sys.executable, "-c", FILE_SIZE_LIMIT, *_pack_dt(3000), "--out",
+                           str(out)], capture_output=True, text=True)
+    assert proc.returncode == 1, proc.stderr[-2000:]
+    last = proc.stderr.strip().splitlines()[-1]
+    assert last.startswith(f"fracpack: error: cannot write {out}") and "File too large" in last
+    assert sorted(p.name for p in tmp_path.iterdir()) == []       # no output, no temporary
+
+
+def test_a_log_that_cannot_be_written_fails_the_command(tmp_path, monkeypatch, capsys):
+    """`--log` on a full disk returned 0 with an empty log. /dev/full refuses every write
+    with ENOSPC; the log file's stream is pointed at it once it is open."""
+    import logging
+
+    from fracpack import cli
+
+    real = cli.setup_logging
+
+    def full_disk_log(logfile, verbose):
+        real(logfile, verbose)
+        handler = next(h for h in logging.getLogger().handlers if hasattr(h, "baseFilename"))
+        handler.stream = open("/dev/full", "w")
+
+    monkeypatch.setattr(cli, "setup_logging", full_disk_log)
+    with pytest.raises(SystemExit) as err:
+        main(PACK_DT + ["--out", str(tmp_path / "p.h5"), "--no-gsd", "--log",
+                        str(tmp_path / "p.log")])
+    assert err.value.code == 1
+    text = capsys.readouterr().err
+    assert f"the log {tmp_path / 'p.log'} could not be written" in text
+    assert "No space left on device" in text

@@ -7,11 +7,15 @@ import shlex
 
 from snakemake.utils import validate
 
+import fracpack
 from fracpack import configfile as fconfig
 from fracpack import scene as fscene
 from fracpack import sweep as fsweep
+from fracpack.errors import ConfigError
 from fracpack.packing import STORED_PROTOCOL
 
+if fracpack.ENVIRONMENT_ERROR:     # the jobs would refuse it each (fracpack/__init__.py)
+    raise ConfigError(fracpack.ENVIRONMENT_ERROR)
 # each config file again, strictly (a key given twice, an alias bomb), then the whole config
 for _path in workflow.configfiles:
     fconfig.check_config_file(_path)

@@ -19,7 +19,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from ..errors import UnsafeOutput
+from ..errors import UnsafeOutput, WriteFailed
 
 log = logging.getLogger("fracpack")
 
@@ -117,10 +117,25 @@ def output_set(paths):
             os.chmod(tmp, mode)
         for tmp, path in zip(tmps, paths):
             os.replace(tmp, path)
+    except (OSError, RuntimeError) as err:
+        reason = _write_failure(err)
+        if reason is None:
+            raise
+        raise WriteFailed(f"cannot write {', '.join(map(str, paths))}: {reason}; none of them "
+                          f"was written (free space, or write elsewhere)") from err
     finally:
         for tmp in tmps:
             with contextlib.suppress(FileNotFoundError):
                 os.unlink(tmp)
+
+
+def _write_failure(err: Exception) -> str | None:
+    """The OS's reason for a failed write: an OSError's, or that of h5py's RuntimeError
+    for a failed file write (HDF5 reports it so); None for any other error."""
+    found = re.search(r"file write failed.*error message = '([^']*)'", str(err), re.S)
+    if found:
+        return found[1]
+    return err.strerror or str(err) if isinstance(err, OSError) and err.errno else None
 
 
 def _file_kind(mode: int) -> str:
