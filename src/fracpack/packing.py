@@ -125,6 +125,16 @@ def check_packing(packing: Packing) -> None:
         k = int(np.argmax(outside))
         raise ConfigError(f"positions: {int(outside.sum())} disk centres lie outside the unit "
                           f"box [0, 1)^2 (the first, disk {k}, at {tuple(pos[k])})")
+    if packing.bc == "zero" and str(a.get("protocol")) == "dt" and "trim" not in a:
+        # a zero-BC DT packing has hard walls: each disk wholly inside (trimmed and GAP
+        # keep: centre packings overhang the square by design, and are not held to it)
+        wall = np.minimum(pos, 1.0 - pos).min(axis=1) - radii + HARD_OVERLAP * radii.min()
+        k = int(np.argmin(wall))
+        if wall[k] < 0:
+            raise ConfigError(f"positions: disk {k} (radius {radii[k]:.6g}, centre "
+                              f"{tuple(pos[k])}) crosses a wall by {-wall[k]:.3g} box; a zero-BC "
+                              f"DT packing holds every disk wholly inside the box "
+                              f"({int(np.sum(wall < 0))} disks cross)")
     if "N" in a and a["N"] != len(radii):
         raise ConfigError(f"attribute N = {a['N']!r} but there are {len(radii)} disks")
     # a trimmed packing counts its overhanging disks whole in phi (dt-1575 at 0.92: 1.013);

@@ -214,6 +214,10 @@ def case_id(path, attrs) -> str:
     return str(attrs.get("case", Path(path).resolve().parent.name))
 
 
+#: the packing attributes the trials of one case share (their curves files carry them)
+CASE_ATTRS = ("protocol", "bc", "D")
+
+
 def average(curve_paths, out, fit: FitSettings, *, case: str | None = None) -> dict:
     """Trial means and standard errors of a case's curves, with its fit ranges; the attrs.
 
@@ -225,6 +229,13 @@ def average(curve_paths, out, fit: FitSettings, *, case: str | None = None) -> d
 
     check_outputs({"curves": list(curve_paths)}, {"--out": out})
     trials = [layouts.read_h5(c, layouts.CURVES) for c in curve_paths]
+    for key in CASE_ATTRS:     # the trials must be of one case
+        values = [str(a.get(key)) for _, a in trials]
+        if len(set(values)) > 1:
+            k = next(i for i, v in enumerate(values) if v != values[0])
+            raise ConfigError(f"curves files {curve_paths[0]} and {curve_paths[k]} are of "
+                              f"different cases: {key} = {values[0]} and {values[k]}; average "
+                              f"the trials of one case")
     data = average_trials([d for d, _ in trials])
     attrs = dict(trials[0][1])
     for key in ("trial", "seed", "packing"):
@@ -421,6 +432,7 @@ def summarize_pores(pore_files, packing_files) -> tuple[dict, dict]:
         data, attrs = layouts.read_h5(pf, layout)
         packing = layouts.read_packing(kf)
         radii = packing.radii
+        _check_same_packing(pf, attrs, kf, packing)
         if first is None:
             first = attrs
             labels = {k: packing.attrs[k] for k in PORE_LABEL_ATTRS if k in packing.attrs}
@@ -444,6 +456,18 @@ def summarize_pores(pore_files, packing_files) -> tuple[dict, dict]:
     datasets = {f"trial_{k}": rows[:, i] for i, k in enumerate(PARAMETERS)}
     datasets.update(r_over_a=r_over_a, Np=np.array(Np), Nc=np.array(Nc))
     return datasets, out_attrs
+
+
+def _check_same_packing(pores_path, pores_attrs: dict, packing_path, packing: Packing) -> None:
+    """The pores file must be that of the packing: its copied labels and its a and R."""
+    own = {k: packing.attrs[k] for k in PORE_COPIED_ATTRS if k in packing.attrs}
+    own.update(a=float(packing.radii.min()), R=float(packing.radii.max()))
+    other = [k for k, v in own.items() if k in pores_attrs and str(pores_attrs[k]) != str(v)]
+    if other:
+        k = other[0]
+        raise ConfigError(f"pores file {pores_path} is not of packing {packing_path}: its {k} = "
+                          f"{pores_attrs[k]!r}, the packing's {own[k]!r}; give each trial's "
+                          f"pores with its own packing, in the same order")
 
 
 def pores_summary(pores_paths, packing_paths, out, *, case: str) -> dict:

@@ -376,3 +376,72 @@ def test_a_log_that_cannot_be_written_fails_the_command(tmp_path, monkeypatch, c
     text = capsys.readouterr().err
     assert f"the log {tmp_path / 'p.log'} could not be written" in text
     assert "No space left on device" in text
+
+
+# ---- 27.16: inconsistent inputs
+
+
+@pytest.fixture(scope="module")
+def two_cases(tmp_path_factory):
+    """A zero-BC and a periodic DT trial (N 300), each with its pores and curves."""
+    d = tmp_path_factory.mktemp("cases")
+    out = {}
+    for bc, seed in (("zero", "1"), ("periodic", "2")):
+        p = d / f"{bc}.h5"
+        argv = _pack_dt(300) + ["--seed", seed, "--out", str(p), "--no-gsd"]
+        argv[argv.index("--bc") + 1] = bc
+        assert main(argv) == 0
+        assert main(["pores", str(p), "--pixels", "512", "--out", str(d / f"{bc}-pores.h5"),
+                     "--no-progress"]) == 0
+        assert main(["structure", str(p), "--nq", "20", "--nr", "20", "--rR-max", "0.4",
+                     "--out", str(d / f"{bc}-curves.h5"), "--no-progress"]) == 0
+        out[bc] = p
+    return d
+
+
+def test_pores_summary_of_another_packings_pores_is_refused(two_cases, capsys):
+    """Pores of one packing with --packings of another were summarised silently."""
+    d = two_cases
+    _cli_refused(["pores-summary", str(d / "zero-pores.h5"), "--packings", str(d / "periodic.h5"),
+                  "--out", str(d / "s.h5")], capsys, "is not of packing", "its bc = 'zero'")
+    assert not (d / "s.h5").exists()
+    assert main(["pores-summary", str(d / "zero-pores.h5"), "--packings", str(d / "zero.h5"),
+                 "--out", str(d / "s.h5")]) == 0
+
+
+def test_average_of_a_periodic_and_a_zero_bc_trial_is_refused(two_cases, capsys):
+    d = two_cases
+    _cli_refused(["average", str(d / "zero-curves.h5"), str(d / "periodic-curves.h5"), "--out",
+                  str(d / "avg.h5")], capsys, "different cases", "bc = zero and periodic")
+    assert not (d / "avg.h5").exists()
+
+
+def test_pores_table_with_an_alpha_csv_lacking_the_columns_is_refused(two_cases, capsys):
+    """An --alpha CSV without case/alpha columns gave Table II without alpha, silently."""
+    d = two_cases
+    assert main(["pores-summary", str(d / "zero-pores.h5"), "--packings", str(d / "zero.h5"),
+                 "--out", str(d / "sz.h5")]) == 0
+    (d / "t1.csv").write_text("name,exponent\nzero,1.2\n")
+    _cli_refused(["pores-table", str(d / "sz.h5"), "--alpha", str(d / "t1.csv"), "--out",
+                  str(d / "t2")], capsys, "Table I CSV", "no column alpha")
+    assert not (d / "t2.csv").exists()
+
+
+def test_a_zero_bc_dt_disk_through_the_wall_is_refused(two_cases, tmp_path, capsys):
+    """Only centres were checked: a DT disk half outside the box was accepted."""
+    import numpy as np
+
+    from fracpack.io.layouts import read_packing, write_packing
+    from fracpack.packing import Packing
+
+    attrs = dict(read_packing(two_cases / "zero.h5").attrs, N=2)
+    # disk 1 (radius 0.05) centred 0.02 from the wall x = 0: it crosses it by 0.03
+    p = Packing(positions=np.array([[0.5, 0.5], [0.02, 0.2]]), radii=np.array([0.1, 0.05]),
+                attrs=attrs)
+    bad = tmp_path / "bad.h5"
+    with pytest.raises(ConfigError, match="disk 1 .* crosses a wall by 0.03 box"):
+        write_packing(bad, p)                     # the writer checks, and refuses
+    # the same disks as a trimmed packing overhang by design: accepted
+    p.attrs.update(trim=0.92, phi_square=0.03)
+    write_packing(bad, p)
+    assert read_packing(bad).N == 2
