@@ -93,7 +93,10 @@ def _run_pack_dt(args) -> int:
     try:
         stages.pack_dt(settings, args.out, gsd=_gsd(args), trim=trim, progress=args.progress)
     except PackingFailed as err:
-        log.error("%s", err)
+        fix = ("; lower phi, or take the highest phi reached in steps of phi_step: "
+               "--phi-policy highest (config: phi_policy: highest)"
+               if settings.phi_policy == "target" else "")
+        log.error("%s%s", err, fix)
         return 1
     return 0
 

@@ -254,6 +254,10 @@ def average(curve_paths, out, fit: FitSettings, *, case: str | None = None) -> d
         attrs["fit_q"] = np.array(fit.q)
     if fit.r is not None:
         attrs["fit_r"] = np.array(fit.r)
+    if fit.q is None or fit.r is None:
+        log.warning("%s has no fit range of %s: fracpack table and sweep-table need both "
+                    "(give --fit-q LO HI and --fit-r LO HI)", out,
+                    " and ".join(k for k in ("q", "r") if getattr(fit, k) is None))
     layouts.write_h5(out, data, attrs)
     log.info("wrote %s: %d trials", out, len(trials))
     return attrs
@@ -269,8 +273,10 @@ def _read_cases(paths, layout: layouts.Layout) -> list[tuple[str, dict, dict]]:
 
 
 #: case curves with the fit ranges that Table I and the sweep tables fit over
-FITTED_CURVES = layouts.CASE_CURVES.with_attrs(layouts.Attr("fit_q", "pair"),
-                                               layouts.Attr("fit_r", "pair"))
+FITTED_CURVES = layouts.Layout(
+    layouts.CASE_CURVES.name, "fracpack average with --fit-q LO HI and --fit-r LO HI",
+    layouts.CASE_CURVES.data, layouts.CASE_CURVES.attrs + (layouts.Attr("fit_q", "pair"),
+                                                           layouts.Attr("fit_r", "pair")))
 
 
 def table_paths(stem) -> list[Path]:

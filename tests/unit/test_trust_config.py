@@ -445,3 +445,30 @@ def test_a_zero_bc_dt_disk_through_the_wall_is_refused(two_cases, tmp_path, caps
     p.attrs.update(trim=0.92, phi_square=0.03)
     write_packing(bad, p)
     assert read_packing(bad).N == 2
+
+
+# ---- 26: messages that say the fix (the job's)
+
+
+def test_table_of_an_average_without_fit_ranges_names_the_options(two_cases, capsys):
+    """`fracpack average` without --fit-q/--fit-r succeeded and `table` then only said the
+    attribute was missing."""
+    d = two_cases
+    (d / "c").mkdir(exist_ok=True)
+    assert main(["average", str(d / "zero-curves.h5"), "--out", str(d / "c/curves.h5")]) == 0
+    assert "give --fit-q LO HI and --fit-r LO HI" in capsys.readouterr().err
+    _cli_refused(["table", str(d / "c/curves.h5"), "--out", str(d / "t1")], capsys,
+                 "attribute fit_q is missing", "--fit-q LO HI and --fit-r LO HI")
+
+
+def test_an_unreachable_phi_names_phi_policy_highest(tmp_path):
+    import subprocess
+    import sys
+
+    argv = _pack_dt(1000) + ["--max-failures", "2000", "--out", str(tmp_path / "p.h5")]
+    argv[argv.index("--phi") + 1] = "0.97"
+    proc = subprocess.run([sys.executable, "-m", "fracpack.cli", *argv], capture_output=True,
+                          text=True)
+    assert proc.returncode == 1
+    assert "not reachable" in proc.stderr and "--phi-policy highest" in proc.stderr
+    assert "phi_policy: highest" in proc.stderr
