@@ -50,6 +50,11 @@ def check_bc(bc: str) -> str:
     return bc
 
 
+def is_number(value) -> bool:
+    """An int or a float (not a bool)."""
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
 def is_integral(value) -> bool:
     """An int, or a float with an integer value (``N: 6e2``, ``seed: 3.0``): the one rule for
     integer fields (without a float conversion, which overflows at 400 digits)."""

@@ -7,21 +7,19 @@ rule the value must obey) and inherits from :class:`Settings`:
   that tie fields together (``_check``); a value outside its rule raises
   :class:`~fracpack.errors.ConfigError` naming the field and the allowed range, so a
   settings object that exists is valid and nothing downstream checks it again;
-* ``from_dict()`` builds one from a config block, refusing unknown keys by name;
-* ``attrs()`` gives the fields as HDF5 attributes;
-* ``add_arguments()`` / ``from_args()`` generate the ``fracpack`` options and read them
-  back; ``to_argv()`` writes the options that rebuild the same settings (the workflow's
-  rules call the command line with them);
+* ``from_dict()`` builds one from a config block, refusing unknown keys by name; ``attrs()``
+  gives the fields as HDF5 attributes;
+* ``add_arguments()`` / ``from_args()`` generate the ``fracpack`` options and read them back;
+  ``to_argv()`` writes the options that rebuild the same settings (for the rules);
 * ``schema_properties()`` gives the JSON-schema properties of the config block, with the
   range or the choices of every field (tests/unit/test_settings.py proves
   workflow/schemas/config.schema.yaml agrees); :func:`document` writes the docstrings'
   Attributes sections from the same fields.
 
-Where a field lives in the workflow config: the class's ``section`` names its block
-(``dt``, ``cp``, ``structure``, ``pores``, ...); a field with ``case_level=True`` is a key
-of the case itself (``D``, ``phi``, ``sigma_r``); one with ``config=False`` is not a config
-key (a wildcard or a command-line-only switch). :mod:`fracpack.scene` reads the config this
-way. docs/design.md says why this framework and not pydantic.
+Where a field lives in the workflow config (:mod:`fracpack.scene` reads it so): the class's
+``section`` names its block (``dt``, ``cp``, ``pores``, ...); a field with ``case_level=True``
+is a key of the case itself (``D``, ``phi``); one with ``config=False`` is not a config key
+(a wildcard or a command-line-only switch). docs/design.md says why not pydantic.
 """
 
 from __future__ import annotations
@@ -33,7 +31,7 @@ import shlex
 from dataclasses import dataclass
 
 from .cp.params import DT_FRACTION_MAX, EXECUTION, NEIGHBOR_STYLES, PRESSURE_MAX, STOP_ON
-from .disks import MAX_DISKS, SEED_MAX, check_range, is_integral, resolve_counts
+from .disks import MAX_DISKS, SEED_MAX, check_range, is_integral, is_number, resolve_counts
 from .errors import ConfigError
 from .packing import BOUNDARY_CONDITIONS
 from .pores import COUNTS, EROSION_DEFAULTS, MAX_PIXELS, NEIGHBOURHOODS, READINGS
@@ -67,22 +65,16 @@ def setting(default=dataclasses.MISSING, help_text="", *, kind=None, low=-math.i
     ``optional``: None allowed (not given); ``auto``: a PAIR's upper end may be None
     ('auto'). ``case_level``, ``config``: where it is in the workflow config (see the
     module docstring); ``cli``: it is a command-line option (False: a workflow setting)."""
-    if kind is None:
-        kind = type(default)
+    kind = type(default) if kind is None else kind
     meta = {"help": help_text, "kind": kind, "low": low, "high": high, "low_open": low_open,
             "high_open": high_open, "choices": choices, "pattern": pattern, "optional": optional,
-            "auto": auto,
-            "case_level": case_level, "config": config, "cli": cli}
+            "auto": auto, "case_level": case_level, "config": config, "cli": cli}
     return dataclasses.field(default=default, metadata=meta)
 
 
 def _meta(f) -> dict:
     """The rule of a field (every field is made with :func:`setting`)."""
     return f.metadata
-
-
-def _is_number(value) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool)
 
 
 def _check_field(name: str, value, m) -> None:
@@ -119,7 +111,7 @@ def _check_field(name: str, value, m) -> None:
             raise ConfigError(f"{name} = {value!r} is outside the allowed range "
                               f"[{m['low']}, {m['high']}]")
     elif kind is float:
-        if not _is_number(value):
+        if not is_number(value):
             raise ConfigError(f"{name} = {value!r} must be a number")
         check_range(name, value, m["low"], m["high"], low_open=m["low_open"],
                     high_open=m["high_open"])
@@ -127,7 +119,7 @@ def _check_field(name: str, value, m) -> None:
         if not isinstance(value, (tuple, list)) or len(value) != 2:
             raise ConfigError(f"{name} = {value!r} must be a pair [lo, hi]")
         lo, hi = value
-        if not _is_number(lo) or not (_is_number(hi) or (hi is None and m["auto"])):
+        if not is_number(lo) or not (is_number(hi) or (hi is None and m["auto"])):
             raise ConfigError(f"{name} = {list(value)} must be two numbers"
                               + (" (hi may be null: auto)" if m["auto"] else ""))
         check_range(f"{name}[0]", lo, m["low"], math.inf)
@@ -141,6 +133,12 @@ def _check_field(name: str, value, m) -> None:
                               f"(write a name as a string, quoted in YAML: '{other}')")
     else:
         raise TypeError(f"field {name}: unknown kind {kind!r}")
+
+
+def _number(text: str):
+    """An int option: an int as written (a 20-digit seed exactly), else a float that the
+    field's rule takes when integral (``--N 6e2``: 600), as in a config."""
+    return int(text) if text.strip().lstrip("+-").isdigit() else float(text)
 
 
 def _parse_pair(name: str, values, auto: bool):
@@ -275,7 +273,8 @@ class Settings:
             elif m["kind"] == NAMES:
                 kw.update(nargs="+", default=default)
             else:
-                kw.update(type=m["kind"], default=default, metavar=f.name.upper())
+                kw.update(type=_number if m["kind"] is int else m["kind"], default=default,
+                          metavar=f.name.upper())
                 if f.default is dataclasses.MISSING:
                     kw["required"] = True
             parser.add_argument("--" + prefix + f.name.replace("_", "-"), **kw)
@@ -394,7 +393,8 @@ class DTSettings(Settings):
     phi_policy: str = setting("target", "target: fail if phi is not reached; highest: lower "
                                         "phi in steps of phi_step until every disk is placed",
                               choices=PHI_POLICIES, case_level=True)
-    phi_step: float = setting(0.005, "phi decrement of phi_policy highest (>= phi/1e5, 1e-9)", low=0.0)
+    phi_step: float = setting(0.005, "phi decrement of phi_policy highest (>= phi/1e5, 1e-9)",
+                              low=0.0)
     triangulation: str = setting("power", "power (weighted Delaunay) or delaunay",
                                  choices=TRIANGULATIONS)
     placement: str = setting("uniform", "where a disk goes in a drawn gap: uniform (a uniform "
@@ -411,8 +411,8 @@ class DTSettings(Settings):
         resolve_counts(self.D, self.N, self.m, self.ratio)   # N a multiple of the m needed
         low = max(self.phi / MAX_PHI_STEPS, 1e-9)
         if not low <= self.phi_step < self.phi:
-            raise ConfigError(f"dt.phi_step = {self.phi_step} is outside the allowed range [{low:.3g}"
-                              f", phi = {self.phi}): at most {MAX_PHI_STEPS} steps, and >= 1e-9")
+            raise ConfigError(f"dt.phi_step = {self.phi_step} is outside the allowed range "
+                              f"[{low:.3g}, phi = {self.phi}): at most {MAX_PHI_STEPS} steps")
 
 
 @document

@@ -61,6 +61,19 @@ def test_an_integral_float_in_a_cp_block_is_an_int():
     assert type(case.cp.check_every) is int and "--check-every 1000 " in case.cp.to_argv() + " "
 
 
+def test_the_command_line_takes_integers_by_the_same_rule(tmp_path, capsys):
+    """`--N 6e2` is 600 as `N: 6e2` is (argparse refused it); 600.5 is refused naming N;
+    a 20-digit seed stays exact (no float on the way)."""
+    from fracpack.io.layouts import read_packing
+
+    out = tmp_path / "p.h5"
+    assert main(_pack_dt("6e2") + ["--seed", "18446744073709551615", "--out", str(out),
+                                   "--no-gsd"]) == 0
+    attrs = read_packing(out).attrs
+    assert int(attrs["N"]) == 600 and int(attrs["seed"]) == 2 ** 64 - 1
+    _cli_refused(_pack_dt("600.5") + ["--out", str(out)], capsys, "N = 600.5 must be an integer")
+
+
 @pytest.mark.parametrize("key,value", [("N", 600.5), ("seed", 2.5), ("trials", 1.5)])
 def test_a_fractional_value_of_an_integer_field_is_refused(key, value):
     _refused({"cases": [dict(DT, **{key: value})]}, key, "must be an integer")
@@ -361,17 +374,20 @@ def test_a_log_that_cannot_be_written_fails_the_command(tmp_path, monkeypatch, c
 
     from fracpack import cli
 
-    real = cli.setup_logging
+    real, full = cli.setup_logging, []
 
     def full_disk_log(logfile, verbose):
         real(logfile, verbose)
-        handler = next(h for h in logging.getLogger().handlers if hasattr(h, "baseFilename"))
-        handler.stream = open("/dev/full", "w")
+        full.append(next(h for h in logging.getLogger().handlers if hasattr(h, "baseFilename")))
+        full[0].stream = open("/dev/full", "w")
 
     monkeypatch.setattr(cli, "setup_logging", full_disk_log)
-    with pytest.raises(SystemExit) as err:
-        main(PACK_DT + ["--out", str(tmp_path / "p.h5"), "--no-gsd", "--log",
-                        str(tmp_path / "p.log")])
+    try:
+        with pytest.raises(SystemExit) as err:
+            main(PACK_DT + ["--out", str(tmp_path / "p.h5"), "--no-gsd", "--log",
+                            str(tmp_path / "p.log")])
+    finally:        # the next command's logging closes this handler: let it
+        full[0].stream = open(tmp_path / "closed.log", "w")
     assert err.value.code == 1
     text = capsys.readouterr().err
     assert f"the log {tmp_path / 'p.log'} could not be written" in text

@@ -191,7 +191,7 @@ properties:
       properties:
         id:
           type: string
-          pattern: ^[A-Za-z0-9][A-Za-z0-9._-]*$
+          pattern: ^[A-Za-z0-9][A-Za-z0-9._-]{0,99}$
           description: case id, used in paths
         protocol:
           enum:
@@ -214,7 +214,7 @@ properties:
           description: run the pore analysis on the case
         source:
           type: string
-          pattern: ^[A-Za-z0-9][A-Za-z0-9._-]*$
+          pattern: ^[A-Za-z0-9][A-Za-z0-9._-]{0,99}$
           description: 'trim: the case whose packings are trimmed'
         D:
           type: number
@@ -643,7 +643,7 @@ properties:
       properties:
         name:
           type: string
-          pattern: ^[A-Za-z0-9][A-Za-z0-9._-]*$
+          pattern: ^[A-Za-z0-9][A-Za-z0-9._-]{0,99}$
           description: names tables/sweep-<name>.* and figures/sweep-<name>.*
         id:
           type: string
