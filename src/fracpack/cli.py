@@ -481,8 +481,10 @@ def main(argv=None) -> int:
     except ConfigError as err:
         parser.exit(2, f"fracpack: error: {err}\n")
     except WriteFailed as err:
-        # h5py's objects of a file whose close failed crash the interpreter's exit (SIGSEGV,
-        # a full disk): end here, the message and the log written
+        if not isinstance(err.__cause__, RuntimeError):
+            parser.exit(1, f"fracpack: error: {err}\n")
+        # HDF5 failed to write (h5py's RuntimeError): h5py's objects of that file crash the
+        # interpreter's exit (SIGSEGV), so end here, the message and the log written
         sys.stderr.write(f"fracpack: error: {err}\n")
         logging.shutdown()
         os._exit(1)
