@@ -31,6 +31,8 @@ OWNER = ".fracpack-scene"
 #: the default scene's config (``configfile:`` in the Snakefile) and results directory
 DEFAULT_CONFIG, DEFAULT_RESULTS = "config.yaml", "results"
 _MERGE = "tag:yaml.org,2002:merge"
+#: keys whose values are names (case ids), never numbers: `id: 1e3` is the id '1e3'
+NAME_KEYS = ("id", "source", "packing_figures")
 
 
 class _StrictLoader(yaml.SafeLoader):
@@ -110,7 +112,7 @@ def numbers_from_yaml(node, key=None, _budget=None):
         return {k: numbers_from_yaml(v, k, budget) for k, v in node.items()}
     if isinstance(node, list):
         return [numbers_from_yaml(v, key, budget) for v in node]
-    if isinstance(node, str) and key not in ("id", "source") and \
+    if isinstance(node, str) and key not in NAME_KEYS and \
             re.fullmatch(r"[+-]?\d+[eE][+-]?\d+", node):
         return float(node)
     return node

@@ -127,6 +127,15 @@ def test_an_N_that_does_not_fit_the_ratio_names_the_N_that_do():
         read_scene({"cases": [dict(case, N=n, ratio=10.0)]})
 
 
+def test_an_id_that_reads_as_a_number_stays_a_name_in_packing_figures():
+    import yaml
+
+    from fracpack.configfile import numbers_from_yaml
+
+    text = "cases: [{id: 1e3}]\nreport: {packing_figures: [1e3]}\n"
+    assert numbers_from_yaml(yaml.safe_load(text))["report"]["packing_figures"] == ["1e3"]
+
+
 def test_a_numeric_case_id_in_packing_figures_says_to_quote_it():
     text = _refused({"cases": [dict(DT, id="100")], "report": {"packing_figures": [100]}},
                     "report.packing_figures", "quoted")

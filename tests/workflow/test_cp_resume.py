@@ -20,14 +20,14 @@ pytestmark = pytest.mark.lammps
 REPO = Path(__file__).resolve().parents[2]
 
 SCENE = {
-    "results": "results",
+    "results": "results-resume",   # not the default scene's results (issue 26)
     "cases": [{"id": "resume-cp", "protocol": "cp", "D": 1.5, "N": 300, "m": 3,
                "bc": "periodic", "phi": 0.66, "trials": 1, "seed": 5,
                "fit": {"q": [5.0, 30.0], "r": [0.1, 0.5]}}],
     "cp": {"ke_threshold": 1.0e-8, "restart_every": 5000},
     "structure": {"nq": 60, "nr": 60},
 }
-PACKING = "results/resume-cp/trial-0/packing.h5"
+PACKING = "results-resume/resume-cp/trial-0/packing.h5"
 
 
 def _snakemake(workdir, *extra, **popen):
@@ -39,7 +39,7 @@ def _snakemake(workdir, *extra, **popen):
 
 def test_killed_snakemake_run_resumes_the_cp_job(tmp_path):
     (tmp_path / "scene.yaml").write_text(yaml.safe_dump(SCENE))
-    work = tmp_path / "results/resume-cp/trial-0/packing.lammps"
+    work = tmp_path / "results-resume/resume-cp/trial-0/packing.lammps"
     # the whole run killed at once, as by a node failure or a lost login: Snakemake, the
     # job's shell, fracpack and LAMMPS
     proc = _snakemake(tmp_path, start_new_session=True)
@@ -60,7 +60,7 @@ def test_killed_snakemake_run_resumes_the_cp_job(tmp_path):
     assert rerun.returncode == 0, err[-3000:]
     p = read_packing(tmp_path / PACKING)
     assert p.attrs["cp_resumed_from_step"] >= newest
-    log = (tmp_path / "results/logs/cp/resume-cp/trial-0.log").read_text()
-    assert "CP: resuming from results/resume-cp/trial-0/packing.lammps/restart." in log
+    log = (tmp_path / "results-resume/logs/cp/resume-cp/trial-0.log").read_text()
+    assert "CP: resuming from results-resume/resume-cp/trial-0/packing.lammps/restart." in log
     steps = parse.read_thermo(work / render.THERMO_NAME)[:, 0]
     np.testing.assert_array_equal(steps, np.arange(0, p.attrs["cp_steps"] + 1, 1000))
