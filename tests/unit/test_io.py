@@ -260,7 +260,9 @@ TWO = [[0.3, 0.5], [0.7, 0.5]]
     ([[0.3, 0.5], [1.2, 0.5]], [0.1, 0.1], {}, "outside the unit box"),
     ([[0.3, 0.5], [-0.1, 0.5]], [0.1, 0.1], {"bc": "periodic"}, "outside the unit box"),
     (TWO, [0.1, 0.1], {"N": 5}, "attribute N = 5 but there are 2 disks"),
-    (TWO, [0.4, 0.4], {}, r"phi = 1\.005\d* > 1"),
+    # periodic: zero-BC DT disks of radius 0.4 at x 0.3 would cross the wall first
+    (TWO, [0.4, 0.4], {"bc": "periodic"}, r"phi = 1\.005\d* > 1"),
+    (TWO, [0.31, 0.1], {}, r"disk 0 .* crosses a wall by 0\.01"),
     (TWO, [0.25, 0.2], {}, r"disks 0 and 1 overlap by 0\.25 a"),
     (TWO, [0.2 + 1e-5, 0.2], {}, "tolerance is 1e-06 a"),
     (TWO, [0.212, 0.2], {"protocol": "cp", "cp_max_overlap": 0.05}, "tolerance is 0.05 a"),
