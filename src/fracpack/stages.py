@@ -222,6 +222,10 @@ def case_id(path, attrs) -> str:
     return str(attrs.get("case", Path(path).resolve().parent.name))
 
 
+#: the packing attributes the trials of one case share (their curves files carry them)
+CASE_ATTRS = ("protocol", "bc", "D")
+
+
 def average(curve_paths, out, fit: FitSettings, *, case: str | None = None) -> dict:
     """Trial means and standard errors of a case's curves, with its fit ranges; the attrs.
 
@@ -233,6 +237,13 @@ def average(curve_paths, out, fit: FitSettings, *, case: str | None = None) -> d
 
     check_outputs({"curves": list(curve_paths)}, {"--out": out})
     trials = [layouts.read_h5(c, layouts.CURVES) for c in curve_paths]
+    for key in CASE_ATTRS:     # the trials must be of one case
+        values = [str(a.get(key)) for _, a in trials]
+        if len(set(values)) > 1:
+            k = next(i for i, v in enumerate(values) if v != values[0])
+            raise ConfigError(f"curves files {curve_paths[0]} and {curve_paths[k]} are of "
+                              f"different cases: {key} = {values[0]} and {values[k]}; average "
+                              f"the trials of one case")
     data = average_trials([d for d, _ in trials])
     attrs = dict(trials[0][1])
     for key in ("trial", "seed", "packing"):
@@ -251,6 +262,10 @@ def average(curve_paths, out, fit: FitSettings, *, case: str | None = None) -> d
         attrs["fit_q"] = np.array(fit.q)
     if fit.r is not None:
         attrs["fit_r"] = np.array(fit.r)
+    if fit.q is None or fit.r is None:
+        log.warning("%s has no fit range of %s: fracpack table and sweep-table need both "
+                    "(give --fit-q LO HI and --fit-r LO HI)", out,
+                    " and ".join(k for k in ("q", "r") if getattr(fit, k) is None))
     layouts.write_h5(out, data, attrs)
     log.info("wrote %s: %d trials", out, len(trials))
     return attrs
@@ -266,8 +281,10 @@ def _read_cases(paths, layout: layouts.Layout) -> list[tuple[str, dict, dict]]:
 
 
 #: case curves with the fit ranges that Table I and the sweep tables fit over
-FITTED_CURVES = layouts.CASE_CURVES.with_attrs(layouts.Attr("fit_q", "pair"),
-                                               layouts.Attr("fit_r", "pair"))
+FITTED_CURVES = layouts.Layout(
+    layouts.CASE_CURVES.name, "fracpack average with --fit-q LO HI and --fit-r LO HI",
+    layouts.CASE_CURVES.data, layouts.CASE_CURVES.attrs + (layouts.Attr("fit_q", "pair"),
+                                                           layouts.Attr("fit_r", "pair")))
 
 
 def table_paths(stem) -> list[Path]:
@@ -429,6 +446,7 @@ def summarize_pores(pore_files, packing_files) -> tuple[dict, dict]:
         data, attrs = layouts.read_h5(pf, layout)
         packing = layouts.read_packing(kf)
         radii = packing.radii
+        _check_same_packing(pf, attrs, kf, packing)
         if first is None:
             first = attrs
             labels = {k: packing.attrs[k] for k in PORE_LABEL_ATTRS if k in packing.attrs}
@@ -452,6 +470,18 @@ def summarize_pores(pore_files, packing_files) -> tuple[dict, dict]:
     datasets = {f"trial_{k}": rows[:, i] for i, k in enumerate(PARAMETERS)}
     datasets.update(r_over_a=r_over_a, Np=np.array(Np), Nc=np.array(Nc))
     return datasets, out_attrs
+
+
+def _check_same_packing(pores_path, pores_attrs: dict, packing_path, packing: Packing) -> None:
+    """The pores file must be that of the packing: its copied labels and its a and R."""
+    own = {k: packing.attrs[k] for k in PORE_COPIED_ATTRS if k in packing.attrs}
+    own.update(a=float(packing.radii.min()), R=float(packing.radii.max()))
+    other = [k for k, v in own.items() if k in pores_attrs and str(pores_attrs[k]) != str(v)]
+    if other:
+        k = other[0]
+        raise ConfigError(f"pores file {pores_path} is not of packing {packing_path}: its {k} = "
+                          f"{pores_attrs[k]!r}, the packing's {own[k]!r}; give each trial's "
+                          f"pores with its own packing, in the same order")
 
 
 def pores_summary(pores_paths, packing_paths, out, *, case: str) -> dict:
@@ -525,6 +555,8 @@ def figure_packing(packing_path, outs, *, window=None, pores_path=None, case=Non
     from .disks import check_range
 
     if window:
+        for name, value in zip(("window x0", "window y0"), window[:2]):
+            check_range(name, value, 0.0, 1.0, low_open=False, high_open=False)
         check_range("window side", window[2], 0.0, 1.0, high_open=False)
     check_outputs({"packing": packing_path, "--pores": pores_path}, {"--out": list(outs)})
     packing = layouts.read_packing(packing_path)
@@ -580,8 +612,13 @@ def figure_erosion(packing_path, outs, erosion: ErosionSettings, *,
 
 def figure_sweep(table_csv, outs, *, x: str, series=(), panels=()) -> None:
     """The sweep figure from its table (:func:`fracpack.plots_sweep.plot_sweep`)."""
-    from .plots_sweep import plot_sweep
+    from .plots_sweep import ROWS, plot_sweep
+    from .tables import read_csv
 
     check_outputs({"table": table_csv}, {"--out": list(outs)})
-    plot_sweep(_existing(table_csv, "sweep table"), outs, x=x, series=series, panels=panels)
+    axes = [f"set_{a}" for a in (x, *series, *panels)]
+    frame = read_csv(_existing(table_csv, "sweep table"), "sweep table",
+                     ["sweep", "case", "D", *axes, *(c + e for c, _ in ROWS for e in ("", "_err"))],
+                     dtype={a: str for a in axes[1:]})
+    plot_sweep(frame, outs, x=x, series=series, panels=panels)
     log.info("wrote %s", ", ".join(map(str, outs)))
