@@ -1,10 +1,12 @@
 """Figures of the structure analysis: S(q) and M(r) of several cases, and packings.
 
 Curves are drawn against q*R and r/R (R the largest radius). Several cases
-share one panel, case k multiplied by 10**k so that they do not overlap (the
-factor is in the legend); the band is the trial mean +- its standard error
-(:func:`log_band`); each curve's fit range is a thick segment on the curve
-itself with the fitted power law dashed over it (:func:`draw_fit`).
+share one panel, each multiplied by a power of 10 chosen from the data so that
+it lies above every earlier case, bands included (:func:`separating_shifts`;
+the factor is in the legend, "(shifted)" on the axis only when a case is); the
+band is the trial mean +- its standard error (:func:`log_band`); each curve's
+fit range is a thick segment on the curve itself with the fitted power law
+dashed over it (:func:`draw_fit`), its exponent and error in the legend.
 Every figure is written as PNG and PDF. The style (:data:`STYLE`) and the
 saver (:func:`save`) here are those of every figure of fracpack.
 """
@@ -62,8 +64,74 @@ def save(fig, paths) -> list[Path]:
 
 
 def shift_label(k: int, shift: float = 10.0) -> str:
-    """Legend suffix of case k drawn multiplied by shift**k ("" for k = 0)."""
+    """Legend suffix of a curve drawn multiplied by shift**k ("" for k = 0)."""
     return rf" (×${shift:g}^{{{k}}}$)" if k else ""
+
+
+def shifted(label: str, exponents) -> str:
+    """An axis label, with " (shifted)" when any curve is drawn multiplied (an exponent != 0)."""
+    return label + (" (shifted)" if np.any(np.asarray(exponents) != 0) else "")
+
+
+#: the smallest factor between a shifted curve's band and those of the curves below it
+SHIFT_GAP = 2.0
+
+
+def drawn_at(x, y, at, *, steps=False) -> np.ndarray:
+    """A drawn log-log curve (points ``x`` increasing, ``y`` > 0) evaluated at ``at``.
+
+    Between points as drawn: straight in log-log, or the staircase of
+    ``drawstyle="steps-post"`` (``steps``); NaN outside [x[0], x[-1]].
+    """
+    x, y = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
+    at = np.asarray(at, dtype=np.float64)
+    out = np.full(at.shape, np.nan)
+    inside = (at >= x[0]) & (at <= x[-1])
+    if steps:
+        out[inside] = y[np.searchsorted(x, at[inside], side="right") - 1]
+    else:
+        out[inside] = np.exp(np.interp(np.log(at[inside]), np.log(x), np.log(y)))
+    return out
+
+
+def separating_shifts(curves, *, base: float = 10.0, gap: float = SHIFT_GAP,
+                      steps: bool = False) -> list[int]:
+    """Exponents n_k: curve k drawn times base**n_k lies above every earlier curve.
+
+    The one rule of fracpack's shifted figures. n_k is the smallest integer
+    >= 0 such that, wherever curve k and an earlier curve j are both drawn
+    (at the points of either, between them as drawn: :func:`drawn_at`), the
+    lower edge of k's band is at least ``gap`` times the upper edge of j's:
+    bands never touch and curves never cross. A curve that shares no x with
+    the earlier ones is not shifted.
+
+    Parameters
+    ----------
+    curves : list of (x, lo, hi)
+        Per curve the drawn points x (increasing, > 0) and its band's lower and
+        upper edges there (> 0; lo = hi = the curve without a band), shape (n_k,).
+    base, gap : float
+        Shifts are powers of ``base``; ``gap`` > 1 the least separation factor.
+    steps : bool
+        The curves are staircases (``steps-post``).
+
+    Returns
+    -------
+    list of int, one per curve (n_0 = 0)
+    """
+    exps: list[int] = []
+    for k, (xk, lok, _) in enumerate(curves):
+        need = 0.0                        # log_base of the factor curve k needs
+        for j, (xj, _, hij) in enumerate(curves[:k]):
+            at = np.union1d(xk, xj)
+            below = drawn_at(xj, hij, at, steps=steps) * base**exps[j]
+            above = drawn_at(xk, lok, at, steps=steps)
+            both = np.isfinite(below) & np.isfinite(above)
+            if both.any():
+                need = max(need, float(np.max(np.log(gap * below[both] / above[both])))
+                           / np.log(base))
+        exps.append(max(0, int(np.ceil(need - 1e-9))))
+    return exps
 
 
 def log_band(y, err):
@@ -112,8 +180,9 @@ def draw_fit(ax, x, y, lo, hi, colour, *, slope=None, gid="", drawstyle="default
 
     Returns
     -------
-    float or None
-        The slope drawn (None when the range holds fewer than 3 usable points).
+    PowerLawFit or None
+        The line drawn: the fit, or with ``slope`` given that slope (its
+        ``stderr`` NaN); None when the range holds fewer than 3 usable points.
     """
     from .fit import PowerLawFit, power_law_fit
 
@@ -128,13 +197,14 @@ def draw_fit(ax, x, y, lo, hi, colour, *, slope=None, gid="", drawstyle="default
         slope, icpt = res.slope, res.intercept
     else:
         icpt = float(np.mean(np.log(ys) - slope * np.log(xs)))
+        res = PowerLawFit(slope=float(slope), stderr=float("nan"), intercept=icpt, n=xs.size)
     seg, = ax.plot(xs, ys, color=colour, lw=4.5, alpha=0.45, solid_capstyle="butt",
                    drawstyle=drawstyle)
     seg.set_gid(f"fit-range:{gid}")
     xl = np.array([xs[0], xs[-1]])
     line, = ax.plot(xl, np.exp(icpt) * xl**slope, color="k", ls=(0, (3, 2)), lw=0.9)
     line.set_gid(f"fit-line:{gid}")
-    return float(slope)
+    return res
 
 
 def fit_legend(ax) -> None:
@@ -166,51 +236,58 @@ def case_title(cid, attrs) -> str:
     return ", ".join(parts)
 
 
-def curves_figure(cases, kind: str, *, shift: float = 10.0):
+def curves_figure(cases, kind: str):
     """The figure of :func:`plot_curves`, not yet saved (its axes: ``fig.axes[0]``).
 
     Each case's curve has the gid ``curve:<case id>``; its fit range and power
-    law those of :func:`draw_fit`. A trial's own curves file (no ``*_err``, no
-    fit range) is drawn as a plain curve.
+    law those of :func:`draw_fit`; case k is drawn times 10**n_k with the n_k of
+    :func:`separating_shifts` (legend: "×10^n"). A trial's own
+    curves file (no ``*_err``, no fit range) is drawn as a plain curve.
     """
+    from .tables import value_error
+
     if kind not in ("S", "M"):
         raise ValueError(f"kind = {kind!r}; choose 'S' or 'M'")
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.8, 4.5))
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
-    for k, (cid, data, attrs) in enumerate(cases):
-        c = colours[k % len(colours)]
-        f = shift**k
+    drawn = []
+    for cid, data, attrs in cases:
         if kind == "S":
-            x, y, fit = data["qR"], data["S_smooth"], attrs.get("fit_q")
-            e, start = data.get("S_smooth_err"), 0
+            x, y, e, start = data["qR"], data["S_smooth"], data.get("S_smooth_err"), 0
         else:
-            x, y, fit = data["rR"], data["M"], attrs.get("fit_r")
-            e, start = data.get("M_err"), plateau_end(y)
+            x, y, e, start = data["rR"], data["M"], data.get("M_err"), plateau_end(data["M"])
         if e is None:               # a trial's own curves: no error band
             e = np.full_like(y, np.nan)
         x, y, e = x[start:], y[start:], e[start:]
         ok = np.isfinite(y) & (y > 0)
         if kind == "S":  # undefined S (periodic shells without a lattice vector), by its flag
             ok &= defined_q(data)[start:]
-        line, = ax.loglog(x[ok], f * y[ok], color=c, lw=1.2)
-        line.set_gid(f"curve:{cid}")
         lo, hi = log_band(y, e)
-        ax.fill_between(x[ok], f * lo[ok], f * hi[ok], color=c, alpha=0.3, lw=0)
+        drawn.append((x[ok], y[ok], lo[ok], hi[ok]))
+    exps = separating_shifts([(x, lo, hi) for x, _, lo, hi in drawn])
+    for k, ((cid, data, attrs), (x, y, lo, hi), n) in enumerate(zip(cases, drawn, exps)):
+        c = colours[k % len(colours)]
+        f = 10.0**n
+        line, = ax.loglog(x, f * y, color=c, lw=1.2)
+        line.set_gid(f"curve:{cid}")
+        ax.fill_between(x, f * lo, f * hi, color=c, alpha=0.3, lw=0)
         lab = cid
         if "phi" in attrs:          # a trimmed case: the kept square's phi
             lab += rf", $\varphi$ = {float(attrs.get('phi_square', attrs['phi'])):.3f}"
+        fit = attrs.get("fit_q" if kind == "S" else "fit_r")
         if fit is not None:
-            s = draw_fit(ax, x[ok], f * y[ok], *np.ravel(fit)[:2], c, gid=cid)
-            if s is not None:
-                lab += rf", $\alpha$ = {-s:.3f}" if kind == "S" else rf", $D_f$ = {s:.3f}"
-        line.set_label(lab + shift_label(k, shift))
+            res = draw_fit(ax, x, f * y, *np.ravel(fit)[:2], c, gid=cid)
+            if res is not None:     # Table I's exponent and the standard error of its slope
+                lab += (rf", $\alpha$ = {value_error(-res.slope, res.stderr)}" if kind == "S"
+                        else rf", $D_f$ = {value_error(res.slope, res.stderr)}")
+        line.set_label(lab + shift_label(n))
     if kind == "S":
         ax.set_xlabel("$qR$")
-        ax.set_ylabel(r"$S_{\rm s}(q)$ (shifted)")
+        ax.set_ylabel(shifted(r"$S_{\rm s}(q)$", exps))
     else:
         ax.set_xlabel("$r/R$")
-        ax.set_ylabel("$M(r)$ (shifted)")
+        ax.set_ylabel(shifted("$M(r)$", exps))
     fit_legend(ax)
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax.grid(True, which="major", alpha=0.2)
@@ -218,14 +295,15 @@ def curves_figure(cases, kind: str, *, shift: float = 10.0):
 
 
 @styled
-def plot_curves(cases, paths, kind: str, *, shift: float = 10.0) -> list[Path]:
+def plot_curves(cases, paths, kind: str) -> list[Path]:
     """S_smooth(q) against qR (kind="S") or M(r) against r/R (kind="M").
 
     Each case's fit range is a thick segment on its own curve, with the fitted
-    power law dashed over it and the exponent (the fit of the trial-mean curve,
-    Table I's) in the legend; M(r) is drawn from the end of its trivial
-    plateau M = 1 (:func:`plateau_end`); the band is the trial mean's standard
-    error (:func:`log_band`).
+    power law dashed over it and the exponent with its error (the fit of the
+    trial-mean curve and the standard error of its slope, Table I's) in the
+    legend; M(r) is drawn from the end of its trivial plateau M = 1
+    (:func:`plateau_end`); the band is the trial mean's standard error
+    (:func:`log_band`); the cases are shifted apart by :func:`separating_shifts`.
 
     Parameters
     ----------
@@ -236,10 +314,8 @@ def plot_curves(cases, paths, kind: str, *, shift: float = 10.0) -> list[Path]:
     paths : list of str or Path
         Output files (e.g. ``.png`` and ``.pdf``).
     kind : {"S", "M"}
-    shift : float
-        Factor between consecutive cases.
     """
-    return save(curves_figure(cases, kind, shift=shift), paths)
+    return save(curves_figure(cases, kind), paths)
 
 
 #: colour of the pore space (the background) and of the found pore disks in packing pictures

@@ -72,6 +72,11 @@ def case_label(cid, attrs) -> str:
     return ", ".join(parts) + ")"
 
 
+def _shifted_by_ten(label: str, n: int) -> str:
+    """An axis label of ``n`` curves, with " (shifted by 10)" when there are several."""
+    return label + (" (shifted by 10)" if n > 1 else "")
+
+
 def _structure_panel(ax, k, cid, data, attrs, kind):
     """One case's curve, its red error curve and its dotted fit borders, shifted by 10^k."""
     colour, ls = study_style(attrs)
@@ -126,8 +131,9 @@ def structure_figure(cases, *, missing=(), title=None):
     for k, (cid, data, attrs) in enumerate(cases):
         _structure_panel(axes[0], k, cid, data, attrs, "S")
         _structure_panel(axes[1], k, cid, data, attrs, "M")
-    axes[0].set(xlabel="$qR$", ylabel=r"$S_{\rm s}(q)$ (shifted by 10)", title="(a)")
-    axes[1].set(xlabel="$r/R$", ylabel="$M(r)$ (shifted by 10)", title="(b)")
+    axes[0].set(xlabel="$qR$", ylabel=_shifted_by_ten(r"$S_{\rm s}(q)$", len(cases)),
+                title="(a)")
+    axes[1].set(xlabel="$r/R$", ylabel=_shifted_by_ten("$M(r)$", len(cases)), title="(b)")
     for ax in axes:
         ax.plot([], [], color=ERROR_COLOUR, lw=0.7, label="error after averaging over trials")
         ax.plot([], [], color="0.3", ls=":", lw=0.9, label="fit range borders")
@@ -180,8 +186,10 @@ def pores_figure(summaries, *, colours=None, missing=(), title=None):
             line, = ax.loglog(x[ok], SHIFT**k * mean[ok], drawstyle="steps-post", color=c,
                               lw=1.1, label=case_label(cid, attrs) + shift_label(k, SHIFT))
             line.set_gid(f"curve:{cid}:{key}")
-    axes[0].set(xlabel="$r/a$", ylabel=r"$N_p(r)$, $r \geq a$ (shifted by 10)", title="(a)")
-    axes[1].set(xlabel="$r/a$", ylabel=r"$N(r) + N_p(r)$ (shifted by 10)", title="(b)")
+    axes[0].set(xlabel="$r/a$", ylabel=_shifted_by_ten(r"$N_p(r)$, $r \geq a$", len(summaries)),
+                title="(a)")
+    axes[1].set(xlabel="$r/a$", ylabel=_shifted_by_ten(r"$N(r) + N_p(r)$", len(summaries)),
+                title="(b)")
     for ax in axes:
         ax.legend(loc="lower left", fontsize=6)
         ax.grid(True, which="major", alpha=0.2)

@@ -11,12 +11,27 @@ from pathlib import Path
 
 import numpy as np
 
-from .plots import draw_fit, fit_legend, log_band, pyplot, save, shift_label, styled
+from .plots import (draw_fit, fit_legend, log_band, pyplot, save, separating_shifts,
+                    shift_label, shifted, styled)
 from .stats import trial_mean
 
 
-#: legend keys of the two panels' exponents
-_EXPONENT = {"Np": ("D_p", "p_lo", "p_hi", "D_p"), "Nc": ("D_c", "c_lo", "c_hi", "D_c")}
+#: per panel: the distribution, its exponent, the fit range's attributes, the exponent in TeX
+_PANELS = (("Np", "D_p", "p_lo", "p_hi", "D_p"), ("Nc", "D_c", "c_lo", "c_hi", "D_c"))
+
+
+def exponent_label(at, name, tex) -> str:
+    """The legend text of a case's D_p or D_c: Table II's value(error), "no range" and why,
+    or the value marked as the disks' own D (the ``<name>_fit`` status)."""
+    from .pores import FIT_CURVED, FIT_DISKS, FIT_SHORT
+    from .tables import NO_RANGE, value_error
+
+    D, status = float(at.get(name, np.nan)), at.get(name + "_fit")
+    if not np.isfinite(D):
+        why = {FIT_SHORT: "short range", FIT_CURVED: "not a power law"}.get(status)
+        return rf"${tex}$: {NO_RANGE}" + (f" ({why})" if why else "")
+    text = rf"${tex}$ = {value_error(D, at.get(name + '_sem', np.nan))}"
+    return text + (f", {FIT_DISKS}" if status == FIT_DISKS else "")
 
 
 def distributions_figure(summaries):
@@ -24,53 +39,56 @@ def distributions_figure(summaries):
 
     Each case's curves have the gids ``curve:<case>:Np`` and ``curve:<case>:Nc``;
     fit ranges and power laws those of :func:`fracpack.plots.draw_fit`
-    (gid ``<case>:Np``, ``<case>:Nc``).
+    (gid ``<case>:Np``, ``<case>:Nc``). In each panel case k is drawn times
+    10**n_k, the n_k of :func:`fracpack.plots.separating_shifts` (staircases).
     """
     fig, axes = pyplot().subplots(1, 2, figsize=(11, 4.8))
-    for k, (cid, data, at) in enumerate(summaries):
-        x = data["r_over_a"]
-        for ax, key in zip(axes, ("Np", "Nc")):
-            mean, sem = trial_mean(data[key] * 10.0**k)
+    colours = pyplot().rcParams["axes.prop_cycle"].by_key()["color"]
+    for ax, (key, name, lo_key, hi_key, tex) in zip(axes, _PANELS):
+        drawn = []
+        for cid, data, at in summaries:
+            mean, sem = trial_mean(data[key])
             ok = mean > 0
-            line, = ax.loglog(x[ok], mean[ok], drawstyle="steps-post", lw=1.1)
-            line.set_gid(f"curve:{cid}:{key}")
             lo, hi = log_band(mean, sem)
-            band = ok & np.isfinite(sem)          # no band for one trial
-            ax.fill_between(x[band], lo[band], hi[band], color=line.get_color(), alpha=0.25,
-                            lw=0, step="post")
+            drawn.append((data["r_over_a"][ok], mean[ok], lo[ok], hi[ok],
+                          np.isfinite(sem[ok])))            # no band for one trial
+        exps = separating_shifts([(x, lo, hi) for x, _, lo, hi, _ in drawn], steps=True)
+        for k, ((cid, _, at), (x, y, lo, hi, band), n) in enumerate(zip(summaries, drawn,
+                                                                        exps)):
+            f, c = 10.0**n, colours[k % len(colours)]
+            line, = ax.loglog(x, f * y, drawstyle="steps-post", lw=1.1, color=c)
+            line.set_gid(f"curve:{cid}:{key}")
+            ax.fill_between(x[band], f * lo[band], f * hi[band], color=c, alpha=0.25, lw=0,
+                            step="post")
             # the fit range, where the fit had one (a NaN exponent: no range)
-            name, lo_key, hi_key, tex = _EXPONENT[key]
             D = float(at.get(name, np.nan))
             f_lo, f_hi = at.get(lo_key), at.get(hi_key)
-            label = cid
             if np.isfinite(D) and f_lo and f_hi and np.isfinite(f_hi):
-                draw_fit(ax, x[ok], mean[ok], float(f_lo), float(f_hi), line.get_color(),
-                         slope=-D, gid=f"{cid}:{key}", drawstyle="steps-post")
-                label += rf", ${tex}$ = {D:.3f}"
-            else:
-                label += rf", ${tex}$: no range"
-            line.set_label(label + shift_label(k))
-    axes[0].set(xlabel="$r/a$", ylabel=r"$N_p(r)$ (shifted)", title="pore-size distribution")
-    axes[1].set(xlabel="$r/a$", ylabel=r"$N(r) + N_p(r)$ (shifted)",
-                title="disks and pores together")
-    for ax in axes:
+                draw_fit(ax, x, f * y, float(f_lo), float(f_hi), c, slope=-D,
+                         gid=f"{cid}:{key}", drawstyle="steps-post")
+            line.set_label(f"{cid}, {exponent_label(at, name, tex)}{shift_label(n)}")
+        ylabel = r"$N_p(r)$" if key == "Np" else r"$N(r) + N_p(r)$"
+        ax.set(xlabel="$r/a$", ylabel=shifted(ylabel, exps),
+               title="pore-size distribution" if key == "Np" else "disks and pores together")
         fit_legend(ax)
         ax.legend(loc="lower left")
         ax.grid(True, which="major", alpha=0.2)
     fig.text(0.5, -0.01, "Pore radii are whole pixels (the erosion step), so the distributions "
-             "are staircases; bands: standard error of the trial mean.", ha="center",
-             fontsize=7)
+             "are staircases; bands: standard error of the trial mean; exponents: Table II's "
+             "(no range: the fit range is too short, or the curve is no power law over it).",
+             ha="center", fontsize=7)
     fig.tight_layout()
     return fig
 
 
 @styled
 def plot_distributions(summaries, out_paths) -> list[Path]:
-    """N_p(r) and N(r) + N_p(r) against r/a, case k shifted up by 10**k.
+    """N_p(r) and N(r) + N_p(r) against r/a, the cases shifted apart (see
+    :func:`distributions_figure`).
 
     Each curve's fit range is a thick segment on the curve with the power law
     of the case's exponent (D_p, D_c: the trial mean) dashed over it; no range
-    where the exponent is NaN ("no range" in the legend).
+    where the exponent is NaN ("no range" and why in the legend).
 
     Parameters
     ----------

@@ -262,6 +262,15 @@ FITTED_CURVES = layouts.CASE_CURVES.with_attrs(layouts.Attr("fit_q", "pair"),
                                                layouts.Attr("fit_r", "pair"))
 
 
+def _read_pore_summaries(paths) -> list[tuple[str, dict, dict]]:
+    """(case id, datasets, attrs) of pore summaries, with the statuses of their D_p and D_c
+    fits (``D_p_fit``, ``D_c_fit``: :data:`fracpack.pores.FIT_STATUSES`)."""
+    from .pores import FIT_STATUS_KEYS, FIT_STATUSES
+
+    return _read_cases(paths, layouts.PORE_SUMMARY.with_attrs(
+        *(layouts.Attr(k, "str", FIT_STATUSES) for k in FIT_STATUS_KEYS)))
+
+
 def table_paths(stem) -> list[Path]:
     """The files of a table: STEM.csv, STEM.md, STEM.tex."""
     return [Path(f"{stem}{suffix}") for suffix in (".csv", ".md", ".tex")]
@@ -318,7 +327,7 @@ def sweep_table(case_curves, stem, *, sweep: str, axes, values, pore_summaries=N
     pores = [[None]] * len(cases)
     if pore_summaries:
         read = [tables.pores_row(cid, attrs)
-                for cid, _, attrs in _read_cases(pore_summaries, layouts.PORE_SUMMARY)]
+                for cid, _, attrs in _read_pore_summaries(pore_summaries)]
         pores = [read[k:k + pores_per_point] for k in range(0, len(read), pores_per_point)]
         for (cid, _, _), point in zip(cases, pores):
             other = [p["case"] for p in point if p["case"] != cid]
@@ -405,17 +414,22 @@ def summarize_pores(pore_files, packing_files) -> tuple[dict, dict]:
         ``<param>`` trial mean and ``<param>_sem`` its standard error, by
         :func:`fracpack.stats.trial_mean` (NaN for one trial; a parameter
         NaN in any trial, e.g. a D_p without a fit range, is NaN), for every
-        parameter; ``trials``; the labels of the first trial, and of its
-        packing those that name the protocol's options (:data:`PORE_LABEL_ATTRS`).
+        parameter; ``D_p_fit`` and ``D_c_fit``, the statuses of the fits
+        (:func:`fracpack.pores.case_status` of the trials'); ``trials``; the
+        labels of the first trial, and of its packing those that name the
+        protocol's options (:data:`PORE_LABEL_ATTRS`).
     """
-    from .pores import CURVE_POINTS, PARAMETERS, distributions
+    from .pores import (CURVE_POINTS, FIT_STATUS_KEYS, FIT_STATUSES, PARAMETERS, case_status,
+                        distributions)
     from .stats import trial_mean
 
-    layout = layouts.PORES.with_attrs(*(layouts.Attr(k, "number") for k in PARAMETERS))
+    layout = layouts.PORES.with_attrs(*(layouts.Attr(k, "number") for k in PARAMETERS),
+                                      *(layouts.Attr(k, "str", FIT_STATUSES)
+                                        for k in FIT_STATUS_KEYS))
 
     if len(pore_files) != len(packing_files) or not pore_files:
         raise ConfigError("summarize_pores needs one packing per pores file, at least one")
-    rows, Np, Nc = [], [], []
+    rows, Np, Nc, statuses = [], [], [], []
     first = None
     for pf, kf in zip(pore_files, packing_files):
         data, attrs = layouts.read_h5(pf, layout)
@@ -428,6 +442,7 @@ def summarize_pores(pore_files, packing_files) -> tuple[dict, dict]:
             r_over_a = np.geomspace(0.5 * min(1.0, eps_over_a), 2.0 * attrs["R"] / attrs["a"],
                                     CURVE_POINTS)
         rows.append([float(attrs[k]) for k in PARAMETERS])
+        statuses.append([str(attrs[k]) for k in FIT_STATUS_KEYS])
         n_p, n_c = distributions(data["radii"], attrs["F_p"], radii, r_over_a * attrs["a"])
         Np.append(n_p)
         Nc.append(n_c)
@@ -441,6 +456,8 @@ def summarize_pores(pore_files, packing_files) -> tuple[dict, dict]:
     for k, m, s in zip(PARAMETERS, mean, sem):
         out_attrs[k] = float(m)
         out_attrs[k + "_sem"] = float(s)
+    for k, trial_statuses in zip(FIT_STATUS_KEYS, zip(*statuses)):
+        out_attrs[k] = case_status(trial_statuses)
     datasets = {f"trial_{k}": rows[:, i] for i, k in enumerate(PARAMETERS)}
     datasets.update(r_over_a=r_over_a, Np=np.array(Np), Nc=np.array(Nc))
     return datasets, out_attrs
@@ -466,7 +483,7 @@ def pores_table(summary_paths, alpha_csv, stem) -> None:
     outs = table_paths(stem)
     check_outputs({"summaries": list(summary_paths), "--alpha": alpha_csv}, {"--out": outs})
     summaries = [(cid, attrs)
-                 for cid, _, attrs in _read_cases(summary_paths, layouts.PORE_SUMMARY)]
+                 for cid, _, attrs in _read_pore_summaries(summary_paths)]
     stem = str(stem)
     tables.write_pore_table(summaries, *outs,
                             alpha=tables.read_alpha(_existing(alpha_csv, "Table I")))
@@ -536,7 +553,7 @@ def figure_pore_distributions(summary_paths, outs) -> None:
     from . import plots_pores
 
     check_outputs({"summaries": list(summary_paths)}, {"--out": list(outs)})
-    plots_pores.plot_distributions(_read_cases(summary_paths, layouts.PORE_SUMMARY), outs)
+    plots_pores.plot_distributions(_read_pore_summaries(summary_paths), outs)
     log.info("wrote %s", ", ".join(map(str, outs)))
 
 

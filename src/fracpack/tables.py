@@ -333,7 +333,7 @@ PORE_PARAMETERS = (
 PORE_COLUMNS = (("case", "D", "protocol", "bc", "trials", "N", "ratio", "count", "pixels",
                  "neighbourhood")
                 + sum(((k, k + "_sem") for k, *_ in PORE_PARAMETERS), ())
-                + ("alpha", "alpha_err", "p_lo", "p_hi", "c_lo", "c_hi"))
+                + ("alpha", "alpha_err", "p_lo", "p_hi", "c_lo", "c_hi", "D_p_fit", "D_c_fit"))
 
 
 def pores_row(case_id: str, attrs: dict, alpha=None) -> dict:
@@ -352,7 +352,9 @@ def pores_row(case_id: str, attrs: dict, alpha=None) -> dict:
     dict
         The ``PORE_COLUMNS``; D_p and D_c are :data:`NO_RANGE` where the
         summary's value is NaN, which for them means that in at least one
-        trial the fit had no range (:func:`fracpack.pores.pore_parameters`).
+        trial the fit had no range (:func:`fracpack.pores.pore_parameters`);
+        ``D_p_fit`` and ``D_c_fit`` say why or that D_c is the disks' own
+        (:data:`fracpack.pores.FIT_STATUSES`).
     """
     at = dict(attrs)
     row = {"case": case_id, "D": float(at.get("D", np.nan)), "protocol": protocol_label(at),
@@ -370,7 +372,20 @@ def pores_row(case_id: str, attrs: dict, alpha=None) -> dict:
     row["alpha"], row["alpha_err"] = alpha if alpha is not None else (float("nan"),) * 2
     for key in ("p_lo", "p_hi", "c_lo", "c_hi"):
         row[key] = at.get(key)
+    for key in ("D_p_fit", "D_c_fit"):
+        row[key] = str(at[key])
     return row
+
+
+def _pore_exponent(key):
+    """Cell text of D_p or D_c: value(error) or :data:`NO_RANGE`; a D_c that is the disks'
+    own slope followed by ", disks' D" (:data:`fracpack.pores.FIT_DISKS`, a note says so)."""
+    from .pores import FIT_DISKS
+
+    def text(r):
+        cell = value_error(r[key], r[key + "_sem"])
+        return f"{cell}, {FIT_DISKS}" if r[key + "_fit"] == FIT_DISKS else cell
+    return text
 
 
 def _scaled(key, scale):
@@ -386,11 +401,26 @@ def _pore_notes(rows):
     one = _one_trial_cases(rows)
     if one:
         notes.append(f"One trial ({', '.join(one)}): no standard errors (empty in the CSV).")
-    if any(r[k] == NO_RANGE for r in rows for k in ("D_p", "D_c")):
-        notes.append("no range: in at least one trial the fit points of N_p(r) (D_p) or "
-                     "N(r) + N_p(r) (D_c) span less than a factor 4 or hold fewer than 10 "
-                     "distinct radii, so no exponent is reported (fracpack.pores.metrics, "
-                     "FIT_MIN_SPAN and FIT_MIN_RADII).")
+    from .pores.metrics import (DISKS_TOLERANCE, FIT_CURVED, FIT_DISKS, FIT_SHORT,
+                                MAX_SLOPE_SPREAD)
+
+    for status, why in ((FIT_SHORT, "the fit points span less than a factor 4 or hold fewer "
+                                     "than 10 distinct radii (FIT_MIN_SPAN, FIT_MIN_RADII)"),
+                        (FIT_CURVED, "the distribution is not a power law over the range: "
+                                     "the local slopes over its thirds spread by more than "
+                                     f"{MAX_SLOPE_SPREAD:g} times the slope (e.g. a plateau "
+                                     "and a cutoff; MAX_SLOPE_SPREAD)")):
+        cases = [f"{r['case']} {k}" for r in rows for k in ("D_p", "D_c")
+                 if r[k + "_fit"] == status]
+        if cases:
+            notes.append(f"no range ({', '.join(cases)}): in at least one trial {why}, so no "
+                         "exponent is reported (fracpack.pores.metrics; D_p_fit and D_c_fit "
+                         "in the CSV).")
+    disks = [r["case"] for r in rows if r["D_c_fit"] == FIT_DISKS]
+    if disks:
+        notes.append(f"{FIT_DISKS} ({', '.join(disks)}): D_c restates the disks' own D: in at "
+                     "least one trial the pores change the slope of N(r) + N_p(r) by less than "
+                     f"{DISKS_TOLERANCE:g} from that of N(r) alone.")
     missing = [r["case"] for r in rows if not math.isfinite(r["alpha"])]
     if missing:
         notes.append(f"{EMPTY} in alpha ({', '.join(missing)}): the case is not in Table I.")
@@ -400,7 +430,8 @@ def _pore_notes(rows):
 
 #: the pore reading of a row (its count, or exact), shown where a table holds several
 READING = Column("pores", "pores", lambda r: str(r["count"]), "l")
-_PORE_VALUES = (tuple(Column(head, tex, _scaled(key, scale))
+_PORE_VALUES = (tuple(Column(head, tex, _pore_exponent(key) if key in ("D_p", "D_c")
+                             else _scaled(key, scale))
                       for key, head, tex, scale in PORE_PARAMETERS))
 
 

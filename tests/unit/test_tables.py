@@ -102,12 +102,14 @@ def summary_attrs(**kw):
           "p_lo": 1.0, "p_hi": 1.08, "c_lo": 1.0, "c_hi": 100.0}
     for k in ("phi", "S_pcov", "F_p", "d_over_a", "Np_d", "mean_rp_over_d", "S_d", "D_p", "D_c"):
         at[k], at[k + "_sem"] = 0.5, 0.01
+    at["D_p_fit"] = at["D_c_fit"] = "power law"
     at.update(kw)
     return at
 
 
 def test_pores_table_no_range_labels_and_notes(tmp_path):
-    summaries = [("a", summary_attrs(D_p=np.nan, D_p_sem=np.nan, placement="contact")),
+    summaries = [("a", summary_attrs(D_p=np.nan, D_p_sem=np.nan, D_p_fit="short range",
+                                     placement="contact")),
                  ("b", summary_attrs(trials=1, phi_sem=np.nan, S_pcov_sem=np.nan,
                                      protocol="dt+cp"))]
     out = [tmp_path / f"p.{e}" for e in ("csv", "md", "tex")]
@@ -123,10 +125,30 @@ def test_pores_table_no_range_labels_and_notes(tmp_path):
     assert a[heads.index("D_p")] == "no range" and a[heads.index("alpha")] == "1.310(5)"
     assert b[heads.index("S_pcov")] == "0.5" and b[heads.index("alpha")] == "—"
     # every empty or unusual cell is explained under the table
-    assert "One trial (b)" in md and "no range:" in md and "— in alpha (b)" in md
+    assert "One trial (b)" in md and "no range (a D_p):" in md and "— in alpha (b)" in md
     tex = out[2].read_text()
     assert r"\toprule" in tex and "DT, contact" in tex and "no range" in tex and "---" in tex
     assert tex.count(r"\\") == 3
+
+
+def test_pores_table_says_which_exponents_are_no_power_law_or_the_disks_D(tmp_path):
+    summaries = [("gap", summary_attrs(D_p=np.nan, D_p_sem=np.nan, D_p_fit="not a power law",
+                                       trials=1)),
+                 ("dt", summary_attrs(D_c=1.50004, D_c_sem=4e-6, D_c_fit="disks' D"))]
+    out = [tmp_path / f"p.{e}" for e in ("csv", "md", "tex")]
+    tables.write_pore_table(summaries, *out)
+    df = pd.read_csv(out[0], keep_default_na=False)
+    assert list(df.columns[-2:]) == ["D_p_fit", "D_c_fit"]     # the layout extended
+    assert df.loc[0, "D_p"] == "no range" and df.loc[0, "D_p_fit"] == "not a power law"
+    assert df.loc[1, "D_c"] == 1.50004 and df.loc[1, "D_c_fit"] == "disks' D"
+    md = out[1].read_text()
+    heads = [c.strip() for c in md.splitlines()[0].strip("|").split("|")]
+    gap, dt = md_cells(md)
+    assert gap[heads.index("D_p")] == "no range"
+    assert dt[heads.index("D_c")] == "1.500040(4), disks' D"
+    assert "no range (gap D_p): in at least one trial the distribution is not a power law" in md
+    assert "disks' D (dt): D_c restates the disks' own D" in md
+    assert "disks' D" in out[2].read_text()
 
 
 @pytest.mark.parametrize("extra,label", [
@@ -207,7 +229,8 @@ def test_fit_range_is_marked_on_each_curve_with_its_power_law(kind):
         assert slope[0] == pytest.approx(want, abs=1e-9)
         true = -(1.5, 1.7)[k] if kind == "S" else (1.45, 1.3)[k]
         assert slope[0] == pytest.approx(true, abs=0.02)
-        assert f"{abs(want):.3f}" in curve.get_label()
+        err = row["alpha_err"] if kind == "S" else row["D_f_err"]
+        assert tables.value_error(abs(want), err) in curve.get_label()
         assert fx[0] == pytest.approx(sx[0]) and fx[-1] == pytest.approx(sx[-1])
     plots.pyplot().close(fig)
 
@@ -243,15 +266,16 @@ def test_pore_fit_ranges_sit_on_their_own_curves():
                  for cid, s, D in (("a", 1.0, 1.5), ("b", 3.0, 1.2))]
     fig = plots_pores.distributions_figure(summaries)
     ax_p, ax_c = fig.axes[:2]
-    for k, (cid, data, at) in enumerate(summaries):
+    for cid, data, at in summaries:
         curve, seg = _line(ax_p, f"curve:{cid}:Np"), _line(ax_p, f"fit-range:{cid}:Np")
+        f = curve.get_ydata()[0] / data["Np"][0][0]        # the case's shift
         sx, sy = seg.get_data()
         assert sx.min() >= 1.0 and sx.max() <= 5.0
-        np.testing.assert_allclose(sy, 10.0**k * data["Np"][0][np.isin(x, sx)])
+        np.testing.assert_allclose(sy, f * data["Np"][0][np.isin(x, sx)])
         assert seg.get_color() == curve.get_color()
         fx, fy = _line(ax_p, f"fit-line:{cid}:Np").get_data()
         assert np.log(fy[1] / fy[0]) / np.log(fx[1] / fx[0]) == pytest.approx(-at["D_p"])
-        np.testing.assert_allclose(fy, 10.0**k * data["Np"][0][np.isin(x, fx)], rtol=1e-9)
+        np.testing.assert_allclose(fy, f * data["Np"][0][np.isin(x, fx)], rtol=1e-9)
     # a NaN exponent: no range drawn, said in the legend
     assert not [ln for ln in ax_c.lines if ln.get_gid() == "fit-range:b:Nc"]
     assert "no range" in _line(ax_c, "curve:b:Nc").get_label()

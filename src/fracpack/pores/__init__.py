@@ -27,10 +27,12 @@ the pores file's ``count`` attribute). Every public name is importable from
 
 from .exact import WALLS, ExactPores, exact_pores
 from .literal import erosion_pores_literal
-from .metrics import (CURVE_POINTS, FIT_MIN_RADII, FIT_MIN_SPAN, FIT_POINTS, FIT_TOP_COUNT,
-                      PARAMETERS, PoreSet, combined_distribution, cumulative_count,
-                      distributions, exponent_fit, mean_gap, pore_distribution, pore_parameters,
-                      pore_set)
+from .metrics import (CURVE_POINTS, FIT_CURVED, FIT_DISKS, FIT_MIN_RADII, FIT_MIN_SPAN,
+                      FIT_POINTS, FIT_POWER_LAW, FIT_SHORT, FIT_STATUS_KEYS, FIT_STATUSES,
+                      FIT_TOP_COUNT, MAX_SLOPE_SPREAD, PARAMETERS, PoreExponent, PoreSet,
+                      case_status, combined_distribution, cumulative_count, distributions,
+                      exponent_fit, mean_gap, pore_distribution, pore_parameters, pore_set,
+                      slope_spread)
 # the private names are for benchmarks/bench_pores.py
 from .pixels import (COUNTS, MAX_PIXELS, NEIGHBOURHOODS, READINGS,
                      _local_maxima, _raster_kernel, _transform_checked, distance_transform,
@@ -39,10 +41,12 @@ from .window import EROSION_DEFAULTS, ErosionWindow, densest_window, erosion_win
 
 __all__ = ["COUNTS", "CURVE_POINTS", "EROSION_DEFAULTS", "ErosionWindow",
            "ExactPores",
-           "FIT_MIN_RADII", "FIT_MIN_SPAN", "FIT_POINTS", "FIT_TOP_COUNT", "MAX_PIXELS",
-           "NEIGHBOURHOODS", "PARAMETERS", "PoreSet", "READINGS", "WALLS",
+           "FIT_CURVED", "FIT_DISKS", "FIT_MIN_RADII", "FIT_MIN_SPAN", "FIT_POINTS",
+           "FIT_POWER_LAW", "FIT_SHORT", "FIT_STATUS_KEYS", "FIT_STATUSES", "FIT_TOP_COUNT",
+           "MAX_PIXELS", "MAX_SLOPE_SPREAD", "NEIGHBOURHOODS", "PARAMETERS", "PoreExponent",
+           "PoreSet", "READINGS", "WALLS", "case_status",
            "combined_distribution", "cumulative_count", "densest_window", "distance_transform",
            "distributions",
            "erosion_pores", "erosion_pores_literal", "erosion_window", "exact_pores",
            "exponent_fit", "find_pores", "mean_gap", "pore_distribution", "pore_parameters",
-           "pore_set", "rasterize", "window_starts"]
+           "pore_set", "rasterize", "slope_spread", "window_starts"]
