@@ -324,8 +324,8 @@ PORE_COLOUR, PORE_EDGE = "#f5b700", "#5e1a8c"
 ZOOM_N = 5000
 #: edge of the zoomed square (box units)
 ZOOM_SIDE = 0.05
-#: pore disks are drawn in a view only when it holds at most this many
-MAX_PORES_DRAWN = 8000
+#: most pore disks drawn in a view (the largest; :func:`drawn_pores`)
+MAX_PORES_DRAWN = 100000
 #: raster edge on which the zoomed square is placed where the pores are densest
 ZOOM_RASTER = 1024
 
@@ -372,10 +372,32 @@ def _in_square(pos, rad, window):
             & (pos[:, 1] + rad > y0) & (pos[:, 1] - rad < y0 + side))
 
 
-def _draw_disks(ax, pos, rad, window, pores):
-    """Disks dark on the pore colour in ``window``; pore disks outlined where few enough.
+def drawn_pores(pores, a: float, window):
+    """The pore disks a packing picture draws in ``window``: those of radius >= a.
 
-    Returns what the view shows of the pores, for the figure's note ("" without pores).
+    The pores the fit of N_p(r) counts (r >= a, a the smallest disk radius);
+    the smaller ones (with the pixel reading mostly single ridge pixels, far
+    below a display pixel) are left out; of more than :data:`MAX_PORES_DRAWN`,
+    the largest. Returns (centres (M, 2), radii (M,), what the view shows, for
+    the figure's note).
+    """
+    pc, pr = pores
+    inside = _in_square(pc, pr, window)
+    big = inside & (pr >= a * (1 - 1e-9))
+    pc, pr = pc[big], pr[big]
+    note = f"{big.sum()} pore disks of radius >= a in purple"
+    if pr.size > MAX_PORES_DRAWN:
+        top = np.argsort(pr)[::-1][:MAX_PORES_DRAWN]
+        pc, pr = pc[top], pr[top]
+        note += f" (the {MAX_PORES_DRAWN} largest drawn)"
+    return pc, pr, note + f", {int(inside.sum() - big.sum())} smaller not drawn"
+
+
+def _draw_disks(ax, pos, rad, window, pores):
+    """Disks dark on the pore colour in ``window``; pore disks of radius >= a in purple.
+
+    Returns what the view shows of the pores (:func:`drawn_pores`), for the
+    figure's note ("" without pores).
     """
     from matplotlib.collections import EllipseCollection
 
@@ -388,33 +410,37 @@ def _draw_disks(ax, pos, rad, window, pores):
     _frame(ax, window)
     if pores is None:
         return ""
-    pc, pr = pores
-    ps = _in_square(pc, pr, window)
-    if ps.sum() <= MAX_PORES_DRAWN:
-        dp = 2 * pr[ps]
-        ax.add_collection(EllipseCollection(
-            dp, dp, np.zeros_like(dp), units="xy", offsets=pc[ps],
-            offset_transform=ax.transData, facecolor="none", edgecolor=PORE_EDGE,
-            linewidth=0.25, alpha=0.6, rasterized=dp.size > ZOOM_N))
-    return (f"{ps.sum()} pore disks, outlined purple" if ps.sum() <= MAX_PORES_DRAWN else
-            f"{ps.sum()} pore disks, not drawn (over {MAX_PORES_DRAWN})")
+    pc, pr, note = drawn_pores(pores, float(rad.min()), window)
+    dp = 2 * pr
+    # filled, translucent: a lone pore disk stays visible at any scale, and overlapping
+    # ones (a ridge of the distance map gives one per pixel) read as one region
+    coll = EllipseCollection(dp, dp, np.zeros_like(dp), units="xy", offsets=pc,
+                             offset_transform=ax.transData, facecolor=PORE_EDGE, alpha=0.35,
+                             edgecolor=PORE_EDGE, linewidth=0.3, rasterized=dp.size > ZOOM_N)
+    coll.set_gid("pores")
+    ax.add_collection(coll)
+    return note
 
 
 def _frame(ax, window):
+    """The view of ``window`` (x0, y0, side), square, with axes in box units."""
     x0, y0, side = window
     ax.set_xlim(x0, x0 + side)
     ax.set_ylim(y0, y0 + side)
     ax.set_aspect("equal")
-    ax.set_xticks([])
-    ax.set_yticks([])
+    ax.tick_params(labelsize=7)
+    ax.set_xlabel("$x$ (box units)", fontsize=7)
+    ax.set_ylabel("$y$ (box units)", fontsize=7)
 
 
-def packing_figure(positions, radii, bc, *, window=None, pores=None, title=None, zoom=None):
+def packing_figure(positions, radii, bc, *, window=None, pores=None, title=None, zoom=None,
+                   note=None):
     """The figure of :func:`plot_packing`, not yet saved; the zoomed square or None.
 
     ``zoom``: the zoomed square (x0, y0, side); default :func:`zoom_window` of
-    the pore centres (else the disk centres) when N >= :data:`ZOOM_N` and no
-    ``window`` is given; False: none.
+    the drawn pore disks (radius >= a, else all pore centres, else the disk
+    centres) when N >= :data:`ZOOM_N` and no ``window`` is given; False: none.
+    ``note``: a sentence under the figure (e.g. what a GAP window leaves out).
     """
     pos = np.asarray(positions, dtype=np.float64)
     rad = np.asarray(radii, dtype=np.float64)
@@ -423,45 +449,55 @@ def packing_figure(positions, radii, bc, *, window=None, pores=None, title=None,
         pores = (np.asarray(pores[0], dtype=np.float64).reshape(-1, 2),
                  np.asarray(pores[1], dtype=np.float64))
     if zoom is None and window is None and n >= ZOOM_N:
-        zoom = zoom_window(pores[0] if pores is not None and len(pores[1]) else pos, bc=bc)
+        where = pos
+        if pores is not None and len(pores[1]):
+            big = pores[1] >= rad.min() * (1 - 1e-9)
+            where = pores[0][big] if big.any() else pores[0]
+        zoom = zoom_window(where, bc=bc)
     if bc == "periodic":
         pos, rad = periodic_images(pos, rad)
         if pores is not None:
             pores = periodic_images(*pores)
     plt = pyplot()
     if zoom:
-        fig, (ax, az) = plt.subplots(1, 2, figsize=(11, 5.6))
+        fig, (ax, az) = plt.subplots(1, 2, figsize=(11, 5.9))
     else:
-        fig, ax = plt.subplots(figsize=(6, 6))
+        fig, ax = plt.subplots(figsize=(6, 6.3))
     notes = [_draw_disks(ax, pos, rad, window or (0.0, 0.0, 1.0), pores)]
     if zoom:
         from matplotlib.patches import Rectangle
 
         notes.append(_draw_disks(az, pos, rad, zoom, pores))
-        ax.add_patch(Rectangle(zoom[:2], zoom[2], zoom[2], fill=False, edgecolor="red", lw=1.2))
-        az.set_title(f"zoom: the {zoom[2]:.2g} x {zoom[2]:.2g} square where the pores are "
-                     "densest", fontsize=8)
+        # on top of the frame and unclipped: a square at an edge or corner stays whole
+        mark = Rectangle(zoom[:2], zoom[2], zoom[2], fill=False, edgecolor="red", lw=1.2,
+                         clip_on=False, zorder=5)
+        mark.set_gid("zoom-square")
+        ax.add_patch(mark)
+        az.set_title(f"zoom: the {zoom[2]:.2g} x {zoom[2]:.2g} square (red on the left) where "
+                     "the pore disks are densest", fontsize=8)
         for spine in az.spines.values():
             spine.set_linewidth(1.2)
+            spine.set_edgecolor("red")
     if title:
         fig.suptitle(title, fontsize=9)
-    where = ("whole box: ", "zoom: ")
-    note = "; ".join(w + n for w, n in zip(where, notes) if n) if zoom else notes[0]
-    fig.text(0.5, 0.01, "dark: disks; yellow: pore space" + (f". {note}" if note else ""),
-             ha="center", fontsize=7)
-    fig.tight_layout(rect=(0, 0.03, 1, 0.96))
+    where = ("whole box: ", "zoom: ") if zoom else ("",)
+    lines = ["dark: disks; yellow: pore space."] + [w + n + "." for w, n in zip(where, notes)
+                                                   if n]
+    lines += [note] if note else []
+    fig.text(0.5, 0.005, "\n".join(lines), ha="center", va="bottom", fontsize=7)
+    fig.tight_layout(rect=(0, 0.015 + 0.022 * len(lines), 1, 0.96))
     return fig, zoom
 
 
 @styled
 def plot_packing(positions, radii, bc, paths, *, window=None, pores=None,
-                 title=None, zoom=None) -> list[Path]:
+                 title=None, zoom=None, note=None) -> list[Path]:
     """A packing as the study's Figure 1: disks to scale on the pore space in colour.
 
-    With N >= :data:`ZOOM_N` a second panel zooms into the square where the
-    pores are densest (:func:`zoom_window`), marked on the whole box. Pore
-    disks are outlined in purple in a view holding at most
-    :data:`MAX_PORES_DRAWN` of them.
+    Axes in box units. With N >= :data:`ZOOM_N` a second panel zooms into the
+    square where the pore disks are densest (:func:`zoom_window`), marked on
+    the whole box. The pore disks of radius >= a in a view are drawn in
+    translucent purple (:func:`drawn_pores`).
 
     Parameters
     ----------
@@ -477,7 +513,9 @@ def plot_packing(positions, radii, bc, paths, *, window=None, pores=None,
     title : str, optional
     zoom : (x0, y0, side) or False, optional
         See :func:`packing_figure`.
+    note : str, optional
+        A sentence under the figure.
     """
     fig, _ = packing_figure(positions, radii, bc, window=window, pores=pores, title=title,
-                            zoom=zoom)
+                            zoom=zoom, note=note)
     return save(fig, paths)

@@ -25,6 +25,8 @@ import numpy as np
 
 from .plots import (_draw_disks, periodic_images, plateau_end, pyplot, save, shift_label,
                     styled)
+from .plots_pores import EROSION_COLOURS
+from .plots_pores import erosion_figure as pores_erosion_figure
 from .stats import trial_mean
 from .structure.curves import defined_q
 
@@ -245,33 +247,14 @@ def trim_figure(positions, radii, trim: float, *, title=None):
     return fig, int(kept.sum())
 
 
-#: the study's colours of erosion steps 1-6 (fig-algor)
-EROSION_COLOURS = ("red", "green", "blue", "cyan", "magenta", "orange")
 
 
 def erosion_figure(dt_window, *, eps=1.0, origin=(0, 0), title=None):
     """The erosion illustrated: the mass increments of steps 1-6 in the study's colours
-    (:data:`EROSION_COLOURS`), the mass dark, later steps white."""
-    from matplotlib.colors import ListedColormap
-    from matplotlib.patches import Patch
-
-    steps = len(EROSION_COLOURS)
-    img = np.minimum(np.asarray(dt_window, dtype=np.int64), steps + 1)
-    cmap = ListedColormap(["#404040", *EROSION_COLOURS, "white"])
-    fig, ax = pyplot().subplots(figsize=(6.5, 5.6))
-    h, w = img.shape
-    y0, x0 = origin[0] * eps, origin[1] * eps
-    im = ax.imshow(img, cmap=cmap, vmin=-0.5, vmax=steps + 1.5, origin="lower",
-                   interpolation="nearest", extent=(x0, x0 + w * eps, y0, y0 + h * eps))
-    im.set_gid("erosion-map")
-    handles = [Patch(color="#404040", label="mass")] + [
-        Patch(color=c, label=f"step {i + 1}") for i, c in enumerate(EROSION_COLOURS)] + [
-        Patch(facecolor="white", edgecolor="k", label=f"step > {steps}")]
-    ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1))
-    ax.set(xlabel="$x$ (box units)", ylabel="$y$ (box units)",
-           title=title or "erosion: the mass added at each step")
-    fig.tight_layout()
-    return fig
+    (:data:`EROSION_COLOURS`), the mass dark, later steps light grey
+    (:func:`fracpack.plots_pores.erosion_figure` without pores)."""
+    return pores_erosion_figure(dt_window, eps=eps, origin=origin,
+                                title=title or "erosion: the mass added at each step")
 
 
 @styled

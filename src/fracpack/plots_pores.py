@@ -100,10 +100,71 @@ def plot_distributions(summaries, out_paths) -> list[Path]:
     return save(distributions_figure(summaries), out_paths)
 
 
+#: the colours of erosion steps 1-6 (the study's fig-algor: red, green, blue, cyan, magenta,
+#: orange), of the mass and of the pixels removed later
+EROSION_COLOURS = ("red", "green", "blue", "cyan", "magenta", "orange")
+MASS_COLOUR, LATER_COLOUR = "#404040", "#d0d0d0"
+
+
+def erosion_classes(dt_window, steps: int):
+    """The picture's classes of a distance-map window: 0 mass, 1..steps, steps + 1 later.
+
+    Returns
+    -------
+    img : ndarray of int, shape (H, W)
+    present : ndarray of bool, shape (steps + 2,)
+        Which classes the window holds (only these get a legend key).
+    """
+    img = np.minimum(np.asarray(dt_window, dtype=np.int64), steps + 1)
+    return img, np.bincount(img.ravel(), minlength=steps + 2) > 0
+
+
+def erosion_figure(dt_window, *, steps: int = len(EROSION_COLOURS), eps=None, pores=None,
+                   title=None, origin=(0, 0)):
+    """The figure of :func:`plot_erosion`, not yet saved (the map has the gid
+    ``erosion-map``, the pore centres ``pore-centres``); parameters as there."""
+    from matplotlib.colors import ListedColormap
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    colours = list(EROSION_COLOURS[:steps])
+    cmap = ListedColormap([MASS_COLOUR] + colours + [LATER_COLOUR])
+    img, present = erosion_classes(dt_window, len(colours))
+    fig, ax = pyplot().subplots(figsize=(6.5, 5.6))
+    h, w = img.shape
+    unit = 1.0 if eps is None else float(eps)
+    y0, x0 = origin[0] * unit, origin[1] * unit
+    im = ax.imshow(img, cmap=cmap, vmin=-0.5, vmax=len(colours) + 1.5, origin="lower",
+                   interpolation="nearest", extent=(x0, x0 + w * unit, y0, y0 + h * unit))
+    im.set_gid("erosion-map")
+    keys = ([Patch(color=MASS_COLOUR, label="mass")]
+            + [Patch(color=c, label=f"step {i + 1}") for i, c in enumerate(colours)]
+            + [Patch(color=LATER_COLOUR, label=f"step > {len(colours)}")])
+    handles = [k for k, here in zip(keys, present) if here]
+    if pores is not None:
+        yx, n = np.asarray(pores[0], dtype=np.float64).reshape(-1, 2), np.asarray(pores[1])
+        dots, = ax.plot((yx[:, 1] + 0.5) * unit + x0, (yx[:, 0] + 0.5) * unit + y0, ls="none",
+                        marker="o", ms=1.6, mfc="k", mec="none")
+        dots.set_gid("pore-centres")
+        handles.append(Line2D([], [], ls="none", marker="o", ms=3, mfc="k", mec="none",
+                              label=f"pore-disk centres ({len(n)});\nradius = the centre's "
+                                    "step"))
+    ax.set_xlim(x0, x0 + w * unit)
+    ax.set_ylim(y0, y0 + h * unit)
+    ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1))
+    ax.set(title=title or "erosion: pixels removed at each step",
+           xlabel="$x$ (box units)" if eps else "$x$ (pixels)",
+           ylabel="$y$ (box units)" if eps else "$y$ (pixels)")
+    fig.tight_layout()
+    return fig
+
+
 @styled
-def plot_erosion(dt_window, out_paths, steps: int = 6, eps=None, *, pores=None,
-                 title=None, origin=(0, 0)) -> list[Path]:
-    """The erosion picture: pixels removed at steps 1..``steps`` in colours.
+def plot_erosion(dt_window, out_paths, steps: int = len(EROSION_COLOURS), eps=None, *,
+                 pores=None, title=None, origin=(0, 0)) -> list[Path]:
+    """The erosion picture: pixels removed at steps 1..``steps`` in colours, pore centres.
+
+    The legend keys only the classes the window holds.
 
     Parameters
     ----------
@@ -112,49 +173,19 @@ def plot_erosion(dt_window, out_paths, steps: int = 6, eps=None, *, pores=None,
         0 on mass), e.g. :attr:`fracpack.pores.ErosionWindow.map`.
     out_paths : list of paths
     steps : int
-        Steps shown in colour; later ones white.
+        Steps shown in colour (at most ``len(EROSION_COLOURS)``); later ones light grey.
     eps : float, optional
         Pixel edge in box units, for the axis labels.
     pores : (yx (K, 2), radii (K,)), optional
         Pore disks found in the window, in window pixel indices and pixels
         (:class:`fracpack.pores.ErosionWindow`'s ``pore_yx``, ``pore_steps``),
-        drawn as circles.
+        marked by a dot at their centre pixel: a pore disk's radius is the
+        step of its centre, the colour there, so circles would only hide the
+        colours.
     title : str, optional
         Default: what the picture shows.
     origin : (int, int)
         (iy, ix) of the window's first pixel in the whole map, for the axes.
     """
-    from matplotlib.collections import EllipseCollection
-    from matplotlib.colors import ListedColormap
-    from matplotlib.lines import Line2D
-    from matplotlib.patches import Patch
-
-    colours = ["#d62728", "#ff7f0e", "#bcbd22", "#2ca02c", "#1f77b4", "#9467bd"][:steps]
-    cmap = ListedColormap(["#404040"] + colours + ["white"])
-    img = np.minimum(np.asarray(dt_window, dtype=np.int64), steps + 1)
-    fig, ax = pyplot().subplots(figsize=(6.5, 5.6))
-    h, w = img.shape
-    unit = 1.0 if eps is None else float(eps)
-    y0, x0 = origin[0] * unit, origin[1] * unit
-    ax.imshow(img, cmap=cmap, vmin=-0.5, vmax=steps + 1.5, origin="lower",
-              interpolation="nearest", extent=(x0, x0 + w * unit, y0, y0 + h * unit))
-    handles = [Patch(color="#404040", label="mass")] + [
-        Patch(color=c, label=f"step {i + 1}") for i, c in enumerate(colours)] + [
-        Patch(facecolor="white", edgecolor="k", label=f"step > {steps}")]
-    if pores is not None:
-        yx, n = np.asarray(pores[0], dtype=np.float64).reshape(-1, 2), np.asarray(pores[1])
-        d = 2.0 * n * unit
-        ax.add_collection(EllipseCollection(
-            d, d, np.zeros_like(d), units="xy", offsets=(yx[:, ::-1] + 0.5) * unit + (x0, y0),
-            offset_transform=ax.transData, facecolor="none", edgecolor="k", linewidth=0.3,
-            alpha=0.6))
-        handles.append(Line2D([], [], ls="none", marker="o", mfc="none", mec="k",
-                              label=f"pore disks ({len(n)})"))
-    ax.set_xlim(x0, x0 + w * unit)
-    ax.set_ylim(y0, y0 + h * unit)
-    ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1))
-    ax.set(title=title or "erosion: pixels removed at each step",
-           xlabel="$x$ (box units)" if eps else "$x$ (pixels)",
-           ylabel="$y$ (box units)" if eps else "$y$ (pixels)")
-    fig.tight_layout()
-    return save(fig, out_paths)
+    return save(erosion_figure(dt_window, steps=steps, eps=eps, pores=pores, title=title,
+                               origin=origin), out_paths)

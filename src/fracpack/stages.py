@@ -528,7 +528,8 @@ def figure_packing(packing_path, outs, *, window=None, pores_path=None, case=Non
 
     The title names the case (``case``, default :func:`trial_case`) and its
     protocol, BC, D, R/a, phi and N; a trimmed packing's phi is that of the
-    kept square (``phi_square``).
+    kept square (``phi_square``). A GAP window that keeps only the circles
+    wholly inside it says under the figure why pore space lines its edges.
     """
     from . import plots
     from .disks import check_range
@@ -543,8 +544,13 @@ def figure_packing(packing_path, outs, *, window=None, pores_path=None, case=Non
         pore_disks = (d["centers"], d["radii"])
     attrs = dict(packing.attrs, N=packing.N, phi=packing.attrs.get("phi_square", packing.phi))
     title = plots.case_title(case or trial_case(packing_path), attrs)
+    note = None
+    if attrs.get("protocol") == "gap" and attrs.get("window_keep") == "inside":
+        note = (f"GAP window ({attrs.get('window', 'keep inside')}): the circles that cross "
+                "its edges are not kept, which leaves the pore-space strips along the edges "
+                "that cut circles (docs/methods.md section 4).")
     plots.plot_packing(packing.positions, packing.radii, packing.bc, outs, window=window,
-                       pores=pore_disks, title=title)
+                       pores=pore_disks, title=title, note=note)
     log.info("wrote %s", ", ".join(map(str, outs)))
 
 

@@ -139,3 +139,86 @@ def test_pore_distributions_are_shifted_apart_with_table_II_legends():
     assert r"$D_c$ = 1.5000(4), disks' D" in curve(ax_c, "curve:steep:Nc").get_label()
     assert curve(ax_c, "curve:flat:Nc").get_label().startswith(r"flat, $D_c$ = 1.02")
     plots.pyplot().close(fig)
+
+
+# --- packing pictures and the erosion picture ---------------------------------------------
+
+def scattered(n, r, seed):
+    return np.random.default_rng(seed).random((n, 2)), np.full(n, r)
+
+
+def test_packing_picture_draws_the_pore_disks_of_radius_a_and_more():
+    pos, rad = scattered(300, 0.004, 0)
+    rad[:10] = 0.002                                      # a = 0.002
+    # 20000 ridge-pixel pores far below a and 50 of radius >= a: more pores than the 8000
+    # that main drew at most, so main drew none
+    tiny, _ = scattered(20000, 0.0, 1)
+    big, _ = scattered(50, 0.0, 2)
+    pores = (np.vstack([tiny, big]), np.concatenate([np.full(20000, 2e-4),
+                                                     np.geomspace(0.002, 0.01, 50)]))
+    fig, _ = plots.packing_figure(pos, rad, "zero", pores=pores)
+    drawn = [c for c in fig.axes[0].collections if c.get_gid() == "pores"]
+    assert len(drawn) == 1 and len(drawn[0].get_offsets()) == 50
+    note = " ".join(t.get_text() for t in fig.texts)
+    assert "50 pore disks of radius >= a" in note and "20000 smaller not drawn" in note
+    # a window holds only its own pores
+    fig2, _ = plots.packing_figure(pos, rad, "zero", pores=pores, window=(0.0, 0.0, 0.5))
+    inside = plots._in_square(big, pores[1][20000:], (0.0, 0.0, 0.5)).sum()
+    assert len([c for c in fig2.axes[0].collections
+                if c.get_gid() == "pores"][0].get_offsets()) == inside
+    plots.pyplot().close(fig)
+    plots.pyplot().close(fig2)
+
+
+def test_packing_picture_has_axes_and_a_whole_zoom_square_at_a_corner():
+    pos, rad = scattered(plots.ZOOM_N, 0.001, 3)
+    fig, zoom = plots.packing_figure(pos, rad, "zero", zoom=(0.95, 0.0, 0.05))
+    whole, zoomed = fig.axes
+    for ax in (whole, zoomed):                          # axes in box units, with ticks
+        assert len(ax.get_xticks()) > 2 and "box units" in ax.get_xlabel()
+    lo, hi = zoomed.get_xlim()
+    assert (lo, hi) == pytest.approx((0.95, 1.0))
+    [mark] = [p for p in whole.patches if p.get_gid() == "zoom-square"]
+    # drawn over the frame and not clipped by it: its edges on the box edges stay visible
+    assert not mark.get_clip_on() and mark.get_zorder() > whole.spines["right"].get_zorder()
+    plots.pyplot().close(fig)
+
+
+def test_a_gap_window_says_why_pore_space_lines_its_edges(tmp_path, monkeypatch):
+    from fracpack import stages
+    from fracpack.settings import DTSettings, GapSettings
+
+    stages.pack_gap(GapSettings(ratio=20.0), tmp_path / "g.h5")
+    stages.pack_dt(DTSettings(D=1.5, N=200, m=1, bc="zero", phi=0.5, seed=1), tmp_path / "d.h5")
+    seen = {}
+    draw = plots.plot_packing
+    monkeypatch.setattr(plots, "plot_packing",
+                        lambda *a, **kw: seen.update(kw) or draw(*a, **kw))
+    stages.figure_packing(tmp_path / "g.h5", [tmp_path / "g.png"])
+    assert "circles that cross its edges are not kept" in seen["note"]
+    assert "keep inside" in seen["note"]
+    stages.figure_packing(tmp_path / "d.h5", [tmp_path / "d.png"])
+    assert seen["note"] is None
+    assert (tmp_path / "g.png").stat().st_size > 1000
+
+
+def test_erosion_picture_keys_what_it_shows_in_distinct_colours(tmp_path, monkeypatch):
+    from matplotlib.colors import to_rgb
+
+    img = np.zeros((30, 30), dtype=int)
+    img[5:25, 5:25] = np.arange(1, 6).repeat(4)[None, :]     # steps 1..5, none later
+    yx = np.argwhere(img == 5)
+    figs = []
+    monkeypatch.setattr(plots_pores, "save", lambda fig, paths: figs.append(fig))
+    plots_pores.plot_erosion(img, [tmp_path / "e.png"], pores=(yx, np.full(len(yx), 5)))
+    fig, = figs
+    ax = fig.axes[0]
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert labels[:6] == ["mass"] + [f"step {k}" for k in range(1, 6)]
+    assert not any(lab.startswith("step >") for lab in labels)    # no later pixels here
+    # the pore disks: dots at their centres, no circles over the colours
+    assert not ax.collections and len(curve(ax, "pore-centres").get_xdata()) == len(yx)
+    # consecutive steps far apart in colour (main's steps 3 and 4 were olive and green)
+    rgb = [np.array(to_rgb(h.get_facecolor())) for h in ax.get_legend().legend_handles[1:6]]
+    assert min(np.linalg.norm(a - b) for a, b in zip(rgb, rgb[1:])) > 0.7
+    plots.pyplot().close(fig)
