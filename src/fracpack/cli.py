@@ -369,7 +369,8 @@ def _add_plot(sub) -> None:
                        description="Figures as PNG and PDF (give --out once per format).")
     ps = p.add_subparsers(dest="figure", required=True, metavar="FIGURE")
     c = _command(ps, "curves", _run_plot_curves, help="S_smooth vs qR or M vs r/R of cases",
-                 description="Cases shifted by factors of 10, error bands of the trial mean; "
+                 description="Cases shifted apart by powers of 10 (none crossing), error "
+                             "bands of the trial mean; "
                              "each fit range a thick segment on its curve with the fitted "
                              "power law and its exponent in the legend. A trial's own "
                              "curves file is drawn bare (no band, no fit range).")
@@ -379,7 +380,8 @@ def _add_plot(sub) -> None:
     k = _command(ps, "packing", _run_plot_packing, help="a packing with its disks drawn",
                  description="Disks to scale in the unit square on the pore space in colour; "
                              "at N >= 5000 a second panel zooms into the square where the "
-                             "pores (of --pores, else the disks) are densest.")
+                             "pores (of --pores, else the disks) are densest; the pore disks "
+                             "of radius >= a are drawn.")
     k.add_argument("packing", help="packing file (HDF5)")
     k.add_argument("--window", nargs=3, type=float, metavar=("X0", "Y0", "SIDE"),
                    help="show only this square (box units)")
@@ -392,7 +394,7 @@ def _add_plot(sub) -> None:
     _figure_outputs(d)
     e = _command(ps, "erosion", _run_plot_erosion, help="the erosion picture of a packing",
                  description="Steps of the erosion in the window with the most pore disks "
-                             "(found on the picture's raster), the pore disks drawn.")
+                             "(found on the picture's raster), the pore disks' centres marked.")
     e.add_argument("packing", help="packing file (HDF5)")
     ErosionSettings.add_arguments(e, prefix="erosion-")
     PoreSettings.add_arguments(e, skip=[n for n in PoreSettings.__dataclass_fields__
