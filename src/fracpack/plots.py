@@ -326,6 +326,8 @@ ZOOM_N = 5000
 ZOOM_SIDE = 0.05
 #: most pore disks drawn in a view (the largest; :func:`drawn_pores`)
 MAX_PORES_DRAWN = 100000
+#: most pore disks too small to see that a view marks by dots
+MAX_PORE_DOTS = 2000
 #: raster edge on which the zoomed square is placed where the pores are densest
 ZOOM_RASTER = 1024
 
@@ -419,6 +421,14 @@ def _draw_disks(ax, pos, rad, window, pores):
                              edgecolor=PORE_EDGE, linewidth=0.3, rasterized=dp.size > ZOOM_N)
     coll.set_gid("pores")
     ax.add_collection(coll)
+    # pore disks too small to see at this scale (under 1/200 of the view) get a dot as
+    # well, where they are few enough to stand apart
+    tiny = dp < window[2] / 200
+    if 0 < tiny.sum() <= MAX_PORE_DOTS:
+        dots, = ax.plot(pc[tiny, 0], pc[tiny, 1], ls="none", marker="o", ms=3,
+                        mfc=PORE_EDGE, mec="white", mew=0.3)
+        dots.set_gid("pore-dots")
+        note += f" ({int(tiny.sum())} too small to see marked by a dot)"
     return note
 
 
@@ -438,8 +448,8 @@ def packing_figure(positions, radii, bc, *, window=None, pores=None, title=None,
     """The figure of :func:`plot_packing`, not yet saved; the zoomed square or None.
 
     ``zoom``: the zoomed square (x0, y0, side); default :func:`zoom_window` of
-    the drawn pore disks (radius >= a, else all pore centres, else the disk
-    centres) when N >= :data:`ZOOM_N` and no ``window`` is given; False: none.
+    the pore centres (else the disk centres: where the pore space is most
+    divided) when N >= :data:`ZOOM_N` and no ``window`` is given; False: none.
     ``note``: a sentence under the figure (e.g. what a GAP window leaves out).
     """
     pos = np.asarray(positions, dtype=np.float64)
@@ -449,11 +459,7 @@ def packing_figure(positions, radii, bc, *, window=None, pores=None, title=None,
         pores = (np.asarray(pores[0], dtype=np.float64).reshape(-1, 2),
                  np.asarray(pores[1], dtype=np.float64))
     if zoom is None and window is None and n >= ZOOM_N:
-        where = pos
-        if pores is not None and len(pores[1]):
-            big = pores[1] >= rad.min() * (1 - 1e-9)
-            where = pores[0][big] if big.any() else pores[0]
-        zoom = zoom_window(where, bc=bc)
+        zoom = zoom_window(pores[0] if pores is not None and len(pores[1]) else pos, bc=bc)
     if bc == "periodic":
         pos, rad = periodic_images(pos, rad)
         if pores is not None:

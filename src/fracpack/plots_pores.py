@@ -28,7 +28,7 @@ def exponent_label(at, name, tex) -> str:
 
     D, status = float(at.get(name, np.nan)), at.get(name + "_fit")
     if not np.isfinite(D):
-        why = {FIT_SHORT: "short range", FIT_CURVED: "not a power law"}.get(status)
+        why = {FIT_SHORT: "range too short", FIT_CURVED: "not a power law"}.get(status)
         return rf"${tex}$: {NO_RANGE}" + (f" ({why})" if why else "")
     text = rf"${tex}$ = {value_error(D, at.get(name + '_sem', np.nan))}"
     return text + (f", {FIT_DISKS}" if status == FIT_DISKS else "")
@@ -71,13 +71,14 @@ def distributions_figure(summaries):
         ax.set(xlabel="$r/a$", ylabel=shifted(ylabel, exps),
                title="pore-size distribution" if key == "Np" else "disks and pores together")
         fit_legend(ax)
-        ax.legend(loc="lower left")
+        # under the panel: shifted staircases leave no corner free of curves
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2, fontsize=6.5)
         ax.grid(True, which="major", alpha=0.2)
-    fig.text(0.5, -0.01, "Pore radii are whole pixels (the erosion step), so the distributions "
+    fig.tight_layout()
+    fig.text(0.5, -0.02, "Pore radii are whole pixels (the erosion step), so the distributions "
              "are staircases; bands: standard error of the trial mean; exponents: Table II's "
              "(no range: the fit range is too short, or the curve is no power law over it).",
              ha="center", fontsize=7)
-    fig.tight_layout()
     return fig
 
 
