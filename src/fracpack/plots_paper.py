@@ -25,6 +25,8 @@ import numpy as np
 
 from .plots import (_draw_disks, periodic_images, plateau_end, pyplot, save, shift_label,
                     styled)
+from .plots_pores import EROSION_COLOURS
+from .plots_pores import erosion_figure as pores_erosion_figure
 from .stats import trial_mean
 from .structure.curves import defined_q
 
@@ -70,6 +72,11 @@ def case_label(cid, attrs) -> str:
         t = int(attrs["trials"])
         parts.append(f"{t} trial" + ("s" if t != 1 else ""))
     return ", ".join(parts) + ")"
+
+
+def _shifted_by_ten(label: str, n: int) -> str:
+    """An axis label of ``n`` curves, with " (shifted by 10)" when there are several."""
+    return label + (" (shifted by 10)" if n > 1 else "")
 
 
 def _structure_panel(ax, k, cid, data, attrs, kind):
@@ -126,8 +133,9 @@ def structure_figure(cases, *, missing=(), title=None):
     for k, (cid, data, attrs) in enumerate(cases):
         _structure_panel(axes[0], k, cid, data, attrs, "S")
         _structure_panel(axes[1], k, cid, data, attrs, "M")
-    axes[0].set(xlabel="$qR$", ylabel=r"$S_{\rm s}(q)$ (shifted by 10)", title="(a)")
-    axes[1].set(xlabel="$r/R$", ylabel="$M(r)$ (shifted by 10)", title="(b)")
+    axes[0].set(xlabel="$qR$", ylabel=_shifted_by_ten(r"$S_{\rm s}(q)$", len(cases)),
+                title="(a)")
+    axes[1].set(xlabel="$r/R$", ylabel=_shifted_by_ten("$M(r)$", len(cases)), title="(b)")
     for ax in axes:
         ax.plot([], [], color=ERROR_COLOUR, lw=0.7, label="error after averaging over trials")
         ax.plot([], [], color="0.3", ls=":", lw=0.9, label="fit range borders")
@@ -180,8 +188,10 @@ def pores_figure(summaries, *, colours=None, missing=(), title=None):
             line, = ax.loglog(x[ok], SHIFT**k * mean[ok], drawstyle="steps-post", color=c,
                               lw=1.1, label=case_label(cid, attrs) + shift_label(k, SHIFT))
             line.set_gid(f"curve:{cid}:{key}")
-    axes[0].set(xlabel="$r/a$", ylabel=r"$N_p(r)$, $r \geq a$ (shifted by 10)", title="(a)")
-    axes[1].set(xlabel="$r/a$", ylabel=r"$N(r) + N_p(r)$ (shifted by 10)", title="(b)")
+    axes[0].set(xlabel="$r/a$", ylabel=_shifted_by_ten(r"$N_p(r)$, $r \geq a$", len(summaries)),
+                title="(a)")
+    axes[1].set(xlabel="$r/a$", ylabel=_shifted_by_ten(r"$N(r) + N_p(r)$", len(summaries)),
+                title="(b)")
     for ax in axes:
         ax.legend(loc="lower left", fontsize=6)
         ax.grid(True, which="major", alpha=0.2)
@@ -237,33 +247,14 @@ def trim_figure(positions, radii, trim: float, *, title=None):
     return fig, int(kept.sum())
 
 
-#: the study's colours of erosion steps 1-6 (fig-algor)
-EROSION_COLOURS = ("red", "green", "blue", "cyan", "magenta", "orange")
 
 
 def erosion_figure(dt_window, *, eps=1.0, origin=(0, 0), title=None):
     """The erosion illustrated: the mass increments of steps 1-6 in the study's colours
-    (:data:`EROSION_COLOURS`), the mass dark, later steps white."""
-    from matplotlib.colors import ListedColormap
-    from matplotlib.patches import Patch
-
-    steps = len(EROSION_COLOURS)
-    img = np.minimum(np.asarray(dt_window, dtype=np.int64), steps + 1)
-    cmap = ListedColormap(["#404040", *EROSION_COLOURS, "white"])
-    fig, ax = pyplot().subplots(figsize=(6.5, 5.6))
-    h, w = img.shape
-    y0, x0 = origin[0] * eps, origin[1] * eps
-    im = ax.imshow(img, cmap=cmap, vmin=-0.5, vmax=steps + 1.5, origin="lower",
-                   interpolation="nearest", extent=(x0, x0 + w * eps, y0, y0 + h * eps))
-    im.set_gid("erosion-map")
-    handles = [Patch(color="#404040", label="mass")] + [
-        Patch(color=c, label=f"step {i + 1}") for i, c in enumerate(EROSION_COLOURS)] + [
-        Patch(facecolor="white", edgecolor="k", label=f"step > {steps}")]
-    ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1))
-    ax.set(xlabel="$x$ (box units)", ylabel="$y$ (box units)",
-           title=title or "erosion: the mass added at each step")
-    fig.tight_layout()
-    return fig
+    (:data:`EROSION_COLOURS`), the mass dark, later steps light grey
+    (:func:`fracpack.plots_pores.erosion_figure` without pores)."""
+    return pores_erosion_figure(dt_window, eps=eps, origin=origin,
+                                title=title or "erosion: the mass added at each step")
 
 
 @styled
