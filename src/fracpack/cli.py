@@ -16,8 +16,8 @@ from pathlib import Path
 from . import __version__, stages
 from .errors import ConfigError
 from .io.atomic import check_outputs
-from .settings import (DTSettings, ErosionSettings, FitSettings, GapSettings, PoreSettings,
-                       StructureSettings, TrimSettings)
+from .settings import (DiskSettings, DTSettings, ErosionSettings, FitSettings, GapSettings,
+                       PoreSettings, StructureSettings, TrimSettings)
 
 log = logging.getLogger("fracpack")
 
@@ -80,7 +80,8 @@ def _run_pack_dt(args) -> int:
     settings = DTSettings.from_args(args)
     trim = TrimSettings.from_args(args) if args.trim_trim is not None else None
     try:
-        stages.pack_dt(settings, args.out, gsd=_gsd(args), trim=trim, progress=args.progress)
+        stages.pack_dt(settings, args.out, gsd=_gsd(args), trim=trim,
+                       disks=DiskSettings.from_args(args), progress=args.progress)
     except PackingFailed as err:
         log.error("%s", err)
         return 1
@@ -124,6 +125,7 @@ def _add_packings(sub) -> None:
                  description="Pack a power-law disk set (docs/methods.md sections 1-2) by random "
                              "sequential addition with a triangulation gap finder.")
     DTSettings.add_arguments(p)
+    DiskSettings.add_arguments(p)
     TrimSettings.add_arguments(p, optional=("trim",))
     _packing_output(p)
     _common(p)

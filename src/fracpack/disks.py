@@ -8,6 +8,11 @@ cumulative distribution is N(r_i) = m*i ~ r**-D, the size ratio is
 R/a = N0**(1/D) and N = m*N0. All radii are then scaled by one factor so that
 the packing fraction pi * sum(r**2) equals ``phi``. Radii are returned in
 descending order, the order in which random addition places them.
+
+That is the ``quantiles`` reading of "N(r) ~ r^-D from a to R" (the default). The
+``random`` reading (:data:`RADII_READINGS`) draws the N radii independently from the
+continuous law on [a, R = (R/a) a], density ~ r^(-D-1), with the same R/a; its largest
+and smallest radii are draws, not R and a exactly.
 """
 
 from __future__ import annotations
@@ -21,6 +26,9 @@ from .packing import BOUNDARY_CONDITIONS
 
 #: relative tolerance between a configured size ratio and N0**(1/D)
 RATIO_RTOL = 0.01
+#: how the radii follow the power law: the N0 quantiles m times each (deterministic), or N
+#: independent draws from the continuous law (module docstring)
+RADII_READINGS = ("quantiles", "random")
 
 
 def check_range(name: str, value, low, high, *, low_open=True, high_open=True):
@@ -70,6 +78,8 @@ class DiskSet:
         Packing fraction pi * sum(radii**2) in the unit square.
     radii : ndarray, shape (N,)
         Radii in box units, descending.
+    reading : str
+        How the radii follow the law, one of :data:`RADII_READINGS`.
     """
 
     D: float
@@ -79,6 +89,7 @@ class DiskSet:
     ratio: float
     phi: float
     radii: np.ndarray
+    reading: str = "quantiles"
 
     @property
     def R(self) -> float:
@@ -90,7 +101,7 @@ class DiskSet:
 
     def attrs(self) -> dict:
         return {"D": self.D, "N": self.N, "m": self.m, "N0": self.N0,
-                "ratio": self.ratio}
+                "ratio": self.ratio, "radii_reading": self.reading}
 
 
 def resolve_counts(D: float, N: int, m: int | None = None, ratio: float | None = None):
@@ -128,7 +139,8 @@ def resolve_counts(D: float, N: int, m: int | None = None, ratio: float | None =
 
 
 def power_law_disks(D: float, N: int, phi: float, m: int | None = None,
-                    ratio: float | None = None) -> DiskSet:
+                    ratio: float | None = None, *, reading: str = "quantiles",
+                    rng: np.random.Generator | None = None) -> DiskSet:
     """The disk set of docs/methods.md section 1, scaled to packing fraction ``phi``.
 
     Parameters
@@ -145,19 +157,33 @@ def power_law_disks(D: float, N: int, phi: float, m: int | None = None,
     ratio : float, optional
         Size ratio R/a; used to derive m when m is not given, otherwise
         checked against N0**(1/D).
+    reading : {"quantiles", "random"}
+        ``quantiles``: the N0 quantiles, m times each; ``random``: N draws from the
+        continuous law on [a, N0**(1/D) a] (module docstring), from ``rng``.
+    rng : numpy.random.Generator, optional
+        The radii's stream (:func:`radii_rng`); required by, and only used by, ``random``.
 
     Returns
     -------
     DiskSet
     """
+    if reading not in RADII_READINGS:
+        raise ConfigError(f"reading = {reading!r} is not allowed; choose one of "
+                          f"{RADII_READINGS}")
+    if (reading == "random") != (rng is not None):
+        raise ValueError("the random reading needs an rng, the quantiles take none")
     phi = float(phi)
     m, N0, derived = resolve_counts(D, N, m, ratio)
     D = float(D)
-    base = np.arange(1, N0 + 1, dtype=np.float64) ** (-1.0 / D)
-    radii = np.repeat(base, m)
+    if reading == "quantiles":
+        radii = np.repeat(np.arange(1, N0 + 1, dtype=np.float64) ** (-1.0 / D), m)
+    else:
+        # inverse CDF of the density ~ r^(-D-1) on [1, derived]: F(r) = (1 - r^-D) / (1 - derived^-D)
+        u = rng.random(int(N))
+        radii = np.sort((1.0 - u * (1.0 - derived ** (-D))) ** (-1.0 / D))[::-1]
     radii *= np.sqrt(phi / (np.pi * np.sum(radii**2)))
     return DiskSet(D=D, N=int(N), m=m, N0=N0, ratio=float(derived), phi=phi,
-                   radii=radii)
+                   radii=radii, reading=reading)
 
 
 #: largest seed and trial number: both are stored as HDF5 attributes (unsigned 64-bit)
@@ -180,3 +206,12 @@ def trial_rng(seed: int, trial: int) -> np.random.Generator:
     seed = _check_int("seed", seed, 0, SEED_MAX)
     trial = _check_int("trial", trial, 0, SEED_MAX)
     return np.random.default_rng(trial_seed(seed, trial))
+
+
+def radii_rng(seed: int, trial: int) -> np.random.Generator:
+    """The stream of the random radii of trial ``trial``: the first child spawned from the
+    trial's seed sequence (:func:`trial_seed`), so the placement keeps the trial's own
+    stream (:func:`trial_rng`) whichever radii it places."""
+    seed = _check_int("seed", seed, 0, SEED_MAX)
+    trial = _check_int("trial", trial, 0, SEED_MAX)
+    return np.random.default_rng(trial_seed(seed, trial).spawn(1)[0])

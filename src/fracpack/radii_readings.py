@@ -7,8 +7,9 @@ may have drawn the radii at random from the continuous power law on [a, R] inste
 compared between the two readings without packing anything; the first is the pore scale
 d = 2 (1 - phi) / L_tot, L_tot = 2 pi sum r (docs/methods.md section 6), in units of a.
 
-Pure functions, arrays in and out; the reading is not yet a `disks` option of the workflow
-(that needs the DT stage and its settings).
+Pure functions, arrays in and out. Both readings are :func:`fracpack.disks.power_law_disks`'
+(``reading``); the workflow applies one to every case with the config's ``disks: {radii: ...}``
+(:class:`fracpack.settings.DiskSettings`).
 """
 
 from __future__ import annotations
@@ -17,26 +18,16 @@ import numpy as np
 
 from .disks import power_law_disks
 
-#: the readings: deterministic quantiles (fracpack's) or random draws (the continuous law)
-READINGS = ("quantiles", "random")
-
-
-def random_radii(D: float, N: int, ratio: float, phi: float, rng) -> np.ndarray:
-    """N radii drawn from the continuous power law on [a, R = ratio a], descending, scaled
-    to packing fraction ``phi`` in the unit square.
-
-    Inverse CDF of the density ~ r^(-D-1) on [a, R]: r = a (1 - u (1 - ratio^-D))^(-1/D).
-    The largest and smallest drawn radii are not forced to R and a (a draw).
-    """
-    u = rng.random(int(N))
-    r = (1.0 - u * (1.0 - float(ratio) ** (-float(D)))) ** (-1.0 / float(D))
-    r = np.sort(r)[::-1]
-    return r * np.sqrt(phi / (np.pi * np.sum(r**2)))
-
 
 def quantile_radii(D: float, N: int, ratio: float, phi: float) -> np.ndarray:
     """fracpack's deterministic disk set (:func:`fracpack.disks.power_law_disks`)."""
     return power_law_disks(D, N, phi, ratio=ratio).radii
+
+
+def random_radii(D: float, N: int, ratio: float, phi: float, rng) -> np.ndarray:
+    """N radii drawn from the continuous law on [a, R] (the ``random`` reading of
+    :func:`fracpack.disks.power_law_disks`), descending, scaled to ``phi``."""
+    return power_law_disks(D, N, phi, ratio=ratio, reading="random", rng=rng).radii
 
 
 def d_over_a(radii, phi: float) -> float:

@@ -9,7 +9,8 @@ each job's settings to the ``fracpack`` command line with ``to_argv()``.
 
 Config layout (workflow/schemas/config.schema.yaml describes it too): top-level
 ``results``, ``cases``, ``sweeps`` (:mod:`fracpack.sweep`: expanded here into cases),
-and the blocks ``structure``, ``pores`` (with ``erosion``), ``cp`` and ``report``; a
+and the blocks ``structure``, ``pores`` (with ``erosion``), ``cp``, ``report`` and
+``disks`` (:class:`~fracpack.settings.DiskSettings`: the radii of every DT-made case); a
 case has the keys of :class:`CaseSettings`, its protocol's settings keys (``D``, ``N``,
 ...) and the blocks ``dt``, ``cp``, ``gap``, ``structure`` and ``fit``.
 
@@ -32,9 +33,9 @@ from . import sweep as sweeps
 from .disks import power_law_disks, resolve_counts
 from .errors import ConfigError
 from .packing import STORED_PROTOCOL
-from .settings import (ID_PATTERN, MAX_TRIALS, CPParams, DTSettings, ErosionSettings, FitSettings, GapSettings,
-                       PoreSettings, ReportSettings, Settings, StructureSettings, TrimSettings,
-                       document, setting)
+from .settings import (ID_PATTERN, MAX_TRIALS, CPParams, DiskSettings, DTSettings, ErosionSettings,
+                       FitSettings, GapSettings, PoreSettings, ReportSettings, Settings,
+                       StructureSettings, TrimSettings, document, setting)
 
 
 @dataclass(frozen=True)
@@ -71,7 +72,7 @@ DT_PROTOCOLS = tuple(p for p, rule in PROTOCOL_RULES.items() if DTSettings in ru
 #: the forms in which a DT case gives its disk counts, exactly one of them
 #: (:func:`resolve_n_min` and :class:`~fracpack.settings.DTSettings` check them)
 COUNT_FORMS = (("N", "ratio"), ("N", "m"), ("N_min", "ratio"))
-TOP_KEYS = ("results", "cases", "sweeps", "structure", "pores", "cp", "report")
+TOP_KEYS = ("results", "cases", "sweeps", "structure", "pores", "cp", "report", "disks")
 
 
 @document
@@ -137,6 +138,7 @@ class Case:
     fit: FitSettings
     structure: StructureSettings
     dt: DTSettings | None = None
+    disks: DiskSettings = DiskSettings()
     cp: CPParams | None = None
     cp_runtime: int = CPScheduler.runtime
     cp_mem_mb: int = CPScheduler.mem_mb
@@ -152,8 +154,11 @@ class Case:
         return self.keys.protocol
 
     def dt_argv(self, trial) -> str:
-        """The ``fracpack pack dt`` options of one trial."""
-        return self.dt.to_argv(trial=int(trial))
+        """The ``fracpack pack dt`` options of one trial. The default radii add no option,
+        so the jobs of results made before the ``disks`` block keep their command line (a
+        changed one reruns them)."""
+        radii = "" if self.disks == DiskSettings() else " " + self.disks.to_argv()
+        return self.dt.to_argv(trial=int(trial)) + radii
 
 
 @dataclass(frozen=True)
@@ -360,7 +365,10 @@ def _read_case(raw, config: dict) -> Case:
         fit.check_grid(structure)
     except ConfigError as err:
         raise ConfigError(f"config: {where}: {err}") from None
-    out = {"keys": keys, "fit": fit, "structure": structure}
+    # the scene's radii reading, read with every case (a GAP-only scene's too: a typo must
+    # not wait); only the DT-made cases use it
+    out = {"keys": keys, "fit": fit, "structure": structure,
+           "disks": _settings(DiskSettings, "top level", _block(config, "disks", "disks"))}
     rule = PROTOCOL_RULES[keys.protocol]
     if DTSettings in rule.settings:
         out["dt"] = _settings(DTSettings, where, _block(raw, "dt", where), raw)
@@ -408,7 +416,9 @@ def _check_protocol_rules(scene: Scene, raw_cases: dict) -> None:
                 seen.add(source)
                 source = scene.cases[source].keys.source
         if case.protocol == "dt" and case.dt.bc == "periodic":
-            # the DT radii are known before packing (CP ones grow with the compression)
+            # the DT radii are known before packing (CP ones grow with the compression; random
+            # radii are a draw whose largest lies near the quantiles' R, and the structure
+            # stage checks the packing's own)
             d = case.dt
             R = power_law_disks(d.D, d.N, d.phi, m=d.m, ratio=d.ratio).R
             try:
@@ -636,6 +646,8 @@ def config_schema() -> dict:
             "pores": pores,
             "cp": {"$ref": "#/$defs/cp"},
             "report": _object(ReportSettings.schema_properties(), description="figures"),
+            "disks": _object(DiskSettings.schema_properties(),
+                             description="how the radii of every DT-made case follow the law"),
         },
     }
 

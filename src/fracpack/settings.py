@@ -33,7 +33,7 @@ import shlex
 from dataclasses import dataclass
 
 from .cp.params import DT_FRACTION_MAX, EXECUTION, NEIGHBOR_STYLES, PRESSURE_MAX, STOP_ON
-from .disks import SEED_MAX, check_range, resolve_counts
+from .disks import RADII_READINGS, SEED_MAX, check_range, resolve_counts
 from .errors import ConfigError
 from .packing import BOUNDARY_CONDITIONS
 from .pores import COUNTS, EROSION_DEFAULTS, MAX_PIXELS, NEIGHBOURHOODS, READINGS
@@ -405,6 +405,15 @@ class DTSettings(Settings):
         if self.phi_step >= self.phi:
             raise ConfigError(f"dt.phi_step = {self.phi_step} is outside the allowed range "
                               f"(0, phi = {self.phi})")
+
+
+@document
+@dataclass(frozen=True)
+class DiskSettings(Settings):
+    """The radii of every DT-made case (the scene's ``disks`` block; GAP makes its own)."""
+    section = "disks"
+    radii: str = setting("quantiles", "quantiles: the N0 quantiles k^(-1/D), m times each; random: "
+                                      "N draws from the law on [a, R]", choices=RADII_READINGS)
 
 
 @document

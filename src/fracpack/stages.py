@@ -20,8 +20,8 @@ from .io import layouts
 from .io.atomic import check_outputs
 from .io.gsd import gsd_beside
 from .packing import CP_PROTOCOLS, Packing
-from .settings import (DTSettings, ErosionSettings, FitSettings, GapSettings, PoreSettings,
-                       StructureSettings, TrimSettings)
+from .settings import (DiskSettings, DTSettings, ErosionSettings, FitSettings, GapSettings,
+                       PoreSettings, StructureSettings, TrimSettings)
 
 log = logging.getLogger("fracpack")
 
@@ -76,15 +76,17 @@ def use_threads(threads: int | None) -> None:
 
 
 def pack_dt(settings: DTSettings, out, *, gsd: Path | None = None,
-            trim: TrimSettings | None = None, progress: bool = False) -> Packing:
-    """A DT packing of a power-law disk set (docs/methods.md sections 1-2), optionally trimmed.
+            trim: TrimSettings | None = None, disks: DiskSettings = DiskSettings(),
+            progress: bool = False) -> Packing:
+    """A DT packing of a power-law disk set (docs/methods.md sections 1-2), optionally trimmed;
+    ``disks`` says how its radii follow the law (random: the trial's radii stream).
 
     Raises
     ------
     fracpack.errors.PackingFailed
         When the target phi is not reached (``phi_policy: target``).
     """
-    from .disks import power_law_disks, trial_rng
+    from .disks import power_law_disks, radii_rng, trial_rng
     from .dt.highest import pack_power_law
     from .dt.place import check_memory
     from .dt.trim import trim as trim_packing
@@ -94,11 +96,12 @@ def pack_dt(settings: DTSettings, out, *, gsd: Path | None = None,
         raise ConfigError("trim applies to bc = zero only")
     check_outputs({}, packing_outputs(out, gsd))
     check_memory(s.N)  # before the disk set itself is allocated
-    disks = power_law_disks(s.D, s.N, s.phi, m=s.m, ratio=s.ratio)
-    check_memory(s.N, disks.R, disks.a)
-    attrs = dict(disks.attrs(), seed=s.seed, trial=s.trial, phi_target=s.phi)
+    rng = radii_rng(s.seed, s.trial) if disks.radii == "random" else None
+    disk_set = power_law_disks(s.D, s.N, s.phi, m=s.m, ratio=s.ratio, reading=disks.radii, rng=rng)
+    check_memory(s.N, disk_set.R, disk_set.a)
+    attrs = dict(disk_set.attrs(), seed=s.seed, trial=s.trial, phi_target=s.phi)
     packing = pack_power_law(
-        disks, s.bc, lambda: trial_rng(s.seed, s.trial), policy=s.phi_policy,
+        disk_set, s.bc, lambda: trial_rng(s.seed, s.trial), policy=s.phi_policy,
         phi_step=s.phi_step, progress=progress, attrs=attrs, rebuild_fraction=s.rebuild_fraction,
         max_failures=s.max_failures, triangulation=s.triangulation, placement=s.placement)
     if trim is not None:

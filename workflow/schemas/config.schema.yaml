@@ -804,3 +804,15 @@ properties:
         description: 'also the paper''s outputs: figures/paper/, the tables in the study''s layout and
           the reproduction status (paper.smk)'
     description: figures
+  disks:
+    type: object
+    additionalProperties: false
+    properties:
+      radii:
+        enum:
+        - quantiles
+        - random
+        default: quantiles
+        description: 'quantiles: the N0 quantiles k^(-1/D), m times each; random: N draws from the law
+          on [a, R]'
+    description: how the radii of every DT-made case follow the law
