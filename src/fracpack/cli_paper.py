@@ -12,6 +12,24 @@ def _run_reproduction(args) -> int:
     return 0
 
 
+def _run_reproduction_readings(args) -> int:
+    from . import stages_paper
+    from .errors import ConfigError
+
+    readings = {}
+    for item in args.reading:
+        name, sep, tables = item.partition("=")
+        if not (sep and name and tables) or name in readings:
+            raise ConfigError(f"--reading {item!r} must be NAME=TABLES_DIR with a new NAME")
+        readings[name] = tables
+    if len(readings) < 2:
+        raise ConfigError(f"--reading is given {len(readings)} times; give it twice or more "
+                          f"(the first is the reference)")
+    stages_paper.reproduction_readings(args.study, readings, args.out,
+                                       link_base=args.link_base or None)
+    return 0
+
+
 def _run_study_tables(args) -> int:
     from . import stages_paper
     from .errors import ConfigError
@@ -53,6 +71,23 @@ def add_paper_commands(sub, command, common) -> None:
     p.add_argument("--link-base", default="../../docs/results.md",
                    help="where a 'differs' verdict links to (docs/results.md seen from the "
                         "output; '' for no links)")
+    p.add_argument("--out", required=True, metavar="STEM", help="output path without suffix")
+    common(p)
+
+    p = command(sub, "reproduction-readings", _run_reproduction_readings,
+                help="the reproduction status of several readings side by side",
+                description="The reproduction status (as `fracpack reproduction`) of two or more "
+                            "runs that differ by one protocol variant applied to every case "
+                            "(e.g. disks: {radii: random}), side by side, with what the second "
+                            "moves against the first in combined standard errors; the rows where "
+                            "a reading after the first ran.")
+    p.add_argument("--study", required=True, metavar="DIR",
+                   help="directory of the study's table1.csv and table2.csv")
+    p.add_argument("--reading", action="append", required=True, metavar="NAME=TABLES_DIR",
+                   help="a reading and its run's tables directory (exponents.csv, pores.csv); "
+                        "repeat; the first is the reference")
+    p.add_argument("--link-base", default="../../docs/results.md",
+                   help="where a 'differs' verdict links to ('' for no links)")
     p.add_argument("--out", required=True, metavar="STEM", help="output path without suffix")
     common(p)
 

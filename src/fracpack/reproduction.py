@@ -248,6 +248,65 @@ def reproduction(table1: pd.DataFrame, table2: pd.DataFrame, exponents: pd.DataF
     return pd.DataFrame(rows, columns=list(COLUMNS))
 
 
+#: the columns of a study quantity that :func:`side_by_side` keeps once
+READING_KEYS = ("table", "study_id", "D", "protocol", "bc", "ratio", "quantity", "study",
+                "study_err", "study_text", "study_N")
+#: the columns of :data:`COLUMNS` that :func:`side_by_side` keeps per reading, as
+#: ``<column>_<reading>``
+READING_VALUES = ("case", "fracpack", "fracpack_err", "fracpack_N", "trials", "z", "verdict",
+                  "section")
+#: the columns :func:`side_by_side` adds: the second reading less the first, its error and z
+SHIFT_COLUMNS = ("shift", "shift_err", "shift_z")
+
+
+def side_by_side(statuses: dict, *, ran_only: bool = True) -> pd.DataFrame:
+    """The reproduction status of several readings (a protocol variant applied to every
+    case, e.g. the radii construction) side by side, with what the second moves.
+
+    Parameters
+    ----------
+    statuses : dict
+        Reading name -> :func:`reproduction` of that reading's run (same study tables, so
+        the same rows in the same order); the first is the reference.
+    ran_only : bool
+        Keep only the rows where a reading after the first has a fracpack row.
+
+    Returns
+    -------
+    DataFrame
+        :data:`READING_KEYS`, then ``<column>_<reading>`` for each of :data:`READING_VALUES`
+        and reading, then :data:`SHIFT_COLUMNS`: the second reading's value less the first's,
+        the combined error sqrt(e_1^2 + e_2^2) (the spread of trial means; NaN where a side
+        has none) and their ratio.
+    """
+    names = list(statuses)
+    if len(names) < 2:
+        raise ValueError("side_by_side needs two readings or more")
+    first = statuses[names[0]]
+    for name in names[1:]:
+        other = statuses[name]
+        if len(other) != len(first) or not (
+                other[["table", "study_id", "quantity"]].values
+                == first[["table", "study_id", "quantity"]].values).all():
+            raise ValueError(f"reading {name!r} has other study rows than {names[0]!r}")
+    out = first[list(READING_KEYS)].copy()
+    for name in names:
+        for col in READING_VALUES:
+            out[f"{col}_{name}"] = statuses[name][col].to_numpy()
+    a, b = (statuses[n]["fracpack"].astype(float).to_numpy() for n in names[:2])
+    ea, eb = (statuses[n]["fracpack_err"].astype(float).to_numpy() for n in names[:2])
+    out["shift"] = b - a
+    out["shift_err"] = np.hypot(ea, eb)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        out["shift_z"] = np.where(out["shift_err"] > 0, out["shift"] / out["shift_err"], np.nan)
+    if ran_only:
+        ran = np.zeros(len(out), dtype=bool)
+        for name in names[1:]:
+            ran |= (statuses[name]["verdict"] != NOT_RUN).to_numpy()
+        out = out[ran]
+    return out.reset_index(drop=True)
+
+
 def summary(status: pd.DataFrame) -> dict:
     """Verdict -> number of rows, every verdict listed (0 where none)."""
     counts = status["verdict"].value_counts()

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from .errors import InvalidFile
+from .errors import ConfigError, InvalidFile
 from .io import layouts
 from .io.atomic import check_outputs
 from . import reproduction as rp
@@ -43,21 +43,56 @@ def _read_table(path) -> pd.DataFrame:
     return df
 
 
+def _study_paths(study_dir) -> tuple:
+    study_dir = Path(study_dir)
+    return study_dir / "table1.csv", study_dir / "table2.csv"
+
+
+def _status(study_paths, exponents_csv, pores_csv) -> pd.DataFrame:
+    t1, t2 = study_paths
+    return rp.reproduction(rp.read_study(t1), rp.read_study(t2), _read_table(exponents_csv),
+                           _read_table(pores_csv) if pores_csv else None)
+
+
 def reproduction(study_dir, exponents_csv, pores_csv, stem, *,
                  link_base: str | None = "../../docs/results.md") -> pd.DataFrame:
     """The reproduction status, STEM.csv/.md/.tex, from the study's tables (``study_dir``:
     table1.csv, table2.csv) and a run's Table I (and Table II, optional); the DataFrame."""
-    study_dir = Path(study_dir)
-    t1, t2 = study_dir / "table1.csv", study_dir / "table2.csv"
+    study = _study_paths(study_dir)
     outs = table_paths(stem)
-    check_outputs({"study": [t1, t2], "exponents": exponents_csv, "pores": pores_csv},
-                     {"--out": outs})
-    status = rp.reproduction(rp.read_study(t1), rp.read_study(t2), _read_table(exponents_csv),
-                             _read_table(pores_csv) if pores_csv else None)
+    check_outputs({"study": list(study), "exponents": exponents_csv, "pores": pores_csv},
+                  {"--out": outs})
+    status = _status(study, exponents_csv, pores_csv)
     write_table(tp.reproduction_records(status), tp.reproduction_table(link_base), *outs)
     log.info("wrote %s (.md, .tex): %s", outs[0], ", ".join(
         f"{v} {n}" for v, n in rp.summary(status).items()))
     return status
+
+
+def reproduction_readings(study_dir, readings: dict, stem, *,
+                          link_base: str | None = "../../docs/results.md") -> pd.DataFrame:
+    """The reproduction status of several readings side by side, STEM.csv/.md/.tex
+    (:func:`fracpack.reproduction.side_by_side`); the DataFrame.
+
+    ``readings``: reading name -> the ``tables`` directory of that reading's run (its
+    exponents.csv, and pores.csv where it has one); the first is the reference.
+    """
+    study = _study_paths(study_dir)
+    outs = table_paths(stem)
+    tables = {name: (Path(d) / "exponents.csv", Path(d) / "pores.csv") for name, d in readings.items()}
+    for name, (exponents, _) in tables.items():
+        if not exponents.is_file():
+            raise ConfigError(f"--reading {name}: {exponents} does not exist (a reading's "
+                              f"directory is its run's tables/, with exponents.csv)")
+    check_outputs({"study": list(study), **{f"--reading {n}": t[0] for n, t in tables.items()}},
+                  {"--out": outs})
+    statuses = {n: _status(study, e, p if p.exists() else None) for n, (e, p) in tables.items()}
+    table = rp.side_by_side(statuses)
+    write_table(tp.readings_records(table, list(readings)),
+                tp.readings_table(list(readings), link_base), *outs)
+    log.info("wrote %s (.md, .tex): %d rows where %s ran", outs[0], len(table),
+             ", ".join(list(readings)[1:]))
+    return table
 
 
 def study_tables(exponents_csv, pores_csv, stem1, stem2=None) -> None:

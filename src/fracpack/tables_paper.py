@@ -234,3 +234,63 @@ def reproduction_records(status: pd.DataFrame) -> list[dict]:
                       "combined_err", "z"):
                 r[k] = None
     return rows
+
+
+# ----------------------------------------------------------------------------- readings
+
+def _reading_row(r, name):
+    """The row of one reading of :func:`fracpack.reproduction.side_by_side`, with the
+    reproduction status's keys (so the status's cells render it)."""
+    return {**r, **{col: r.get(f"{col}_{name}") for col in rp.READING_VALUES}}
+
+
+def _shift_cell(r):
+    shift = r.get("shift")
+    if shift is None:
+        return EMPTY
+    text = ("+" if shift > 0 else "") + value_error(shift, r.get("shift_err"))
+    z = r.get("shift_z")
+    return text + (f", z {z:+.1f}" if z is not None else "")
+
+
+def readings_table(names, link_base: str | None = "../../docs/results.md") -> Table:
+    """The reproduction status of several readings side by side (``names``: the readings,
+    the first the reference), and what the second moves."""
+    names = list(names)
+    per = []
+    for name in names:
+        per += [Column(f"fracpack ({name})", f"fracpack ({name})",
+                       lambda r, n=name: _fracpack_cell(_reading_row(r, n))),
+                Column(f"z ({name})", f"$z$ ({name})", lambda r, n=name: _z_cell(_reading_row(r, n))),
+                Column(f"verdict ({name})", f"verdict ({name})",
+                       lambda r, n=name: verdict_cell(link_base)(_reading_row(r, n)), "l")]
+    trials = Column("N: study / " + " / ".join(names) + " (trials)", "N (trials)",
+                    lambda r: " / ".join([csv_value(r.get("study_N"))] + [
+                        f"{csv_value(r.get(f'fracpack_N_{n}')) or EMPTY} "
+                        f"({csv_value(r.get(f'trials_{n}')) or EMPTY})" for n in names]))
+    return Table(
+        csv=rp.READING_KEYS + tuple(f"{c}_{n}" for n in names for c in rp.READING_VALUES)
+        + rp.SHIFT_COLUMNS,
+        columns=(Column("table", "table", lambda r: str(r["table"]), "l"),
+                 Column("study row", "study row", lambda r: str(r["study_id"]), "l"),
+                 Column("quantity", "quantity", lambda r: str(r["quantity"]), "l"),
+                 Column("study", "study", _study_cell), *per, trials,
+                 Column(f"{names[1]} - {names[0]}", f"{names[1]} $-$ {names[0]}", _shift_cell)),
+        notes=lambda rows: [
+            f"Each reading is a whole run with one protocol variant applied to every case "
+            f"({', '.join(names)}); verdicts as in the reproduction status (fracpack."
+            f"reproduction, none typed in). Last column: {names[1]}'s value less {names[0]}'s "
+            f"± the combined standard error of the two trial means, and their ratio."])
+
+
+def readings_records(table: pd.DataFrame, names) -> list[dict]:
+    """The rows of :func:`fracpack.reproduction.side_by_side` for the table writer (no
+    fracpack number of a reading that did not run)."""
+    rows = _records(table)
+    for r in rows:
+        for n in names:
+            if r[f"verdict_{n}"] == rp.NOT_RUN:
+                for c in ("case", "fracpack", "fracpack_err", "fracpack_N", "trials", "z"):
+                    r[f"{c}_{n}"] = None
+                r.update(shift=None, shift_err=None, shift_z=None)
+    return rows

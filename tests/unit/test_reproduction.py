@@ -207,3 +207,47 @@ def test_the_commands(study, tmp_path):
                  "--caption", str(tmp_path / "fig.rst"), "--no-progress"]) == 0
     cap = (tmp_path / "fig.rst").read_text()
     assert out.stat().st_size > 0 and cap.count("**not run**") == 3
+
+
+def test_readings_side_by_side(study, tmp_path):
+    """Two runs that differ by one variant: the second's rows beside the first's, and the
+    shift recomputed here from the numbers the test wrote."""
+    from fracpack.cli import main
+
+    base, other = tmp_path / "quantiles", tmp_path / "random"
+    for d in (base, other):
+        d.mkdir()
+    EXPONENTS.to_csv(base / "exponents.csv", index=False)
+    PORES.to_csv(base / "pores.csv", index=False)
+    moved = EXPONENTS[EXPONENTS.case.isin(["dt-292", "cp-292"])].copy()
+    moved.loc[moved.case == "dt-292", ["alpha", "alpha_err"]] = [1.50, 0.004]
+    moved.to_csv(other / "exponents.csv", index=False)          # no pores table: II not run
+    out = tmp_path / "out" / "readings"
+    table = stages_paper.reproduction_readings(study, {"quantiles": base, "random": other}, out)
+    # only the rows where the second reading ran: dt-292 and cp-292 of Table I
+    assert sorted(set(table.study_id)) == ["cp-292", "dt-292"] and (table.table == "I").all()
+    r = table[(table.study_id == "dt-292") & (table.quantity == "alpha")].iloc[0]
+    assert r.fracpack_quantiles == 1.379 and r.fracpack_random == 1.50
+    assert r["shift"] == pytest.approx(1.50 - 1.379)
+    assert r.shift_err == pytest.approx(math.hypot(0.003, 0.004))
+    assert r.shift_z == pytest.approx((1.50 - 1.379) / math.hypot(0.003, 0.004))
+    # the random reading's verdict by the same rule: |1.50 - 1.52| <= 2 hypot(0.02, 0.004)
+    assert r.verdict_random == rp.REPRODUCES and r.verdict_quantiles == rp.DIFFERS
+    assert r.z_random == pytest.approx(-0.02 / math.hypot(0.02, 0.004))
+    md = (tmp_path / "out" / "readings.md").read_text()
+    assert "| fracpack (quantiles) |" in md and "| random - quantiles |" in md
+    line = next(ln for ln in md.splitlines() if ln.startswith("| I | dt-292 | alpha"))
+    assert "1.500(4)" in line and "1.379(3)" in line and "| +0.121(5), z +24.2 |" in line
+    written = pd.read_csv(tmp_path / "out" / "readings.csv")
+    assert len(written) == len(table) and "shift_z" in written.columns
+    # bad readings: refused by the option, exit 2, nothing written
+    for args in (["--reading", f"quantiles={base}"],
+                 ["--reading", f"quantiles={base}", "--reading", str(other)],
+                 ["--reading", f"quantiles={base}", "--reading", f"random={tmp_path / 'none'}"]):
+        with pytest.raises(SystemExit) as err:
+            main(["reproduction-readings", "--study", str(study), *args, "--out",
+                  str(tmp_path / "bad"), "--no-progress"])
+        assert err.value.code == 2
+    assert not (tmp_path / "bad.csv").exists()
+    with pytest.raises(ValueError, match="two readings"):
+        rp.side_by_side({"quantiles": table})
