@@ -99,6 +99,12 @@ def _structure_panel(ax, k, cid, data, attrs, kind):
     return line
 
 
+def _shifted(n: int) -> str:
+    """The y-label suffix of a panel of ``n`` curves: "(shifted by 10)" where curve k is
+    multiplied by 10^k, nothing for one curve (which is not shifted)."""
+    return f" (shifted by {SHIFT:g})" if n > 1 else ""
+
+
 def _finish(fig, title, missing=()):
     """The study figures' common end: the title, a note of the cases not run, the layout."""
     if title:
@@ -126,8 +132,9 @@ def structure_figure(cases, *, missing=(), title=None):
     for k, (cid, data, attrs) in enumerate(cases):
         _structure_panel(axes[0], k, cid, data, attrs, "S")
         _structure_panel(axes[1], k, cid, data, attrs, "M")
-    axes[0].set(xlabel="$qR$", ylabel=r"$S_{\rm s}(q)$ (shifted by 10)", title="(a)")
-    axes[1].set(xlabel="$r/R$", ylabel="$M(r)$ (shifted by 10)", title="(b)")
+    shifted = _shifted(len(cases))
+    axes[0].set(xlabel="$qR$", ylabel=r"$S_{\rm s}(q)$" + shifted, title="(a)")
+    axes[1].set(xlabel="$r/R$", ylabel="$M(r)$" + shifted, title="(b)")
     for ax in axes:
         ax.plot([], [], color=ERROR_COLOUR, lw=0.7, label="error after averaging over trials")
         ax.plot([], [], color="0.3", ls=":", lw=0.9, label="fit range borders")
@@ -142,6 +149,8 @@ def supplement_figure(rows, *, title=None):
     plt = pyplot()
     n = max(len(rows), 1)
     fig, axes = plt.subplots(n, 3, figsize=(12, 3.6 * n), squeeze=False)
+    for k, ax in enumerate(axes.flat):       # panels (a), (b), ... row by row, as the study
+        ax.set_title(f"({chr(ord('a') + k)})", fontsize=8, loc="left")
     for (cid, curves, packing), (ap, aS, aM) in zip(rows, axes):
         if packing is not None:
             pos, rad, bc = packing
@@ -150,14 +159,14 @@ def supplement_figure(rows, *, title=None):
             _draw_disks(ap, pos, rad, (0.0, 0.0, 1.0), None)
         else:
             ap.set_axis_off()
-        if curves is None:
+        if curves is None:       # one note for the row, in its middle panel
             for ax in (ap, aS, aM):
                 ax.set_axis_off()
-                ax.text(0.5, 0.5, f"{cid}: not run", ha="center", va="center",
-                        transform=ax.transAxes, color="tab:red")
+            aS.text(0.5, 0.5, f"{cid}: not run", ha="center", va="center",
+                    transform=aS.transAxes, color="tab:red")
             continue
         data, attrs = curves
-        ap.set_title(case_label(cid, attrs), fontsize=7)
+        ap.set_title(case_label(cid, attrs), fontsize=7)    # the centre title, beside (a)
         for ax, kind in ((aS, "S"), (aM, "M")):
             _structure_panel(ax, 0, cid, data, attrs, kind)
             ax.grid(True, which="major", alpha=0.2)
@@ -180,8 +189,9 @@ def pores_figure(summaries, *, colours=None, missing=(), title=None):
             line, = ax.loglog(x[ok], SHIFT**k * mean[ok], drawstyle="steps-post", color=c,
                               lw=1.1, label=case_label(cid, attrs) + shift_label(k, SHIFT))
             line.set_gid(f"curve:{cid}:{key}")
-    axes[0].set(xlabel="$r/a$", ylabel=r"$N_p(r)$, $r \geq a$ (shifted by 10)", title="(a)")
-    axes[1].set(xlabel="$r/a$", ylabel=r"$N(r) + N_p(r)$ (shifted by 10)", title="(b)")
+    shifted = _shifted(len(summaries))
+    axes[0].set(xlabel="$r/a$", ylabel=r"$N_p(r)$, $r \geq a$" + shifted, title="(a)")
+    axes[1].set(xlabel="$r/a$", ylabel=r"$N(r) + N_p(r)$" + shifted, title="(b)")
     for ax in axes:
         ax.legend(loc="lower left", fontsize=6)
         ax.grid(True, which="major", alpha=0.2)

@@ -254,7 +254,7 @@ def paper_figure(name, study_dir, outs, caption, *, curves=(), summaries=(), pac
             win = pr.erosion_window(p.positions, p.radii, p.bc, pixels=e.pixels, size=e.size)
             drawn[sid if source == sid else source] = dict(p.attrs, N=p.N)
             pp.draw(pp.erosion_figure, outs, win.map, eps=1.0 / e.pixels, origin=win.origin,
-                    title=f"erosion of {source} (trial 0), P = {e.pixels}")
+                    title=f"erosion of {source} (trial 0), {e.pixels} x {e.pixels} pixels")
             extra = [f"The erosion illustrated on {source} (trial 0) at {e.pixels} pixels: the "
                      f"mass added at steps 1-6 in red, green, blue, cyan, magenta, orange, in "
                      f"the {e.size} x {e.size} pixel window with the most pore disks."

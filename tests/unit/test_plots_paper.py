@@ -104,3 +104,22 @@ def test_methods_figure_panels():
                                                    "(c) gap-1575 (GAP)"]
     assert len(fig.axes[0].collections) == 1 and len(fig.axes[2].collections) == 2  # + pores
     assert [t.get_text() for t in fig.axes[1].texts] == ["not run"]
+
+
+def test_a_single_curve_is_not_labelled_shifted():
+    one = pp.structure_figure([("gap-1575", *case("gap"))])
+    two = pp.structure_figure([("dt-292", *case("dt")), ("cp-292", *case("cp", seed=2))])
+    assert all("shifted" not in ax.get_ylabel() for ax in one.axes)
+    assert all(ax.get_ylabel().endswith("(shifted by 10)") for ax in two.axes)
+    r = np.geomspace(0.2, 50, 40)
+    data = {"r_over_a": r, "Np": np.vstack([r**-1.5] * 2), "Nc": np.vstack([r**-1.5] * 2)}
+    fig = pp.pores_figure([("dt-1575", data, {"protocol": "dt"})])
+    assert all("shifted" not in ax.get_ylabel() for ax in fig.axes)
+
+
+def test_supplement_panels_are_lettered_row_by_row():
+    rows = [("dt-d17", case("dt"), None), ("cp-d17-292", None, None)]
+    fig = pp.supplement_figure(rows)
+    assert [ax.get_title(loc="left") for ax in fig.axes] == [f"({c})" for c in "abcdef"]
+    # a row not run: one note, in its middle panel
+    assert [t.get_text() for ax in fig.axes[3:] for t in ax.texts] == ["cp-d17-292: not run"]
