@@ -178,7 +178,8 @@ def power_law_disks(D: float, N: int, phi: float, m: int | None = None,
     if reading == "quantiles":
         radii = np.repeat(np.arange(1, N0 + 1, dtype=np.float64) ** (-1.0 / D), m)
     else:
-        # inverse CDF of the density ~ r^(-D-1) on [1, derived]: F(r) = (1 - r^-D) / (1 - derived^-D)
+        # inverse CDF of the density ~ r^(-D-1) on [1, derived]:
+        # F(r) = (1 - r^-D) / (1 - derived^-D)
         u = rng.random(int(N))
         radii = np.sort((1.0 - u * (1.0 - derived ** (-D))) ** (-1.0 / D))[::-1]
     radii *= np.sqrt(phi / (np.pi * np.sum(radii**2)))

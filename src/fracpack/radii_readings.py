@@ -7,9 +7,9 @@ may have drawn the radii at random from the continuous power law on [a, R] inste
 compared between the two readings without packing anything; the first is the pore scale
 d = 2 (1 - phi) / L_tot, L_tot = 2 pi sum r (docs/methods.md section 6), in units of a.
 
-Pure functions, arrays in and out. Both readings are :func:`fracpack.disks.power_law_disks`'
-(``reading``); the workflow applies one to every case with the config's ``disks: {radii: ...}``
-(:class:`fracpack.settings.DiskSettings`).
+Pure functions, arrays in and out. Both disk sets are made by
+:func:`fracpack.disks.power_law_disks` (its ``reading``); the workflow applies one reading to
+every case with the config's ``disks: {radii: ...}`` (:class:`fracpack.settings.DiskSettings`).
 """
 
 from __future__ import annotations

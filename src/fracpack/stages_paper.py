@@ -79,7 +79,8 @@ def reproduction_readings(study_dir, readings: dict, stem, *,
     """
     study = _study_paths(study_dir)
     outs = table_paths(stem)
-    tables = {name: (Path(d) / "exponents.csv", Path(d) / "pores.csv") for name, d in readings.items()}
+    tables = {name: (Path(d) / "exponents.csv", Path(d) / "pores.csv")
+              for name, d in readings.items()}
     for name, (exponents, _) in tables.items():
         if not exponents.is_file():
             raise ConfigError(f"--reading {name}: {exponents} does not exist (a reading's "

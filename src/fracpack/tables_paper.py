@@ -261,7 +261,8 @@ def readings_table(names, link_base: str | None = "../../docs/results.md") -> Ta
     for name in names:
         per += [Column(f"fracpack ({name})", f"fracpack ({name})",
                        lambda r, n=name: _fracpack_cell(_reading_row(r, n))),
-                Column(f"z ({name})", f"$z$ ({name})", lambda r, n=name: _z_cell(_reading_row(r, n))),
+                Column(f"z ({name})", f"$z$ ({name})",
+                       lambda r, n=name: _z_cell(_reading_row(r, n))),
                 Column(f"verdict ({name})", f"verdict ({name})",
                        lambda r, n=name: verdict_cell(link_base)(_reading_row(r, n)), "l")]
     trials = Column("N: study / " + " / ".join(names) + " (trials)", "N (trials)",

@@ -112,7 +112,8 @@ def test_the_dt_stage_packs_the_reading(tmp_path):
     assert (q.attrs["radii_reading"], r.attrs["radii_reading"]) == ("quantiles", "random")
     want = power_law_disks(1.5, 600, 0.75, m=1, reading="random", rng=radii_rng(3, 1)).radii
     np.testing.assert_array_equal(np.sort(r.radii), np.sort(want))
-    np.testing.assert_array_equal(np.sort(q.radii), np.sort(power_law_disks(1.5, 600, 0.75, m=1).radii))
+    quantiles = power_law_disks(1.5, 600, 0.75, m=1).radii
+    np.testing.assert_array_equal(np.sort(q.radii), np.sort(quantiles))
 
 
 def test_the_command_line_takes_the_reading_and_refuses_others(tmp_path, capsys):
