@@ -88,8 +88,8 @@ def _structure_panel(ax, k, cid, data, attrs, kind):
     line, = ax.loglog(x[ok], f * y[ok], color=colour, ls=ls, lw=1.1,
                       label=case_label(cid, attrs) + shift_label(k, SHIFT))
     line.set_gid(f"curve:{cid}:{kind}")
-    if e is not None:
-        good = ok & np.isfinite(e) & (e > 0)
+    good = ok & np.isfinite(e) & (e > 0) if e is not None else np.zeros(0, dtype=bool)
+    if good.any():       # one packing (GAP, one trial) has no error to draw
         err, = ax.loglog(x[good], f * e[good], color=ERROR_COLOUR, lw=0.7, ls=ls)
         err.set_gid(f"err:{cid}:{kind}")
     if fit is not None:
@@ -136,11 +136,30 @@ def structure_figure(cases, *, missing=(), title=None):
     axes[0].set(xlabel="$qR$", ylabel=r"$S_{\rm s}(q)$" + shifted, title="(a)")
     axes[1].set(xlabel="$r/R$", ylabel="$M(r)$" + shifted, title="(b)")
     for ax in axes:
-        ax.plot([], [], color=ERROR_COLOUR, lw=0.7, label="error after averaging over trials")
-        ax.plot([], [], color="0.3", ls=":", lw=0.9, label="fit range borders")
+        if not cases:
+            _none_drawn(ax)
+            continue
+        # legend entries for the error curves and fit borders only where some are drawn
+        # (one trial, GAP's one packing: no error curve)
+        if _drawn(ax, "err:"):
+            ax.plot([], [], color=ERROR_COLOUR, lw=0.7, label="error after averaging over trials")
+        if _drawn(ax, "fit-border:"):
+            ax.plot([], [], color="0.3", ls=":", lw=0.9, label="fit range borders")
         ax.legend(loc="best", fontsize=6)
         ax.grid(True, which="major", alpha=0.2)
     return _finish(fig, title, missing)
+
+
+def _drawn(ax, prefix: str) -> bool:
+    """Whether ``ax`` holds an artist whose gid starts with ``prefix``."""
+    return any(str(a.get_gid()).startswith(prefix) for a in ax.get_children())
+
+
+def _none_drawn(ax) -> None:
+    """A panel none of whose cases was run: no empty axes, the words "not run"."""
+    ax.set_axis_off()
+    ax.text(0.5, 0.5, "not run", ha="center", va="center", transform=ax.transAxes,
+            color="tab:red")
 
 
 def supplement_figure(rows, *, title=None):
@@ -193,6 +212,9 @@ def pores_figure(summaries, *, colours=None, missing=(), title=None):
     axes[0].set(xlabel="$r/a$", ylabel=r"$N_p(r)$, $r \geq a$" + shifted, title="(a)")
     axes[1].set(xlabel="$r/a$", ylabel=r"$N(r) + N_p(r)$" + shifted, title="(b)")
     for ax in axes:
+        if not summaries:
+            _none_drawn(ax)
+            continue
         ax.legend(loc="lower left", fontsize=6)
         ax.grid(True, which="major", alpha=0.2)
     return _finish(fig, title, missing)

@@ -123,3 +123,23 @@ def test_supplement_panels_are_lettered_row_by_row():
     assert [ax.get_title(loc="left") for ax in fig.axes] == [f"({c})" for c in "abcdef"]
     # a row not run: one note, in its middle panel
     assert [t.get_text() for ax in fig.axes[3:] for t in ax.texts] == ["cp-d17-292: not run"]
+
+
+def test_legend_names_only_what_is_drawn_and_empty_figures_say_not_run():
+    data, attrs = case("gap", trials=1)
+    data = dict(data, S_smooth_err=np.full_like(data["S_smooth"], np.nan),
+                M_err=np.full_like(data["M"], np.nan))       # one packing: no error
+    attrs.pop("fit_r")
+    fig = pp.structure_figure([("gap-1575", data, attrs)])
+    for ax, kind in zip(fig.axes, "SM"):
+        labels = [t.get_text() for t in ax.get_legend().get_texts()]
+        assert not gids(ax, "err:")                       # one trial: no error curve
+        assert "error after averaging over trials" not in labels
+        assert ("fit range borders" in labels) == (kind == "S")
+    three = pp.structure_figure([("dt-292", *case("dt"))])
+    labels = [t.get_text() for t in three.axes[0].get_legend().get_texts()]
+    assert "error after averaging over trials" in labels and "fit range borders" in labels
+    empty = pp.structure_figure([], missing=["dt-2500"])
+    assert all(not ax.axison and [t.get_text() for t in ax.texts] == ["not run"]
+               for ax in empty.axes)
+    assert all(not ax.axison for ax in pp.pores_figure([], missing=["x"]).axes)
