@@ -280,8 +280,9 @@ def readings_table(names, link_base: str | None = "../../docs/results.md") -> Ta
         notes=lambda rows: [
             f"Each reading is a whole run with one protocol variant applied to every case "
             f"({', '.join(names)}); verdicts as in the reproduction status (fracpack."
-            f"reproduction, none typed in). Last column: {names[1]}'s value less {names[0]}'s "
-            f"± the combined standard error of the two trial means, and their ratio."])
+            f"reproduction, none typed in). Last column: the {names[1]} value less the "
+            f"{names[0]} value ± the combined standard error of the two trial means, and z, "
+            f"their ratio."])
 
 
 def readings_records(table: pd.DataFrame, names) -> list[dict]:
