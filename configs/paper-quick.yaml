@@ -13,6 +13,9 @@
 #     a smaller R/a (cp-d19-292's qR 1.13 lies below the first lattice shell there);
 #   pores: 8192 pixels instead of 16384 (a/eps about 3 instead of 5-7), 2 trials per case.
 # DT and GAP fit ranges, smoothing and every other setting are configs/paper.yaml's.
+# The radii are the quantiles (the default `disks` block); the other reading, for every case:
+#   snakemake ... --configfile configs/paper-quick.yaml --config 'disks={radii: random}' results=DIR
+# (docs/results.md section 10: at R/a 1575 its DT disk set does not reach phi 0.983).
 results: results/paper-quick
 report: {paper: true, packing_figures: []}
 cases:
