@@ -95,8 +95,8 @@ def _structure_panel(ax, k, cid, data, attrs, kind):
     line, = ax.loglog(x[ok], f * y[ok], color=colour, ls=ls, lw=1.1,
                       label=case_label(cid, attrs) + shift_label(k, SHIFT))
     line.set_gid(f"curve:{cid}:{kind}")
-    if e is not None:
-        good = ok & np.isfinite(e) & (e > 0)
+    good = ok & np.isfinite(e) & (e > 0) if e is not None else np.zeros(0, dtype=bool)
+    if good.any():       # one packing (GAP, one trial) has no error to draw
         err, = ax.loglog(x[good], f * e[good], color=ERROR_COLOUR, lw=0.7, ls=ls)
         err.set_gid(f"err:{cid}:{kind}")
     if fit is not None:
@@ -137,11 +137,30 @@ def structure_figure(cases, *, missing=(), title=None):
                 title="(a)")
     axes[1].set(xlabel="$r/R$", ylabel=_shifted_by_ten("$M(r)$", len(cases)), title="(b)")
     for ax in axes:
-        ax.plot([], [], color=ERROR_COLOUR, lw=0.7, label="error after averaging over trials")
-        ax.plot([], [], color="0.3", ls=":", lw=0.9, label="fit range borders")
+        if not cases:
+            _none_drawn(ax)
+            continue
+        # legend entries for the error curves and fit borders only where some are drawn
+        # (one trial, GAP's one packing: no error curve)
+        if _drawn(ax, "err:"):
+            ax.plot([], [], color=ERROR_COLOUR, lw=0.7, label="error after averaging over trials")
+        if _drawn(ax, "fit-border:"):
+            ax.plot([], [], color="0.3", ls=":", lw=0.9, label="fit range borders")
         ax.legend(loc="best", fontsize=6)
         ax.grid(True, which="major", alpha=0.2)
     return _finish(fig, title, missing)
+
+
+def _drawn(ax, prefix: str) -> bool:
+    """Whether ``ax`` holds an artist whose gid starts with ``prefix``."""
+    return any(str(a.get_gid()).startswith(prefix) for a in ax.get_children())
+
+
+def _none_drawn(ax) -> None:
+    """A panel none of whose cases was run: no empty axes, the words "not run"."""
+    ax.set_axis_off()
+    ax.text(0.5, 0.5, "not run", ha="center", va="center", transform=ax.transAxes,
+            color="tab:red")
 
 
 def supplement_figure(rows, *, title=None):
@@ -150,6 +169,8 @@ def supplement_figure(rows, *, title=None):
     plt = pyplot()
     n = max(len(rows), 1)
     fig, axes = plt.subplots(n, 3, figsize=(12, 3.6 * n), squeeze=False)
+    for k, ax in enumerate(axes.flat):       # panels (a), (b), ... row by row, as the study
+        ax.set_title(f"({chr(ord('a') + k)})", fontsize=8, loc="left")
     for (cid, curves, packing), (ap, aS, aM) in zip(rows, axes):
         if packing is not None:
             pos, rad, bc = packing
@@ -158,14 +179,14 @@ def supplement_figure(rows, *, title=None):
             _draw_disks(ap, pos, rad, (0.0, 0.0, 1.0), None)
         else:
             ap.set_axis_off()
-        if curves is None:
+        if curves is None:       # one note for the row, in its middle panel
             for ax in (ap, aS, aM):
                 ax.set_axis_off()
-                ax.text(0.5, 0.5, f"{cid}: not run", ha="center", va="center",
-                        transform=ax.transAxes, color="tab:red")
+            aS.text(0.5, 0.5, f"{cid}: not run", ha="center", va="center",
+                    transform=aS.transAxes, color="tab:red")
             continue
         data, attrs = curves
-        ap.set_title(case_label(cid, attrs), fontsize=7)
+        ap.set_title(case_label(cid, attrs), fontsize=7)    # the centre title, beside (a)
         for ax, kind in ((aS, "S"), (aM, "M")):
             _structure_panel(ax, 0, cid, data, attrs, kind)
             ax.grid(True, which="major", alpha=0.2)
@@ -193,6 +214,9 @@ def pores_figure(summaries, *, colours=None, missing=(), title=None):
     axes[1].set(xlabel="$r/a$", ylabel=_shifted_by_ten(r"$N(r) + N_p(r)$", len(summaries)),
                 title="(b)")
     for ax in axes:
+        if not summaries:
+            _none_drawn(ax)
+            continue
         ax.legend(loc="lower left", fontsize=6)
         ax.grid(True, which="major", alpha=0.2)
     return _finish(fig, title, missing)

@@ -31,7 +31,8 @@ import shlex
 from dataclasses import dataclass
 
 from .cp.params import DT_FRACTION_MAX, EXECUTION, NEIGHBOR_STYLES, PRESSURE_MAX, STOP_ON
-from .disks import MAX_DISKS, SEED_MAX, check_range, is_integral, is_number, resolve_counts
+from .disks import (MAX_DISKS, RADII_READINGS, SEED_MAX, check_range, is_integral, is_number,
+                    resolve_counts)
 from .errors import ConfigError
 from .packing import BOUNDARY_CONDITIONS
 from .pores import COUNTS, EROSION_DEFAULTS, MAX_PIXELS, NEIGHBOURHOODS, READINGS
@@ -413,6 +414,15 @@ class DTSettings(Settings):
         if not low <= self.phi_step < self.phi:
             raise ConfigError(f"dt.phi_step = {self.phi_step} is outside the allowed range "
                               f"[{low:.3g}, phi = {self.phi}): at most {MAX_PHI_STEPS} steps")
+
+
+@document
+@dataclass(frozen=True)
+class DiskSettings(Settings):
+    """The radii of every DT-made case (the scene's ``disks`` block; GAP makes its own)."""
+    section = "disks"
+    radii: str = setting("quantiles", "quantiles: the N0 quantiles k^(-1/D), m times each; random: "
+                                      "N draws from the law on [a, R]", choices=RADII_READINGS)
 
 
 @document
