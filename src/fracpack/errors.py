@@ -39,6 +39,12 @@ class WriteFailed(OSError):
     """Outputs that could not be written (a full disk, a file-size limit, a read-only file
     system): none of them was renamed into place."""
 
+    def __init__(self, paths, reason: str):
+        names = ", ".join(map(str, paths))
+        super().__init__(f"cannot write {names}: {reason}; "
+                         f"{'none of them was' if len(paths) > 1 else 'it was not'} written "
+                         "(free space, or write elsewhere)")
+
 
 class PackingFailed(RuntimeError):
     """The target packing fraction is not reachable: not every disk found a place."""

@@ -4,6 +4,7 @@ or file makes fracpack destroy data or accept a wrong result."""
 import dataclasses
 import logging
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -378,6 +379,61 @@ def test_ctrl_c_ends_a_cp_job_like_sigterm(tmp_path, start_file, fake_lammps):
     sentence = "CP interrupted by SIGINT; LAMMPS stopped. Run the same command again to resume"
     assert sentence in err and sentence in log.read_text()
     assert _wait_gone([lammps])
+
+
+# ---------------------------------------------------------------- 15: a read-only or full place
+
+
+def _read_only_mount_works(where) -> bool:
+    """Whether this process may mount a read-only tmpfs in a mount namespace of its own
+    (root, or CAP_SYS_ADMIN): read-only permissions alone do not stop root."""
+    probe = subprocess.run(["unshare", "-m", "mount", "-t", "tmpfs", "-o", "ro", "tmpfs",
+                            str(where)], capture_output=True)
+    return probe.returncode == 0
+
+
+@pytest.mark.parametrize("inside", ["", "sub/run"])
+def test_a_read_only_workdir_is_a_sentence_and_writes_nothing(tmp_path, start_file,
+                                                             fake_lammps, inside):
+    """`--workdir D` with D read-only (an empty read-only mount, or a directory to be made
+    in one) was a traceback; a read-only file system stops root too, unlike permissions."""
+    fake_lammps("fail")
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    if shutil.which("unshare") is None or not _read_only_mount_works(ro):
+        pytest.skip("needs `unshare -m` and a tmpfs mount (root or CAP_SYS_ADMIN)")
+    work, out = ro / inside if inside else ro, tmp_path / "out" / "p.h5"
+    argv = [sys.executable, "-m", "fracpack.cli", "pack", "cp", "--from", str(start_file),
+            "--out", str(out), "--workdir", str(work), "--no-progress"]
+    proc = subprocess.run(["unshare", "-m", "sh", "-c",
+                           'mount -t tmpfs -o ro tmpfs "$0" && exec "$@"', str(ro), *argv],
+                          capture_output=True, text=True)
+    assert proc.returncode != 0 and "Traceback" not in proc.stderr, proc.stderr[-2000:]
+    last = proc.stderr.strip().splitlines()[-1]
+    assert last.startswith(f"fracpack: error: --workdir {work}"), last
+    assert "Read-only file system" in last and "give " in last
+    assert fake_lammps.notes() == "" and not out.parent.exists()
+
+
+def test_a_run_file_the_disk_refuses_is_a_sentence_and_not_half_written(tmp_path, start_file,
+                                                                       fake_lammps):
+    """A full disk under the CP stage (here a file-size limit, EFBIG: no root or tmpfs
+    needed) was `[Errno 27] File too large` naming no file, and left the LAMMPS data file
+    cut at the limit."""
+    from test_trust_config import FILE_SIZE_LIMIT
+
+    fake_lammps("fail")
+    out = tmp_path / "p.h5"
+    work = tmp_path / "p.lammps"
+    limit = FILE_SIZE_LIMIT.replace("(20000, 20000)", "(2000, 2000)")   # under the data file
+    proc = subprocess.run([sys.executable, "-c", limit, "pack", "cp", "--from", str(start_file),
+                           "--out", str(out), "--no-progress"], capture_output=True, text=True)
+    assert proc.returncode == 1 and "Traceback" not in proc.stderr, proc.stderr[-2000:]
+    last = proc.stderr.strip().splitlines()[-1]
+    assert last.startswith(f"fracpack: error: cannot write {work / render.DATA_NAME}"), last
+    assert "File too large" in last
+    assert fake_lammps.notes() == "" and not out.exists()
+    assert not [p.name for p in work.iterdir() if p.name.startswith(render.DATA_NAME)]
 
 
 # ---------------------------------------------------------------- 14: damaged run files

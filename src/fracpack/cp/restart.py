@@ -18,13 +18,12 @@ from __future__ import annotations
 import hashlib
 import json
 import logging
-import os
 from pathlib import Path
 
 from .parse import is_thermo_row, thermo_lines
 from .render import (CHECKSUM_SUFFIX, DUMP_NAME, FINGERPRINT_NAME, FINISHED_NAME,
                      RESTART_PREFIX, THERMO_NAME)
-from .workdir import TEMPORARY, UNREADABLE, run_files, set_aside
+from .workdir import UNREADABLE, run_files, set_aside, write_run_file
 
 log = logging.getLogger("fracpack.cp")
 
@@ -44,13 +43,6 @@ def file_sha256(path: Path) -> str:
         for block in iter(lambda: f.read(1 << 20), b""):
             digest.update(block)
     return digest.hexdigest()
-
-
-def _write_replacing(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary name (never half-written)."""
-    tmp = path.with_name(path.name + TEMPORARY)
-    tmp.write_text(text)
-    os.replace(tmp, path)
 
 
 def _step_named(workdir) -> list[tuple[int, Path]]:
@@ -96,7 +88,7 @@ def record_checksums(workdir: Path) -> None:
     for _, path in restart_files(workdir):
         check = _checksum_path(path)
         if not check.exists():
-            _write_replacing(check, file_sha256(path) + "\n")
+            write_run_file(check, file_sha256(path) + "\n")
 
 
 def _recorded(path: Path) -> str | None:
@@ -190,7 +182,7 @@ def resumable(workdir: Path, fingerprint: str) -> list[tuple[int, Path]]:
 
 def start_record(workdir: Path, fingerprint: str) -> None:
     """Record which run the restart files that will follow belong to."""
-    _write_replacing(workdir / FINGERPRINT_NAME, fingerprint + "\n")
+    write_run_file(workdir / FINGERPRINT_NAME, fingerprint + "\n")
 
 
 def clear_run(workdir: Path) -> None:
@@ -207,7 +199,7 @@ def truncate_thermo(path: Path, step: int) -> None:
     short by the kill."""
     keep = [line for line in thermo_lines(path)
             if not is_thermo_row(line) or float(line.split()[0]) < step]
-    _write_replacing(path, "".join(line + "\n" for line in keep))
+    write_run_file(path, "".join(line + "\n" for line in keep))
 
 
 def record_finished(workdir: Path, fingerprint: str, resumed_from: int) -> None:
@@ -218,7 +210,7 @@ def record_finished(workdir: Path, fingerprint: str, resumed_from: int) -> None:
         _checksum_path(path).unlink(missing_ok=True)
     record = {"fingerprint": fingerprint, "resumed_from_step": int(resumed_from),
               "sha256": {name: file_sha256(workdir / name) for name in (DUMP_NAME, THERMO_NAME)}}
-    _write_replacing(workdir / FINISHED_NAME, json.dumps(record, indent=1) + "\n")
+    write_run_file(workdir / FINISHED_NAME, json.dumps(record, indent=1) + "\n")
 
 
 def finished_run(workdir: Path, fingerprint: str) -> int | None:

@@ -22,7 +22,7 @@ from .render import (DATA_NAME, DUMP_NAME, FINISHED_NAME, INPUT_NAME, LOG_NAME, 
                      data_text, render_input)
 from .restart import (clear_run, fingerprint, finished_run, record_finished, resumable,
                       set_aside_restart, start_record, truncate_thermo)
-from .workdir import claimed, set_aside
+from .workdir import claimed, set_aside, write_run_file
 
 #: the package's logger (its messages read "fracpack.cp" as they did before the split)
 log = logging.getLogger("fracpack.cp")
@@ -162,7 +162,8 @@ def _run(cmd, env, workdir: Path, params, ratio: float, run_id: str, fresh_input
         log.info("CP: resuming from %s (step %d)", restart, step0)
         (workdir / FINISHED_NAME).unlink(missing_ok=True)
         truncate_thermo(thermo_path, step0)
-        (workdir / INPUT_NAME).write_text(render_input(params, ratio, restart_file=restart.name))
+        write_run_file(workdir / INPUT_NAME, render_input(params, ratio,
+                                                      restart_file=restart.name))
         try:
             wall = run_lammps(cmd, env, workdir, params.max_steps, progress, first_step=step0)
         except CPInterrupted:
@@ -183,7 +184,7 @@ def _run(cmd, env, workdir: Path, params, ratio: float, run_id: str, fresh_input
             continue
         return wall, step0
     clear_run(workdir)
-    (workdir / DATA_NAME).write_text(data)
-    (workdir / INPUT_NAME).write_text(fresh_input)
+    write_run_file(workdir / DATA_NAME, data)
+    write_run_file(workdir / INPUT_NAME, fresh_input)
     start_record(workdir, run_id)
     return run_lammps(cmd, env, workdir, params.max_steps, progress), 0

@@ -21,7 +21,7 @@ import stat
 import sys
 from pathlib import Path
 
-from ..errors import UnsafeOutput
+from ..errors import UnsafeOutput, WriteFailed
 from .render import (CHECKSUM_SUFFIX, DATA_NAME, DUMP_NAME, FINGERPRINT_NAME, FINISHED_NAME,
                      INPUT_NAME, LOG_NAME, RESTART_PREFIX, SCREEN_NAME, THERMO_NAME)
 
@@ -57,10 +57,35 @@ def set_aside(path: Path) -> Path:
     return target
 
 
+def write_run_file(path: Path, text: str) -> None:
+    """Write ``text`` to the run file ``path`` through a temporary name, so that it is
+    never half-written.
+
+    Raises
+    ------
+    WriteFailed
+        The OS refused the write (a full disk, a read-only file system), naming ``path``;
+        no temporary is left.
+    """
+    tmp = path.with_name(path.name + TEMPORARY)
+    try:
+        tmp.write_text(text)
+        os.replace(tmp, path)
+    except OSError as err:
+        with contextlib.suppress(OSError):
+            tmp.unlink()
+        raise WriteFailed([path], err.strerror or str(err)) from err
+
+
 def _refuse_foreign(workdir: Path) -> None:
-    """Refuse a directory that is neither new, empty, nor marked as fracpack's."""
+    """Refuse a directory that is neither new, empty, nor marked as fracpack's, or that
+    cannot be made."""
     if not workdir.exists():
-        workdir.mkdir(parents=True)
+        try:
+            workdir.mkdir(parents=True)
+        except OSError as err:
+            raise UnsafeOutput(f"--workdir {workdir} cannot be made ({err.strerror}); give a "
+                               "writable --workdir") from None
         return
     if not workdir.is_dir():
         raise UnsafeOutput(f"--workdir {workdir} exists and is not a directory")

@@ -121,8 +121,7 @@ def output_set(paths):
         reason = _write_failure(err)
         if reason is None:
             raise
-        raise WriteFailed(f"cannot write {', '.join(map(str, paths))}: {reason}; none of them "
-                          f"was written (free space, or write elsewhere)") from err
+        raise WriteFailed(paths, reason) from err
     finally:
         for tmp in tmps:
             with contextlib.suppress(FileNotFoundError):
