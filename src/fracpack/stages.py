@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from .disks import check_bc
-from .errors import ConfigError, UnsafeOutput
+from .errors import ConfigError
 from .io import layouts
 from .io.atomic import check_outputs, check_workdir
 from .io.gsd import gsd_beside
@@ -143,8 +143,6 @@ def pack_cp(start, out, params, *, protocol: str = "cp", workdir=None, gsd: Path
         option = "the work directory (default: --out without suffix, plus .lammps)"
     else:
         workdir_path, option = Path(workdir), "--workdir"
-    if workdir_path.exists() and not workdir_path.is_dir():
-        raise UnsafeOutput(f"{option} {workdir_path} exists and is not a directory")
     check_outputs({"--from": start}, packing_outputs(out, gsd), others=others)
     check_workdir(workdir_path, option, {"--from": start, **packing_outputs(out, gsd),
                                          **(others or {})})

@@ -88,7 +88,8 @@ def _refuse_foreign(workdir: Path) -> None:
                                "writable --workdir") from None
         return
     if not workdir.is_dir():
-        raise UnsafeOutput(f"--workdir {workdir} exists and is not a directory")
+        raise UnsafeOutput(f"the work directory {workdir} exists and is not a directory; "
+                           "give another --workdir")
     entries = sorted(os.listdir(workdir))
     if entries and MARKER_NAME not in entries:
         shown = ", ".join(entries[:4]) + (", ..." if len(entries) > 4 else "")
