@@ -23,6 +23,7 @@ from pathlib import Path
 import yaml
 
 from .errors import ConfigError
+from .io.atomic import output_set
 
 #: most nodes of a config, aliases expanded (the study's configs have a few thousand)
 MAX_NODES = 100_000
@@ -160,5 +161,5 @@ def claim_results(results: str, configfiles) -> None:
     """Name the scene in its results directory's :data:`OWNER` (when it first runs)."""
     owner = Path(results) / OWNER
     if not owner.exists():
-        owner.parent.mkdir(parents=True, exist_ok=True)
-        owner.write_text(scene_name(configfiles), encoding="utf-8")
+        with output_set([owner]) as (tmp,):     # never half-written: a torn name is refused
+            tmp.write_text(scene_name(configfiles), encoding="utf-8")
