@@ -41,17 +41,19 @@ def structure_factor(positions, q, bc, **kwargs):
     return structure_factor_periodic(positions, q, **kwargs)
 
 
-def memory_estimate(n: int, q, r, bc: str, *, d_max: float, max_vectors: int = 20000) -> int:
+def memory_estimate(n: int, q, r, bc: str, *, d_max: float, max_vectors: int = 20000,
+                    nthreads: int = 1) -> int:
     """Peak bytes of :func:`analyse` for n points on the grids q (padded) and r, box units.
 
     Per point ``BYTES_PER_POINT`` (copies of the positions, the cell list, the NUFFT's
     sources); zero BC: ``BYTES_PER_VECTOR`` per wavevector of the polar grid and the
-    largest fine grid; periodic BC: the largest mode grid of one stride; the pair
+    largest fine grid of each of the ``nthreads`` concurrent NUFFT calls; periodic BC: the largest mode grid of one stride; the pair
     counter's histograms (``8 * threads`` blocks of ``HIST_COPIES`` bins per r).
     """
     q = np.asarray(q, dtype=np.float64)
     if bc == "zero":
-        wave = BYTES_PER_VECTOR * float(np.sum(polar_angles(q, d_max))) + 16.0 * GRID_BUDGET
+        wave = BYTES_PER_VECTOR * float(np.sum(polar_angles(q, d_max)))
+        wave += 16.0 * GRID_BUDGET * int(nthreads)
     else:
         edges = shell_edges(q)
         stride = shell_strides(edges, int(max_vectors))
@@ -85,8 +87,10 @@ def analyse(positions, radii, bc, *, qR, rR, sigma_r, eps=1e-6, max_vectors=2000
     order : int, optional
         Quadrature order of the smoothing (default: :func:`lognormal_smooth`'s).
     nthreads : int
-        Threads of the zero-BC NUFFT. The periodic one runs on one thread: with more,
-        finufft adds its sub-grids in a varying order and S changes between runs.
+        Zero BC: NUFFT calls run at once (each on one thread). The periodic S(q) runs on
+        one thread (a few calls, under a second at N = 20000). finufft itself always
+        runs on one thread: with more it adds its sub-grids in a varying order and S
+        changes in the last bits; so the curves are the same bits for any ``nthreads``.
 
     Returns
     -------
@@ -114,7 +118,8 @@ def analyse(positions, radii, bc, *, qR, rR, sigma_r, eps=1e-6, max_vectors=2000
     qf = np.concatenate([q[0] * np.exp(-dl * k[::-1]) if npad else [], q])
     pos = check_positions(positions, bc)
     d_max = float(np.hypot(*(pos.max(axis=0) - pos.min(axis=0))))
-    estimate = memory_estimate(pos.shape[0], qf, r, bc, d_max=d_max, max_vectors=max_vectors)
+    estimate = memory_estimate(pos.shape[0], qf, r, bc, d_max=d_max, max_vectors=max_vectors,
+                               nthreads=nthreads)
     check_memory(f"N = {pos.shape[0]} points with nq = {q.size}, nr = {r.size}", estimate,
                  "S(q) wavevectors, M(r) histograms and the points' copies",
                  "lower structure.nq, structure.qR_max or structure.nr, or use fewer threads")

@@ -12,6 +12,7 @@ bounding box). The trapezoid rule on the circle is exact up to the harmonic of o
 from __future__ import annotations
 
 import math
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
@@ -88,7 +89,7 @@ def _rho_sq_rings(pos, rings, eps, grid_budget, nthreads):
     p0 = pos - centre
     c = np.ones(n, dtype=np.complex128)
     sigma, w = upsampling(eps)
-    opts = {"eps": eps, "isign": -1, "nthreads": int(nthreads), "upsampfac": sigma}
+    opts = {"eps": eps, "isign": -1, "nthreads": 1, "upsampfac": sigma}
     # distance from the centre bounds the half-width in every rotated frame
     X = float(np.sqrt((p0**2).sum(axis=1)).max()) + 1e-12
     src = CALL_COST + n * SOURCE_COST
@@ -112,6 +113,7 @@ def _rho_sq_rings(pos, rings, eps, grid_budget, nthreads):
 
     out = [np.full(qx.shape[0], np.nan) for qx, _ in rings]
     angle = [np.arctan2(qy, qx) for qx, qy in rings]
+    calls = []   # (arc centre angle, [(ring, indices of its vectors in the arc)]) per call
     k = 0
     while k < len(rings):
         a = n_arc[k]
@@ -133,22 +135,36 @@ def _rho_sq_rings(pos, rings, eps, grid_budget, nthreads):
                 members[kk], bounds[kk] = _arc_partition(angle[kk], a)
         for j in range(a):
             theta_c = (j + 0.5) * math.pi / a if a > 1 else 0.0
-            ct, st = math.cos(theta_c), math.sin(theta_c)
-            # sources rotated by -theta_c: q.r is unchanged when both rotate
-            x = ct * p0[:, 0] + st * p0[:, 1]
-            y = -st * p0[:, 0] + ct * p0[:, 1]
             for grp in groups:
                 sel = [(kk, members[kk][bounds[kk][j]:bounds[kk][j + 1]]) for kk in grp]
-                sx = np.concatenate([ct * rings[kk][0][i] + st * rings[kk][1][i] for kk, i in sel])
-                if sx.size == 0:
-                    continue
-                sy = np.concatenate([-st * rings[kk][0][i] + ct * rings[kk][1][i] for kk, i in sel])
-                f = finufft.nufft2d3(x, y, c, sx, sy, **opts)
-                val = (f.real**2 + f.imag**2) / n
-                o = 0
-                for kk, i in sel:
-                    out[kk][i] = val[o:o + i.size]
-                    o += i.size
+                if sum(i.size for _, i in sel):
+                    calls.append((theta_c, sel))
+
+    def call(task):
+        """|rho|^2 / N at one call's wavevectors, in the order of its selection."""
+        theta_c, sel = task
+        ct, st = math.cos(theta_c), math.sin(theta_c)
+        # sources rotated by -theta_c: q.r is unchanged when both rotate
+        x = ct * p0[:, 0] + st * p0[:, 1]
+        y = -st * p0[:, 0] + ct * p0[:, 1]
+        sx = np.concatenate([ct * rings[kk][0][i] + st * rings[kk][1][i] for kk, i in sel])
+        sy = np.concatenate([-st * rings[kk][0][i] + ct * rings[kk][1][i] for kk, i in sel])
+        f = finufft.nufft2d3(x, y, c, sx, sy, **opts)
+        return (f.real**2 + f.imag**2) / n
+
+    # each call runs finufft on one thread and depends on nothing but its task, so the
+    # values are the same bits for any thread count (finufft's own threads add their
+    # sub-grids in a varying order); the calls are independent and release the GIL
+    if nthreads > 1:
+        with ThreadPoolExecutor(max_workers=int(nthreads)) as pool:
+            values = list(pool.map(call, calls))
+    else:
+        values = [call(task) for task in calls]
+    for (_, sel), val in zip(calls, values):
+        o = 0
+        for kk, i in sel:
+            out[kk][i] = val[o:o + i.size]
+            o += i.size
     if any(np.isnan(v).any() for v in out):
         raise RuntimeError("internal error: a wavevector was assigned to no NUFFT call")
     return out
@@ -187,8 +203,9 @@ def structure_factor_zero(positions, q, *, eps=1e-6, grid_budget=GRID_BUDGET,
     grid_budget : int
         Largest fine grid of one NUFFT call (memory ~ 16 bytes per point).
     nthreads : int
-        Threads finufft may use (default 1: its threading pays only for
-        large N and is badly hurt by a loaded machine).
+        NUFFT calls run at once, each on one thread (finufft's own threads add
+        their sub-grids in a varying order and spin at barriers, badly hurt by a
+        loaded machine); S is the same bits for any value.
 
     Returns
     -------

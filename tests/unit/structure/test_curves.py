@@ -45,23 +45,26 @@ def test_analyse_shapes_and_determinism(bc):
     assert np.array_equal(a["M"], mass_radius_exact(pos, rR * 0.01, bc))
 
 
-def test_periodic_curves_are_the_same_bits_with_one_and_two_threads():
+@pytest.mark.parametrize("bc", ["zero", "periodic"])
+def test_curves_are_the_same_bits_with_one_and_two_threads(bc):
     # finufft with two threads adds its sub-grids in another order than with one (S of
-    # these points differs in the last bits), so the periodic S(q) keeps finufft on one
-    # thread whatever `--threads` says; M(r) counts integers on numba's threads. Both
-    # numba's threads and the NUFFT's argument are set, as `--threads` sets them.
+    # these points differed by up to 5e-13 in the zero-BC S, issue 27 item 17), so finufft
+    # itself always runs on one thread: the zero-BC S(q) spreads its independent NUFFT
+    # calls over the threads, the periodic one (a few calls) runs on one; M(r) counts
+    # integers on numba's threads. Both numba's threads and the NUFFT's argument are
+    # set, as `--threads` sets them.
     if numba.config.NUMBA_NUM_THREADS < 2:
         pytest.skip("numba has fewer than two threads here")
     pos = uniform(4000, 12)
     radii = np.full(4000, 0.01)
-    qR = log_grid(0.1, 3000.0, 300)
+    qR = log_grid(0.1, 3000.0 if bc == "periodic" else 300.0, 300)
     rR = log_grid(1e-4, 1.0, 300)
     before = numba.get_num_threads()
     runs = {}
     try:
         for threads in (1, 2):
             numba.set_num_threads(threads)
-            runs[threads] = analyse(pos, radii, "periodic", qR=qR, rR=rR, sigma_r=0.2,
+            runs[threads] = analyse(pos, radii, bc, qR=qR, rR=rR, sigma_r=0.2,
                                     nthreads=threads)
     finally:
         numba.set_num_threads(before)
