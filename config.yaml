@@ -61,6 +61,12 @@ cases:
     fit: {q: [5.0, 30.0], r: [0.1, 0.5]}
     pores: true
 
+# CP of this scene (docs/results.md section 6, issue 23): a 3.1 times larger timestep
+# (1/8 of t_c; the default 1/25) and the stop at a mean KE per disk below 1e-8 (the
+# default 1e-9): a cp-34 trial takes 84000 steps instead of 386000 (19 CPU s instead
+# of 90) at the same phi to 1.4e-3. configs/paper.yaml keeps the defaults.
+cp: {dt_fraction: 0.125, ke_threshold: 1.0e-8}
+
 # Pore analysis (docs/methods.md section 6); the paper uses 16384 pixels.
 pores:
   pixels: 8192        # a is about 5.5 pixels in this scene
