@@ -182,13 +182,13 @@ class GapSettings(Settings):
 
     def window(self):
         """The :class:`fracpack.gap.Window` of these (checked) settings."""
-        from .gap import Window
+        from ..gap import Window
 
         return Window(side=self.window_side, x_centre=self.window_x, y_centre=self.window_y,
                       keep=self.keep)
 
     def _check(self) -> None:
-        from .gap import RATIO_MAX, bearing_geometry
+        from ..gap import RATIO_MAX, bearing_geometry
 
         check_range("ratio", self.ratio, 1.0, RATIO_MAX, high_open=False)
         h = self.window_side / 2
@@ -232,7 +232,7 @@ class StructureSettings(Settings):
 
     def sigma_r_for(self, protocol: str) -> float:
         """The smoothing width for a packing of ``protocol``: the given one, or the study's."""
-        from .structure.smoothing import default_sigma_r
+        from ..structure.smoothing import default_sigma_r
 
         return self.sigma_r if self.sigma_r is not None else default_sigma_r(protocol)
 
@@ -268,9 +268,9 @@ class FitSettings(Settings):
 
     def check_defined(self, grid: StructureSettings, R: float, bc: str) -> None:
         """Periodic BC: the q range must lie where the shells hold lattice vectors."""
-        from .fit import check_defined
-        from .structure.grids import log_grid
-        from .structure.periodic import UNDEFINED_PERIODIC, shell_defined
+        from ..fit import check_defined
+        from ..structure.grids import log_grid
+        from ..structure.periodic import UNDEFINED_PERIODIC, shell_defined
 
         if bc != "periodic" or self.q is None:
             return
