@@ -8,8 +8,11 @@ bound u of the clearance min_i (|p - c_i| - r_i) (and, zero BC, the wall distanc
 over the points p of the cell that lie in T.
 
 Disk k (radius r_k) first draws up to BOX_DRAWS candidates as the box sampler does
-(a box by area, a uniform point in it; cheap where the boxes are mostly free). If none
-is admissible it draws a live cell with u >= r_k with probability proportional to its
+(a box by area, a uniform point in it; cheap where the boxes are mostly free), and goes
+on drawing from the boxes until the run's cells exist or are worth making: the run's
+failed box draws have reached ROOT_COST a root cell (at phi 0.955 hardly any run makes
+cells, near saturation nearly every one; the switch depends on counts of failures only,
+not on where they fell, so it keeps the statistics). Then it draws a live cell with u >= r_k with probability proportional to its
 area and a uniform point in it, and keeps the point if it lies in T, inside the walls
 and clear of every placed disk (the exact test of ``dt.grid._overlaps`` on the multi-level
 grid, with the disks placed since the triangulation). A rejected point *refines* its
@@ -22,7 +25,7 @@ admissible centre for any disk of the run, and the cells of one triangle are dis
 so every admissible centre lies in exactly one live cell with u >= r_k and every such
 cell is sampled with the same density: an accepted centre is uniform over the
 admissible region. So is one accepted from the boxes, and a disk's centre comes from
-the one or, after BOX_DRAWS rejections that do not depend on where the admissible
+the one or, after rejections whose count does not depend on where the admissible
 region is, from the other: the statistics of RSA, exactly.
 
 Near saturation the cells shrink onto the admissible region, so a disk's candidates do
@@ -47,7 +50,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .grid import _grid_insert, _overlaps
+from .grid import _grid_insert, _overlaps, _separation, _span
 from .place import _free_boxes, _uniform_candidate
 
 #: batch status: the admissible region of the disk is empty (decided exactly)
@@ -59,6 +62,9 @@ _DONE, _STUCK = 0, 1
 MIN_CELL = 1e-13
 #: candidates a disk draws from the batch's free boxes (the box sampler) before the cells
 BOX_DRAWS = 32
+#: failed box draws of a run, per root cell its cells would have, at which the run's cells
+#: are made (the cost of making a root cell, in box draws; benchmarks/results/dt.md)
+ROOT_COST = 1
 #: levels of splitting at once when a point of a cell is rejected (up to 4^EAGER pieces)
 EAGER = 2
 #: most disks gathered to bound the pieces of one cell
@@ -130,26 +136,17 @@ def _gather(x0, y0, x1, y1, t, txy, tr, pos, rad, ncell, offset, head, nxt, leve
         if reach * n > 2.5 and n > 5:
             continue
         # the grid cells within reach of q (a disk of this level farther away cannot
-        # cover any of the rectangle); the whole level where that is all of it
-        lo_x, hi_x = int(np.floor((qx - reach) * n)), int(np.floor((qx + reach) * n)) + 1
-        lo_y, hi_y = int(np.floor((qy - reach) * n)), int(np.floor((qy + reach) * n)) + 1
-        full = hi_x - lo_x >= n or hi_y - lo_y >= n
-        if full:
-            lo_y, hi_y, lo_x, hi_x = 0, n, 0, n
-        elif not periodic:
-            lo_x, hi_x = max(lo_x, 0), min(hi_x, n)
-            lo_y, hi_y = max(lo_y, 0), min(hi_y, n)
-        for iy0 in range(lo_y, hi_y):
-            iy = iy0 % n
-            for ix0 in range(lo_x, hi_x):
-                ix = ix0 % n
-                j = head[offset[level] + iy * n + ix]
+        # cover any of the rectangle)
+        lo_x, hi_x = _span(int(np.floor((qx - reach) * n)), int(np.floor((qx + reach) * n)) + 1,
+                           n, periodic)
+        lo_y, hi_y = _span(int(np.floor((qy - reach) * n)), int(np.floor((qy + reach) * n)) + 1,
+                           n, periodic)
+        for iy in range(lo_y, hi_y):
+            row = offset[level] + (iy % n) * n
+            for ix in range(lo_x, hi_x):
+                j = head[row + ix % n]
                 while j >= 0:
-                    dx = qx - pos[j, 0]
-                    dy = qy - pos[j, 1]
-                    if periodic:
-                        dx -= np.floor(dx + 0.5)
-                        dy -= np.floor(dy + 0.5)
+                    dx, dy = _separation(qx, qy, j, pos, periodic)
                     if m < cap and np.sqrt(dx * dx + dy * dy) - rad[j] < rho + h:
                         nb[m, 0], nb[m, 1], nb[m, 2] = qx - dx, qy - dy, rad[j]
                         m += 1
@@ -219,28 +216,6 @@ def _refine(x0, y0, x1, y1, u0, t, txy, nb, m, rho, periodic, depth, out, info):
                     out[nout, 2], out[nout, 3], out[nout, 4] = c1 - c0, d1 - d0, u
                     nout += 1
     return nout
-
-
-@njit(cache=True)
-def _in_triangle_clear(x, y, rho, t, txy, tr):
-    """Is (x, y) in triangle t and clear of its three vertex disks?"""
-    x1, y1 = txy[t, 0], txy[t, 1]
-    ax, ay = txy[t, 2] - x1, txy[t, 3] - y1
-    bx, by = txy[t, 4] - x1, txy[t, 5] - y1
-    det = ax * by - ay * bx
-    if det == 0.0:
-        return False
-    u = ((x - x1) * by - (y - y1) * bx) / det
-    v = (ax * (y - y1) - ay * (x - x1)) / det
-    if u < 0.0 or v < 0.0 or u + v > 1.0:
-        return False
-    for i in range(3):
-        ddx = x - txy[t, 2 * i]
-        ddy = y - txy[t, 2 * i + 1]
-        s = rho + tr[t, i]
-        if ddx * ddx + ddy * ddy < s * s:
-            return False
-    return True
 
 
 @njit(cache=True)
@@ -333,7 +308,7 @@ def _root_cells(txy, tr, neg_g, rho, periodic):
 @njit(cache=True)
 def place_cells(pos, rad, level_of, start, stop, txy, tr, neg_g, box_b, cum_b, ncell, offset,
                 head, nxt, level_r, periodic, max_failures, rng, per_disk, info, eager,
-                box_draws):
+                box_draws, root_cost):
     """Place disks start..stop-1 (a run); see the module docstring.
 
     ``txy, tr, neg_g``: the triangles sorted by bound (descending) and minus their bounds;
@@ -345,7 +320,7 @@ def place_cells(pos, rad, level_of, start, stop, txy, tr, neg_g, box_b, cum_b, n
     placed_until, candidates, cells made); ``per_disk[k]`` gets disk k's candidates,
     ``info`` adds up the draws on dead cells (0), on cells with u < r (1), the rejected
     points of cells (2), the compactions (3), the pieces proven empty (4), the rejected
-    points of cells outside the triangle or in its vertex disks (5) or overlapping a grid
+    points of cells outside the walls, the triangle or its vertex disks (5) or overlapping a grid
     disk (6), the disks placed from the boxes (7), the disks gathered to bound pieces
     (8), the cells copied by compactions (9), the runs that made cells (10) and their
     root cells (11).
@@ -365,6 +340,10 @@ def place_cells(pos, rad, level_of, start, stop, txy, tr, neg_g, box_b, cum_b, n
     attempts = 0
     ndead = 0          # cells dead since the compaction
     nbox = cum_b.shape[0]
+    # the run's cells cost about root_cost box draws a root cell: made once the run's
+    # disks have missed that many times in the boxes
+    build_at = root_cost * np.searchsorted(neg_g, -rho_min, side="right")
+    misses = 0
     k = start
     while k < stop:
         rho = rad[k]
@@ -373,13 +352,16 @@ def place_cells(pos, rad, level_of, start, stop, txy, tr, neg_g, box_b, cum_b, n
         nt = min(nbox, np.searchsorted(neg_g, -rho, side="right"))
         done = False
         if nt > 0 and cum_b[nt - 1] > 0.0:
-            for _ in range(box_draws):
+            draws = 0
+            # past box_draws, on to the cells once they are made or worth making
+            while draws < box_draws or not (built or misses >= build_at):
+                draws += 1
                 attempts += 1
                 per_disk[k] += 1
                 t = np.searchsorted(cum_b, rng.random() * cum_b[nt - 1], side="right")
                 if t >= nt:
                     t = nt - 1
-                ok, px, py = _uniform_candidate(t, box_b, txy, tr, rho, periodic, rng)
+                ok, px, py = _uniform_candidate(box_b[t], t, txy, tr, rho, periodic, rng)
                 if ok and not _overlaps(px, py, rho, pos, rad, ncell, offset, head, nxt,
                                         periodic):
                     pos[k, 0] = px
@@ -388,6 +370,7 @@ def place_cells(pos, rad, level_of, start, stop, txy, tr, neg_g, box_b, cum_b, n
                     info[7] += 1
                     done = True
                     break
+                misses += 1
         if done:
             k += 1
             continue
@@ -441,16 +424,8 @@ def place_cells(pos, rad, level_of, start, stop, txy, tr, neg_g, box_b, cum_b, n
                 info[1] += 1
                 continue
             t = ctri[i]
-            px = cell[i, _X0] + rng.random() * cell[i, _W]
-            py = cell[i, _Y0] + rng.random() * cell[i, _H]
-            ok = True
-            if periodic:
-                if px >= 1.0 or py >= 1.0:
-                    ok = False
-            elif px < rho or px > 1.0 - rho or py < rho or py > 1.0 - rho:
-                ok = False
-            if ok and not _in_triangle_clear(px, py, rho, t, txy, tr):
-                ok = False
+            ok, px, py = _uniform_candidate(cell[i], t, txy, tr, rho, periodic, rng)
+            if not ok:
                 info[5] += 1
             if ok and _overlaps(px, py, rho, pos, rad, ncell, offset, head, nxt, periodic):
                 ok = False
@@ -504,7 +479,8 @@ def place_batch(pos, rad, level_of, start, stop, txy, tr, neg_g, ncell, offset, 
         end = min(stop, max(end, k + max(MIN_RUN, (stop - start) // MAX_RUNS)))
         status, k, a, m = place_cells(pos, rad, level_of, k, end, txy, tr, neg_g, box, cum,
                                       ncell, offset, head, nxt, level_r, periodic,
-                                      max_failures, rng, per_disk, info, EAGER, BOX_DRAWS)
+                                      max_failures, rng, per_disk, info, EAGER, BOX_DRAWS,
+                                      ROOT_COST)
         attempts += a
         made += m
         if status != _DONE:

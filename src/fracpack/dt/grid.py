@@ -41,36 +41,45 @@ def _grid_insert_all(pos, level_of, count, ncell, offset, head, nxt):
 
 
 @njit(cache=True)
+def _span(lo, hi, n, periodic):
+    """The cells lo..hi-1 along one axis of a level of n cells a side, as a range whose
+    indices are taken mod n: all n where that is all of them, else clipped to the level
+    (zero BC) or as they are (periodic: they wrap)."""
+    if hi - lo >= n:
+        return 0, n
+    if periodic:
+        return lo, hi
+    return max(lo, 0), min(hi, n)
+
+
+@njit(cache=True)
+def _separation(x, y, j, pos, periodic):
+    """(dx, dy) from disk j's centre to (x, y); periodic: to its nearest image."""
+    dx = x - pos[j, 0]
+    dy = y - pos[j, 1]
+    if periodic:
+        dx -= np.floor(dx + 0.5)
+        dy -= np.floor(dy + 0.5)
+    return dx, dy
+
+
+@njit(cache=True)
 def _overlaps(x, y, rho, pos, rad, ncell, offset, head, nxt, periodic):
     """True if a disk of radius rho at (x, y) overlaps any disk in the grid."""
     for level in range(ncell.shape[0]):
         n = ncell[level]
         cx = _cell_of(x, n)
         cy = _cell_of(y, n)
-        lo, hi = -1, 2
-        if n <= 3:
-            lo, hi = 0, n
-        for dy in range(lo, hi):
-            iy = dy if n <= 3 else cy + dy
-            if periodic:
-                iy %= n
-            elif iy < 0 or iy >= n:
-                continue
-            for dx in range(lo, hi):
-                ix = dx if n <= 3 else cx + dx
-                if periodic:
-                    ix %= n
-                elif ix < 0 or ix >= n:
-                    continue
-                j = head[offset[level] + iy * n + ix]
+        lo_x, hi_x = _span(cx - 1, cx + 2, n, periodic)
+        lo_y, hi_y = _span(cy - 1, cy + 2, n, periodic)
+        for iy in range(lo_y, hi_y):
+            row = offset[level] + (iy % n) * n
+            for ix in range(lo_x, hi_x):
+                j = head[row + ix % n]
                 while j >= 0:
-                    ddx = x - pos[j, 0]
-                    ddy = y - pos[j, 1]
-                    if periodic:
-                        ddx -= np.floor(ddx + 0.5)
-                        ddy -= np.floor(ddy + 0.5)
+                    dx, dy = _separation(x, y, j, pos, periodic)
                     s = rho + rad[j]
-                    if ddx * ddx + ddy * ddy < s * s:
+                    if dx * dx + dy * dy < s * s:
                         return True
                     j = nxt[j]
     return False

@@ -146,21 +146,27 @@ def _triangle_bounds(txy, tr, zero_bc):
 
 
 @njit(cache=True)
+def _barycentric(x, y, txy, t):
+    """(u, v): (x, y) = c_1 + u (c_2 - c_1) + v (c_3 - c_1) for triangle t's corners c_i;
+    (-1, -1), outside, for a degenerate triangle."""
+    x1, y1 = txy[t, 0], txy[t, 1]
+    ax, ay = txy[t, 2] - x1, txy[t, 3] - y1
+    bx, by = txy[t, 4] - x1, txy[t, 5] - y1
+    det = ax * by - ay * bx
+    if det == 0.0:
+        return -1.0, -1.0
+    qx, qy = x - x1, y - y1
+    return (qx * by - qy * bx) / det, (ax * qy - ay * qx) / det
+
+
+@njit(cache=True)
 def _in_free_region(x, y, txy, tr, t, s_add):
     """Is (x, y) in triangle t and at least r_i + s_add from its three vertex centres?
 
     Tolerances err on the inclusive side: the box built from such points must
     contain the whole free region.
     """
-    x1, y1 = txy[t, 0], txy[t, 1]
-    ax, ay = txy[t, 2] - x1, txy[t, 3] - y1
-    bx, by = txy[t, 4] - x1, txy[t, 5] - y1
-    det = ax * by - ay * bx
-    if det == 0.0:
-        return False
-    qx, qy = x - x1, y - y1
-    u = (qx * by - qy * bx) / det
-    v = (ax * qy - ay * qx) / det
+    u, v = _barycentric(x, y, txy, t)
     tol = 1e-9
     if u < -tol or v < -tol or u + v > 1.0 + tol:
         return False
@@ -169,6 +175,21 @@ def _in_free_region(x, y, txy, tr, t, s_add):
         dx = x - txy[t, 2 * i]
         dy = y - txy[t, 2 * i + 1]
         if dx * dx + dy * dy < s * s:
+            return False
+    return True
+
+
+@njit(cache=True)
+def _in_triangle_clear(x, y, rho, t, txy, tr):
+    """Is (x, y) in triangle t and clear of its three vertex disks (for radius rho)?"""
+    u, v = _barycentric(x, y, txy, t)
+    if u < 0.0 or v < 0.0 or u + v > 1.0:
+        return False
+    for i in range(3):
+        ddx = x - txy[t, 2 * i]
+        ddy = y - txy[t, 2 * i + 1]
+        s = rho + tr[t, i]
+        if ddx * ddx + ddy * ddy < s * s:
             return False
     return True
 
@@ -282,32 +303,18 @@ def _into_box(x, y, rho, periodic):
 
 
 @njit(cache=True)
-def _uniform_candidate(t, box, txy, tr, rho, periodic, rng):
-    """A uniform point of triangle t's free box; (ok, x, y), ok when it lies in
-    the triangle, inside the walls and clear of the three vertex disks."""
-    x = box[t, 0] + rng.random() * box[t, 2]
-    y = box[t, 1] + rng.random() * box[t, 3]
+def _uniform_candidate(rect, t, txy, tr, rho, periodic, rng):
+    """A uniform point of the rectangle (x0, y0, width, height) ``rect`` (triangle t's free
+    box or one of its cells); (ok, x, y), ok when it lies in triangle t, inside the walls
+    and clear of the three vertex disks."""
+    x = rect[0] + rng.random() * rect[2]
+    y = rect[1] + rng.random() * rect[3]
     if periodic:
         if x >= 1.0 or y >= 1.0:
             return False, x, y
     elif x < rho or x > 1.0 - rho or y < rho or y > 1.0 - rho:
         return False, x, y
-    x1, y1 = txy[t, 0], txy[t, 1]
-    ax, ay = txy[t, 2] - x1, txy[t, 3] - y1
-    bx, by = txy[t, 4] - x1, txy[t, 5] - y1
-    det = ax * by - ay * bx
-    u = ((x - x1) * by - (y - y1) * bx) / det
-    v = (ax * (y - y1) - ay * (x - x1)) / det
-    if u < 0.0 or v < 0.0 or u + v > 1.0:
-        return False, x, y
-    # cheap rejection against the triangle's own vertex disks first
-    for i in range(3):
-        ddx = x - txy[t, 2 * i]
-        ddy = y - txy[t, 2 * i + 1]
-        s = rho + tr[t, i]
-        if ddx * ddx + ddy * ddy < s * s:
-            return False, x, y
-    return True, x, y
+    return _in_triangle_clear(x, y, rho, t, txy, tr), x, y
 
 
 @njit(cache=True)
@@ -391,7 +398,7 @@ def _place(pos, rad, level_of, start, stop, txy, tr, neg_g_sorted, box, cum_area
                         ok = True
                         break
             if not touching:
-                ok, x, y = _uniform_candidate(t, box, txy, tr, rho, periodic, rng)
+                ok, x, y = _uniform_candidate(box[t], t, txy, tr, rho, periodic, rng)
                 ok = ok and not _overlaps(x, y, rho, pos, rad, ncell, offset, head, nxt,
                                           periodic)
                 if ok and contact:
@@ -545,7 +552,8 @@ def pack(radii, bc, rng, *, rebuild_fraction=0.5, max_failures=MAX_FAILURES,
     rad = np.ascontiguousarray(radii, dtype=np.float64)
     # the options' ranges are checked where they are set (fracpack.settings.DTSettings)
     assert bc in ("zero", "periodic") and triangulation in ("power", "delaunay") and \
-        placement in ("uniform", "contact"), (bc, triangulation, placement)
+        placement in ("uniform", "contact") and sampler in ("boxes", "cells"), \
+        (bc, triangulation, placement, sampler)
     if rad.ndim != 1 or len(rad) == 0 or np.any(rad <= 0):
         raise ConfigError("radii must be a non-empty 1-d array of positive numbers")
     if np.any(np.diff(rad) > 0):
@@ -555,8 +563,6 @@ def pack(radii, bc, rng, *, rebuild_fraction=0.5, max_failures=MAX_FAILURES,
     n_total = len(rad)
     check_memory(n_total, rad[0], rad[-1])
     periodic = bc == "periodic"
-    if sampler not in ("boxes", "cells"):
-        raise ConfigError(f"sampler must be boxes or cells, not {sampler!r}")
     cells = sampler == "cells" and placement == "uniform"
     pos = np.zeros((n_total, 2))
     level_of, ncell, offset, head, nxt = _grid(rad)
@@ -628,7 +634,7 @@ def pack(radii, bc, rng, *, rebuild_fraction=0.5, max_failures=MAX_FAILURES,
     meta = {"protocol": "dt", "bc": bc, "triangulation": triangulation, "placement": placement,
             "rebuild_fraction": rebuild_fraction, "max_failures": int(max_failures),
             "triangulations": stats.triangulations, "attempts": stats.attempts}
-    if cells:
+    if placement == "uniform":  # the contact placement draws no candidates to sample
         meta["sampler"] = sampler
     meta.update(attrs or {})
     return Packing(positions=pos, radii=rad.copy(), attrs=meta), stats
