@@ -44,6 +44,8 @@ NAMES = "names"    # list of strings (case ids)
 
 TRIANGULATIONS = ("power", "delaunay")
 PLACEMENTS = ("uniform", "contact")
+#: how placement uniform draws its candidates (fracpack.dt.place.pack)
+SAMPLERS = ("boxes", "cells")
 PHI_POLICIES = ("target", "highest")
 #: most trials of one case: Snakemake's DAG holds a few jobs per trial (a dry run of one
 #: case took 18 s at 3000 trials and did not finish in 190 s, 1.2 GB, at 30000)
@@ -393,6 +395,11 @@ class DTSettings(Settings):
     placement: str = setting("uniform", "where a disk goes in a drawn gap: uniform (a uniform "
                                         "admissible point: RSA) or contact (touching two disks "
                                         "of the gap's triangle)", choices=PLACEMENTS)
+    sampler: str = setting("boxes", "how placement uniform draws a disk's candidates: boxes "
+                                    "(uniform points of the gaps' free boxes until one fits) or "
+                                    "cells (the same until misses pile up, then refined cells of "
+                                    "the admissible region, whose emptiness is decided exactly)",
+                           choices=SAMPLERS)
     rebuild_fraction: float = setting(0.5, "re-triangulate when the placed count grew by this "
                                            "fraction", low=0.0, high=10.0)
     max_failures: int = setting(200_000, "consecutive rejected candidates for one disk before "

@@ -100,7 +100,8 @@ def pack_dt(settings: DTSettings, out, *, gsd: Path | None = None,
     packing = pack_power_law(
         disks, s.bc, lambda: trial_rng(s.seed, s.trial), policy=s.phi_policy,
         phi_step=s.phi_step, progress=progress, attrs=attrs, rebuild_fraction=s.rebuild_fraction,
-        max_failures=s.max_failures, triangulation=s.triangulation, placement=s.placement)
+        max_failures=s.max_failures, triangulation=s.triangulation, placement=s.placement,
+        sampler=s.sampler)
     if trim is not None:
         packing = trim_packing(packing, trim.trim)
     write_packing(packing, out, gsd)

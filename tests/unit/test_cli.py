@@ -69,11 +69,22 @@ def test_placement_option_reaches_the_packing(tmp_path, valid_packing):
     assert p.positions.tobytes() != read_packing(default).positions.tobytes()
 
 
+def test_sampler_option_reaches_the_packing(tmp_path, valid_packing):
+    out = {s: tmp_path / f"{s}.h5" for s in ("boxes", "cells")}
+    for sampler, path in out.items():
+        assert main(_with(BASE, sampler=sampler) + ["--out", str(path), "--no-gsd"]) == 0
+    got = {s: read_packing(path) for s, path in out.items()}
+    for sampler, p in got.items():
+        assert p.attrs["sampler"] == sampler
+        valid_packing(p.positions, p.radii, "zero")
+    assert got["boxes"].positions.tobytes() != got["cells"].positions.tobytes()
+
+
 @pytest.mark.parametrize("changes,field", [
     (dict(D="2.2"), "D"), (dict(phi="1.5"), "phi"), (dict(bc="open"), "bc"),
     (dict(ratio="45"), "ratio"), (dict(seed="-1"), "seed"), (dict(trial="-2"), "trial"),
     (dict(rebuild_fraction="0"), "rebuild_fraction"), (dict(trim="1.5"), "trim"),
-    (dict(placement="tangent"), "placement"),
+    (dict(placement="tangent"), "placement"), (dict(sampler="darts"), "sampler"),
 ])
 def test_bad_arguments_fail_before_packing_naming_the_field(tmp_path, capsys, changes, field):
     out = tmp_path / "p.h5"

@@ -53,6 +53,7 @@ TABLE = {
         "phi_step": (NUMBER + [0.0, -0.005, INF], [1e-4]),
         "triangulation": (["voronoi", True], ["power", "delaunay"]),
         "placement": (["random", True], ["uniform", "contact"]),
+        "sampler": (["auto", "Cells", "", True], ["boxes", "cells"]),
         "rebuild_fraction": (NUMBER + [0.0, 10.0, -1.0], [1e-3, 9.9]),
         "max_failures": (INT + [0, -1], [1]),
     },

@@ -362,6 +362,14 @@ properties:
               default: uniform
               description: 'where a disk goes in a drawn gap: uniform (a uniform admissible point: RSA)
                 or contact (touching two disks of the gap''s triangle)'
+            sampler:
+              enum:
+              - boxes
+              - cells
+              default: boxes
+              description: 'how placement uniform draws a disk''s candidates: boxes (uniform points of
+                the gaps'' free boxes until one fits) or cells (the same until misses pile up, then refined
+                cells of the admissible region, whose emptiness is decided exactly)'
             rebuild_fraction:
               type: number
               exclusiveMinimum: 0.0
