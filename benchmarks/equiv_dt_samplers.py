@@ -66,12 +66,15 @@ def main():
     r = np.geomspace(2 * a, 0.2, 24)
     fit = (4 * a, 0.1)
     res, cost = {}, {}
+    from_cells = []  # per cells trial: the fraction of disks placed from the cells
     for sampler in ("boxes", "cells"):
         rows = []
         c0 = time.process_time()
         for t in range(args.trials):
-            p, _ = dt.pack(ds.radii, args.bc, trial_rng(args.seed, t), sampler=sampler)
+            p, st = dt.pack(ds.radii, args.bc, trial_rng(args.seed, t), sampler=sampler)
             rows.append(observables(p, args.bc, r, fit))
+            if sampler == "cells":
+                from_cells.append(1.0 - st.cell_info[7] / args.N)
         cost[sampler] = time.process_time() - c0
         res[sampler] = rows
         print(sampler, "done", round(cost[sampler], 1), "CPU s", flush=True)
@@ -85,7 +88,9 @@ def main():
              f"D = 1.5, N = {args.N}, R/a = {ds.ratio:.0f}, {args.bc}, phi = {args.phi}, "
              f"{args.trials} trials each (trial_rng({args.seed}, t)), load average "
              f"{os.getloadavg()[0]:.1f}; CPU s for all trials of each sampler (packing and "
-             f"analysis): boxes {cost['boxes']:.1f}, cells {cost['cells']:.1f}. z: the "
+             f"analysis): boxes {cost['boxes']:.1f}, cells {cost['cells']:.1f}; disks placed "
+             f"from the cells (not the boxes) by the cell sampler: {np.mean(from_cells):.1%} "
+             f"(trial range {min(from_cells):.1%}-{max(from_cells):.1%}). z: the "
              f"difference of the trial means over its standard error.", "",
              "| observable | boxes | cells | z |", "|---|---|---|---|"]
     for k, name in ((1, f"D_f (M(r) over r/a {fit[0] / a:.0f} to {fit[1] / a:.0f})"),
@@ -95,7 +100,8 @@ def main():
         z = (mc - mb) / np.hypot(sb, sc)
         lines.append(f"| {name} | {mb:.4f} ± {sb:.4f} | {mc:.4f} ± {sc:.4f} | {z:+.2f} |")
     (mb, sb), (mc, sc) = stat("boxes", 0), stat("cells", 0)
-    z = (mc - mb) / np.hypot(sb, sc)
+    with np.errstate(invalid="ignore"):  # M(2 a) = 1 exactly in both: 0 / 0, no z
+        z = (mc - mb) / np.hypot(sb, sc)
     lines += ["", f"M(r) at {len(r)} radii from 2 a to 0.2 box: largest |z| = "
               f"{np.nanmax(np.abs(z)):.2f} (at r/a = {r[np.nanargmax(np.abs(z))] / a:.1f}; "
               f"M(2 a) = 1 exactly in both, no z); "
@@ -104,7 +110,7 @@ def main():
               "| r/a | M boxes | M cells | z |", "|---|---|---|---|"]
     for i in range(0, len(r), 3):
         lines.append(f"| {r[i] / a:.1f} | {mb[i]:.3f} ± {sb[i]:.3f} | {mc[i]:.3f} ± {sc[i]:.3f} "
-                     f"| {z[i]:+.2f} |")
+                     f"| {'-' if np.isnan(z[i]) else f'{z[i]:+.2f}'} |")
     Path(args.out).write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
 

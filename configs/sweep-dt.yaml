@@ -20,6 +20,8 @@ sweeps:
       seed: 1301
       sigma_r: 0.2
       fit: {q_frac: [0.0, 0.4], r_frac: [0.2, 0.7]}
+      # the cell sampler: the highest-phi search 5x cheaper than with boxes (issue 28)
+      dt: {sampler: cells}
     product:
       D: [1.4, 1.5, 1.6, 1.7, 1.8, 1.9]
       ratio: [50, 100, 292, 1000, 2500]

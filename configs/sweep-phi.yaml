@@ -15,6 +15,8 @@ sweeps:
       seed: 1302
       sigma_r: 0.2
       fit: {q_frac: [0.0, 0.4], r_frac: [0.2, 0.7]}
+      # the cell sampler: the highest-phi search 5x cheaper than with boxes (issue 28)
+      dt: {sampler: cells}
     product:
       ratio: [292, 1575]
       bc: [zero, periodic]

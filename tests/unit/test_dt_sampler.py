@@ -33,21 +33,35 @@ def _admissible_fraction(fixed, rfix, rho, bc, bins, fine=1600):
     return ok.reshape(bins, f, bins, f).sum(axis=(1, 3)) / fine**2
 
 
+@pytest.mark.parametrize("box_draws,root_cost", [
+    (cell_sampler.BOX_DRAWS, cell_sampler.ROOT_COST),  # as packed: mostly from the boxes
+    (0, 0),                                            # every disk from the cells
+    (1, 0),                                            # one box draw, then the cells
+])
 @pytest.mark.parametrize("bc", ["zero", "periodic"])
-def test_one_disk_is_uniform_over_the_admissible_region(bc):
+def test_one_disk_is_uniform_over_the_admissible_region(bc, box_draws, root_cost, monkeypatch):
     # two fixed disks; the third disk's centre, over many streams, against the exact
     # admissible area of each bin (chi-square): the cells, their refinement and the
-    # proven-empty pieces dropped must leave the density flat
+    # proven-empty pieces dropped must leave the density flat, and so must the switch from
+    # the boxes to the cells after a count of misses
+    monkeypatch.setattr(cell_sampler, "BOX_DRAWS", box_draws)
+    monkeypatch.setattr(cell_sampler, "ROOT_COST", root_cost)
     fixed = np.array([[0.3, 0.45], [0.71, 0.55]])
     rfix = np.array([0.2, 0.18])
     rho = 0.06
     radii = np.array([0.2, 0.18, rho])
     bins, trials = 8, 3000
     got = np.zeros((bins, bins))
+    from_cells = 0
     for s in range(trials):
-        p, _ = _cells(radii, bc, np.random.default_rng(1000 + s), placed_positions=fixed)
+        p, st = _cells(radii, bc, np.random.default_rng(1000 + s), placed_positions=fixed)
         ix, iy = np.minimum((p.positions[2] * bins).astype(int), bins - 1)
         got[ix, iy] += 1
+        from_cells += st.cell_info[7] == 0
+    if box_draws == 0:
+        assert from_cells == trials
+    elif box_draws == 1:  # a real mixture of the two
+        assert 0.1 * trials < from_cells < 0.9 * trials
     area = _admissible_fraction(fixed, rfix, rho, bc, bins)
     expect = trials * area / area.sum()
     use = expect > 5  # bins too thin for the chi-square approximation are pooled
