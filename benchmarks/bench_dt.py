@@ -173,7 +173,8 @@ def sampler_table(rows):
     return "\n".join(lines)
 
 
-SAMPLER_HEAD = "## Samplers: triangulation boxes (before issue 28) and refined cells"
+SAMPLER_HEAD = ("## Samplers after issue 28 step 1: a run makes its cells only once its box misses "
+                "pay for them")
 
 
 def sampler_section(cases, flags):

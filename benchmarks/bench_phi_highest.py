@@ -11,6 +11,8 @@ times and their ratio (new / old).
     python benchmarks/bench_phi_highest.py --quick    # the small cases only
     python benchmarks/bench_phi_highest.py --samplers # the search with the box and the cell
                                                       # sampler: its section of the results
+    python benchmarks/bench_phi_highest.py --sweep-shapes  # the cell sampler's search on
+                                                      # sweep-dt's shapes: its section
 """
 
 from __future__ import annotations
@@ -112,6 +114,7 @@ def run(case):
 
 
 SAMPLER_HEAD = "## The search with the box sampler and with the cell sampler (issue 28)"
+SWEEP_HEAD = "## The search with the cell sampler on sweep-dt's shapes, N about 125000 (issue 28)"
 #: (label, D, N, m, bc, phi, phi_step, seed)
 SAMPLER_CASES = [
     ("default scene dtcp-34", 1.5, 2000, 10, "periodic", 0.955, 0.005, 4),
@@ -120,14 +123,22 @@ SAMPLER_CASES = [
 ]
 
 
-def run_samplers(case):
+#: sweep-dt's shapes at N >= 125000 (its N_min; N = m round((R/a)^D)), its start and step
+SWEEP_SHAPES = [(f"sweep-dt D = {D:g}, R/a = {ratio}", D,
+                 m * round(ratio**D), m, bc, 0.995, 0.005, 1301)
+                for D, ratio, bc in ((1.5, 50, "zero"), (1.5, 292, "periodic"),
+                                     (1.8, 50, "zero"), (1.8, 292, "periodic"))
+                for m in [-(-125000 // round(ratio**D))]]
+
+
+def run_samplers(case, samplers=("boxes", "cells")):
     """pack_power_law(policy="highest") with each sampler, same process, and one packing of
     the same disks at phi 0.955 with each (the yardstick of issue 28)."""
     label, D, N, m, bc, phi, step, seed = case
     disks = power_law_disks(D, N, phi, m=m)
     make = (lambda: trial_rng(seed, 0))
     rows = []
-    for sampler in ("boxes", "cells"):
+    for sampler in samplers:
         fresh = []
         pack = highest.pack
 
@@ -159,16 +170,17 @@ def run_samplers(case):
     return rows
 
 
-def samplers_section(out):
+def samplers_section(out, cases=SAMPLER_CASES, samplers=("boxes", "cells"),
+                     section=SAMPLER_HEAD, flag="--samplers"):
     head = ("case", "D", "N", "R/a", "bc", "phi target", "sampler", "phi found",
             "packings (from scratch + continued)", "search s", "search CPU s",
             "one packing at 0.955, CPU s", "one packing at the phi found, CPU s",
             "search CPU / one at the phi found", "load")
     rows = []
-    for case in SAMPLER_CASES:
-        rows += run_samplers(case)
-    text = [SAMPLER_HEAD, "",
-            f"`python benchmarks/bench_phi_highest.py --samplers`, "
+    for case in cases:
+        rows += run_samplers(case, samplers)
+    text = [section, "",
+            f"`python benchmarks/bench_phi_highest.py {flag}`, "
             f"{time.strftime('%Y-%m-%d %H:%M')}, {platform.processor() or platform.machine()}, "
             f"{os.cpu_count()} cores shared with other work (load average after each row). "
             f"Trial 0 of each case; the search as it is (continued guess, confirmation from "
@@ -178,7 +190,7 @@ def samplers_section(out):
             "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     text += ["| " + " | ".join(map(str, r)) + " |" for r in rows]
     path = Path(out)
-    old = path.read_text().split(SAMPLER_HEAD)[0].rstrip("\n") if path.exists() else ""
+    old = path.read_text().split(section)[0].rstrip("\n") if path.exists() else ""
     path.write_text(old + "\n\n" + "\n".join(text) + "\n")
     print("wrote", path)
 
@@ -188,11 +200,16 @@ def main():
     ap.add_argument("--quick", action="store_true", help="small cases only")
     ap.add_argument("--samplers", action="store_true",
                     help="the search with each sampler: its section of --out")
+    ap.add_argument("--sweep-shapes", action="store_true",
+                    help="the search with the cell sampler on sweep-dt's shapes: its section")
     ap.add_argument("--out", default=str(HERE / "results" / "phi-highest.md"))
     args = ap.parse_args()
     logging.basicConfig(level=logging.ERROR)
     if args.samplers:
         samplers_section(args.out)
+        return
+    if args.sweep_shapes:
+        samplers_section(args.out, SWEEP_SHAPES, ("cells",), SWEEP_HEAD, "--sweep-shapes")
         return
     head = ("case", "D", "N", "R/a", "bc", "phi target", "phi_step", "trial", "phi old",
             "phi new", "same bits", "packings old", "packings new (+ continued)",

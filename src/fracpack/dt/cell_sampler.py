@@ -12,7 +12,8 @@ Disk k (radius r_k) first draws up to BOX_DRAWS candidates as the box sampler do
 on drawing from the boxes until the run's cells exist or are worth making: the run's
 failed box draws have reached ROOT_COST a root cell (at phi 0.955 hardly any run makes
 cells, near saturation nearly every one; the switch depends on counts of failures only,
-not on where they fell, so it keeps the statistics). Then it draws a live cell with u >= r_k with probability proportional to its
+not on where they fell, so it keeps the statistics). Then it draws a live cell with
+u >= r_k with probability proportional to its
 area and a uniform point in it, and keeps the point if it lies in T, inside the walls
 and clear of every placed disk (the exact test of ``dt.grid._overlaps`` on the multi-level
 grid, with the disks placed since the triangulation). A rejected point *refines* its
@@ -320,10 +321,10 @@ def place_cells(pos, rad, level_of, start, stop, txy, tr, neg_g, box_b, cum_b, n
     placed_until, candidates, cells made); ``per_disk[k]`` gets disk k's candidates,
     ``info`` adds up the draws on dead cells (0), on cells with u < r (1), the rejected
     points of cells (2), the compactions (3), the pieces proven empty (4), the rejected
-    points of cells outside the walls, the triangle or its vertex disks (5) or overlapping a grid
-    disk (6), the disks placed from the boxes (7), the disks gathered to bound pieces
-    (8), the cells copied by compactions (9), the runs that made cells (10) and their
-    root cells (11).
+    points of cells outside the walls, the triangle or its vertex disks (5) or
+    overlapping a grid disk (6), the disks placed from the boxes (7), the disks gathered
+    to bound pieces (8), the cells copied by compactions (9), the runs that made cells
+    (10) and their root cells (11).
     """
     rho_min = rad[stop - 1]
     built = False
