@@ -11,7 +11,7 @@ Disk k (radius r_k) first draws up to BOX_DRAWS candidates as the box sampler do
 (a box by area, a uniform point in it; cheap where the boxes are mostly free), and goes
 on drawing from the boxes until the run's cells exist or are worth making: the run's
 failed box draws have reached ROOT_COST a root cell (at phi 0.955 a third as many cells
-are made as without the rule, near saturation nearly every run makes them; the switch depends on counts of failures only,
+are made as without the rule, at 0.97 nine tenths; the switch depends on counts of failures only,
 not on where they fell, so it keeps the statistics). Then it draws a live cell with
 u >= r_k with probability proportional to its
 area and a uniform point in it, and keeps the point if it lies in T, inside the walls
