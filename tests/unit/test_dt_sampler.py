@@ -35,8 +35,9 @@ def _admissible_fraction(fixed, rfix, rho, bc, bins, fine=1600):
 
 @pytest.mark.parametrize("box_draws,root_cost", [
     (cell_sampler.BOX_DRAWS, cell_sampler.ROOT_COST),  # as packed: mostly from the boxes
-    (0, 0),                                            # every disk from the cells
-    (1, 0),                                            # one box draw, then the cells
+    # every disk from the cells; one box draw, then the cells (3000 packings each: slow tier)
+    pytest.param(0, 0, marks=pytest.mark.slow),
+    pytest.param(1, 0, marks=pytest.mark.slow),
 ])
 @pytest.mark.parametrize("bc", ["zero", "periodic"])
 def test_one_disk_is_uniform_over_the_admissible_region(bc, box_draws, root_cost, monkeypatch):
