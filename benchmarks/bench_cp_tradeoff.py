@@ -497,7 +497,7 @@ def figure(rows, ref, spread, path: Path) -> None:
                 if points:
                     x, y = zip(*points)
                     ax.scatter(x, y, marker=marker, s=14, color=colour, label=f"{case}")
-                if case in spread:
+                if key == "phi" or case in spread:
                     ax.axhspan(0.0, tolerance(key, spread, case), color=colour, alpha=0.15, lw=0)
             ax.set_xscale("log")
             ax.set_yscale("symlog", linthresh=1e-4 if key == "phi" else 1e-3)
