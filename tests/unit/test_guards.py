@@ -22,6 +22,7 @@ DT = {"id": "z", "protocol": "dt", "D": 1.5, "N": 600, "m": 1, "bc": "zero", "ph
 CHILD = """
 import resource, sys
 resource.setrlimit(resource.RLIMIT_AS, (4 << 30, 4 << 30))
+{prelude}
 from fracpack.cli import main
 try:
     rc = main(sys.argv[1:])
@@ -33,10 +34,11 @@ print("RESULT", rc, peak)
 """
 
 
-def _cli(args, timeout=120):
-    """(exit status, peak kB, stderr) of ``fracpack ARGS`` in a capped child process."""
-    run = subprocess.run([sys.executable, "-c", CHILD, *args], capture_output=True, text=True,
-                         timeout=timeout)
+def _cli(args, timeout=120, prelude=""):
+    """(exit status, peak kB, stderr) of ``fracpack ARGS`` in a capped child process that
+    first runs ``prelude``."""
+    run = subprocess.run([sys.executable, "-c", CHILD.format(prelude=prelude), *args],
+                         capture_output=True, text=True, timeout=timeout)
     last = [line for line in run.stdout.splitlines() if line.startswith("RESULT")]
     assert last, run.stderr[-2000:]
     _, rc, peak = last[-1].split()
@@ -56,13 +58,24 @@ PEAK_KB = 600_000  # the interpreter with numpy, numba and h5py is about 150-250
 
 @pytest.mark.slow
 def test_a_packing_too_large_for_memory_is_refused_before_allocating(tmp_path):
-    rc, peak, err = _cli(["pack", "dt", "--D", "1.5", "--N", "1000000000000", "--ratio", "100",
-                          "--bc", "zero", "--phi", "0.9", "--out", str(tmp_path / "p.h5")])
+    # N up to its cap (1e7, 16 GB at DT's 1600 B a disk) fits this 24 GiB machine, so the
+    # child is told it has 1 GiB, as a smaller machine or a cgroup would say
+    rc, peak, err = _cli(["pack", "dt", "--D", "1.5", "--N", "10000000", "--ratio", "100",
+                          "--bc", "zero", "--phi", "0.9", "--out", str(tmp_path / "p.h5")],
+                         prelude="import fracpack.resources as r; r.memory_limit = lambda: 1 << 30")
     assert rc == 2, err[-2000:]
-    assert "N = 1000000000000 needs about" in err and "of memory" in err
+    assert "N = 10000000 needs about" in err and "of memory" in err
     assert "N must be at most about" in err and "Traceback" not in err
     assert peak < PEAK_KB
     assert not list(tmp_path.iterdir())
+
+
+def test_a_disk_count_beyond_its_cap_is_refused_naming_the_range(tmp_path):
+    # N 1e12 was a 7.28 TiB MemoryError at parse time (issue 27, item 13)
+    rc, peak, err = _cli(["pack", "dt", "--D", "1.5", "--N", "1000000000000", "--ratio", "100",
+                          "--bc", "periodic", "--phi", "0.9", "--out", str(tmp_path / "p.h5")])
+    assert rc == 2 and "N = 1000000000000 is outside the allowed range [1, 10000000]" in err
+    assert "Traceback" not in err and peak < PEAK_KB and not list(tmp_path.iterdir())
 
 
 @pytest.mark.slow
