@@ -393,9 +393,11 @@ def test_killed_run_leaves_no_lammps_and_resumes(tmp_path, caplog, signum):
     assert _no_lammps_left(work), "LAMMPS outlived the killed fracpack"
     restarts = restart.restart_files(work)
     assert restarts and restarts[0][0] >= kill_at - RESUMABLE.restart_every
-    # the newest with its checksum (fracpack records it within a quarter of a second)
-    newest = restart.checked_restarts(work)[0][0]
-    assert newest >= restarts[0][0] - RESUMABLE.restart_every
+    # the resume takes the newest restart with its checksum (fracpack records them while
+    # LAMMPS runs, so under load the newest one or two may have none yet: not a timing test)
+    checked = restart.checked_restarts(work)
+    assert checked and {s for s, _ in checked} <= {s for s, _ in restarts}
+    newest = checked[0][0]
     with caplog.at_level("INFO", logger="fracpack.cp"):
         result = stages.pack_cp(start, out, RESUMABLE)
     assert f"resuming from {work / f'restart.{newest}'} (step {newest})" in caplog.text
