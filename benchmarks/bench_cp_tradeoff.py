@@ -348,7 +348,7 @@ def cpu_to(state: dict, step: int) -> float:
         lo, hi, cpu = seg["from_step"], seg["to_step"], seg["cpu_s"]
         if cpu is None:
             cpu = rate * (hi - lo)
-        loops = seg["loops"]
+        loops = seg.get("loops")     # none for an invocation killed before it recorded
         if loops and sum(n for _, n in loops) == hi - lo:
             wall = sum(s for s, _ in loops) or 1.0
             reached = lo
