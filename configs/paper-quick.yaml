@@ -4,7 +4,8 @@
 # Case ids are the study's (the paper figures pick their cases by id); what is reduced is the
 # same for every case of a protocol, never tuned per case:
 #   DT and GAP: the study's N and R/a (DT is cheap), 5 trials (D = 1.7, 1.9: 2) instead of 20;
-#   CP and DT+CP: R/a divided by 8 and N = m round((R/a)^D) >= 2000 (N_min), 2 trials,
+#   CP and DT+CP: R/a divided by 8 and N = m round((R/a)^D) >= 2000 (N_min), with the
+#     smallest m that CP allows (cp-1575, cp-d17-1497: m = 2), 2 trials,
 #     KE per disk < 1e-8 kn a^2 (docs/results.md section 6: same phi within 1e-3); the
 #     study's sizes are cluster work (configs/paper.yaml), so the reproduction table shows
 #     these rows as "not run" and the figures label them with their R/a and N;
@@ -122,7 +123,9 @@ cases:
   - id: cp-1575
     protocol: cp
     D: 1.5
-    N_min: 2000
+    # m = 2, the study's m at R/a 1575: with m = 1 (N 2763) the largest disk would reach
+    # 0.31 of the box edge at phi = 1, which CP refuses (cp.checks.MAX_REACH)
+    N_min: 5526
     ratio: 196.9
     bc: periodic
     phi: 0.66
@@ -148,7 +151,9 @@ cases:
   - id: cp-d17-1497
     protocol: cp
     D: 1.7
-    N_min: 2000
+    # m = 2: with m = 1 (N 7287) the largest disk would reach 0.2504 of the box edge at
+    # phi = 1 (the study's m = 1 at R/a 1497, N 249964, reaches 0.238)
+    N_min: 14574
     ratio: 187.1
     bc: periodic
     phi: 0.66

@@ -29,7 +29,10 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+
 from . import sweep as sweeps
+from .cp.checks import MAX_REACH, reach_at_full_density
 from .disks import is_integral, power_law_disks, resolve_counts
 from .errors import ConfigError
 from .packing import STORED_PROTOCOL
@@ -432,6 +435,8 @@ def _check_protocol_rules(scene: Scene, raw_cases: dict) -> None:
                     break
                 seen.add(source)
                 source = scene.cases[source].keys.source
+        if CPParams in rule.settings:
+            _check_cp_reach(case.dt, where)
         if case.protocol == "dt" and case.dt.bc == "periodic":
             # the DT radii are known before packing (CP ones grow with the compression; random
             # radii are a draw whose largest lies near the quantiles' R, and the structure
@@ -443,6 +448,22 @@ def _check_protocol_rules(scene: Scene, raw_cases: dict) -> None:
                 case.fit.check_defined(case.structure, R, "periodic")
             except ConfigError as err:
                 raise ConfigError(f"{where}: {err}") from None
+
+
+def _check_cp_reach(d: DTSettings, where: str) -> None:
+    """Refuse a CP disk set whose largest disk would outgrow the box (cp.checks.check_start,
+    which would refuse the start only after its DT packing): the quantile radii k^(-1/D),
+    k = 1..N0, m times each, decide it; a random reading's draw lies near them."""
+    m, n0, _ = resolve_counts(d.D, d.N, d.m, d.ratio)
+    reach = reach_at_full_density(np.arange(1, n0 + 1, dtype=np.float64) ** (-1.0 / d.D), m)
+    if reach >= MAX_REACH:
+        # the reach falls as 1/sqrt(m)
+        need = math.floor(m * (reach / MAX_REACH) ** 2) + 1
+        raise ConfigError(
+            f"{where}: N = {d.N} (m = {m}, N0 = {n0}) is too few disks for CP "
+            f"at R/a {d.ratio or n0 ** (1.0 / d.D):.4g}: the largest disk would reach "
+            f"{reach:.3g} of the box edge at phi = 1, and LAMMPS's contact search needs less "
+            f"than {MAX_REACH}; use m >= {need}, i.e. N = {need * n0} (N_min: {need * n0})")
 
 
 def read_scene(config: dict, *, default_results: str = "results") -> Scene:

@@ -91,7 +91,7 @@ def test_bad_disks_blocks_are_refused_naming_the_field(block, message):
 
 
 def test_the_scene_gives_every_dt_made_case_the_reading():
-    cp = dict(DT_CASE, id="c", protocol="cp", bc="periodic", phi=0.66)
+    cp = dict(DT_CASE, id="c", protocol="cp", bc="periodic", phi=0.66, N=1200, m=2)
     trim = {"id": "t", "protocol": "trim", "source": "z", "fit": FIT}
     plain = read_scene({"cases": [DT_CASE, cp, trim]})
     drawn = read_scene({"cases": [DT_CASE, cp, trim], "disks": {"radii": "random"}})

@@ -1,9 +1,11 @@
 """fracpack.scene: every config mistake refused by name at parse time; the schema agrees."""
 
 import copy
+import re
 from pathlib import Path
 
 import jsonschema
+import numpy as np
 import pytest
 import yaml
 
@@ -16,7 +18,7 @@ FIT = {"q": [5.0, 30.0], "r": [0.05, 0.5]}
 DT = {"id": "z", "protocol": "dt", "D": 1.5, "N": 600, "m": 1, "bc": "zero", "phi": 0.8,
       "fit": FIT}
 PERIODIC = dict(DT, id="p", bc="periodic")
-CP = dict(DT, id="c", protocol="cp", bc="periodic", phi=0.66)
+CP = dict(DT, id="c", protocol="cp", bc="periodic", phi=0.66, N=1200, m=2)  # m = 2: scene._check_cp_reach
 GAP = {"id": "g", "protocol": "gap", "ratio": 20, "fit": FIT}
 TRIM = {"id": "t", "protocol": "trim", "source": "z", "fit": FIT}
 
@@ -27,12 +29,41 @@ def _refused(config, message):
     assert message in str(err.value)
 
 
-def test_the_shipped_configs_read():
-    for name in ("config.yaml", "configs/paper.yaml"):
-        config = numbers_from_yaml(yaml.safe_load((REPO / name).read_text()))
-        scene = read_scene(config)
-        assert scene.results in ("results", "results/paper")
-        jsonschema.validate(config, config_schema())
+@pytest.mark.parametrize("name", ["config.yaml"] + sorted(
+    str(p.relative_to(REPO)) for p in (REPO / "configs").glob("*.yaml")))
+def test_the_shipped_configs_read(name):
+    config = numbers_from_yaml(yaml.safe_load((REPO / name).read_text()))
+    scene = read_scene(config)
+    assert scene.results == config.get("results", "results")
+    jsonschema.validate(config, config_schema())
+
+
+@pytest.mark.parametrize("D,N0", [(1.5, 600), (1.5, 2763), (1.3, 300), (1.8, 100), (1.7, 7287)])
+def test_a_cp_disk_set_the_box_cannot_hold_is_refused_at_parse_time(D, N0):
+    """The parse-time rule agrees with the CP start's own check (cp.checks.check_start, which
+    measures the packing's phi) on both sides: the m it names is the first the start passes."""
+    from fracpack.cp.checks import check_start
+    from fracpack.disks import power_law_disks
+    from fracpack.packing import Packing
+
+    def start_refused(m):
+        disks = power_law_disks(D, m * N0, 0.66, m=m)
+        start = Packing(positions=np.zeros((m * N0, 2)), radii=disks.radii,
+                        attrs={"bc": "periodic"})
+        try:
+            check_start(start)
+        except ConfigError:
+            return True
+        return False
+
+    case = dict(CP, D=D, N=N0, m=1)
+    assert start_refused(1)                   # each of these sets fails the start with m = 1
+    with pytest.raises(ConfigError) as err:
+        read_scene({"cases": [case]})
+    need = int(re.search(r"use m >= (\d+)", str(err.value)).group(1))
+    assert "case c: N = " in str(err.value) and f"N_min: {need * N0}" in str(err.value)
+    assert start_refused(need - 1) and not start_refused(need)
+    read_scene({"cases": [dict(case, N=need * N0, m=need)]})
 
 
 def test_a_valid_scene_takes_the_documented_defaults():

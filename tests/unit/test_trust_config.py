@@ -12,7 +12,7 @@ from fracpack.scene import read_scene
 FIT = {"q": [5.0, 30.0], "r": [0.05, 0.5]}
 DT = {"id": "z", "protocol": "dt", "D": 1.5, "N": 600, "m": 1, "bc": "zero", "phi": 0.8,
       "fit": FIT}
-CP = dict(DT, id="c", protocol="cp", bc="periodic", phi=0.66)
+CP = dict(DT, id="c", protocol="cp", bc="periodic", phi=0.66, N=1200, m=2)  # m = 2: scene._check_cp_reach
 PACK_DT = ["pack", "dt", "--D", "1.5", "--N", "600", "--m", "1", "--bc", "zero", "--phi", "0.8",
            "--no-progress"]
 

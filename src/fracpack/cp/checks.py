@@ -19,6 +19,31 @@ from .parse import read_dump
 from .render import GAMMA_N, KN
 
 
+#: the largest radius over the box edge that a CP run allows up to phi = 1: the contact
+#: search uses minimum images, which needs a disk's diameter below half the box
+MAX_REACH = 0.25
+
+
+def reach_at_full_density(radii: np.ndarray, copies: int = 1) -> float:
+    """The largest radius over the box edge once the box is compressed to phi = 1.
+
+    Parameters
+    ----------
+    radii : ndarray, shape (n,)
+        Radii in any unit (the value is scale-free).
+    copies : int
+        How many times each radius occurs (the m of docs/methods.md section 1).
+
+    Returns
+    -------
+    float
+        max(r) / sqrt(pi * copies * sum(r^2)): the edge of a box of area fraction 1 is
+        sqrt(pi * sum r^2).
+    """
+    r = np.asarray(radii, dtype=np.float64)
+    return float(r.max() / math.sqrt(math.pi * copies * np.dot(r, r)))
+
+
 def check_start(start: Packing) -> None:
     """Refuse a start packing the CP run cannot use (before LAMMPS starts)."""
     if start.attrs.get("bc") != "periodic":
@@ -33,10 +58,10 @@ def check_start(start: Packing) -> None:
         raise ConfigError("start packing: positions and radii must be finite, radii > 0")
     # minimum-image checks need R < box/4 until the end: at phi -> 1 the box edge is
     # sqrt(phi_start) times the start edge
-    r_end = rad.max() / math.sqrt(start.phi)
-    if r_end >= 0.25:
+    r_end = reach_at_full_density(rad)
+    if r_end >= MAX_REACH:
         raise ConfigError(f"start packing: largest radius {rad.max():.4g} would reach "
-                          f"{r_end:.4g} >= 0.25 of the box when compressed to phi = 1; "
+                          f"{r_end:.4g} >= {MAX_REACH} of the box when compressed to phi = 1; "
                           "use more disks for this size ratio")
 
 
