@@ -156,16 +156,19 @@ def run_samplers(case, samplers=("boxes", "cells")):
         c0 = time.process_time()
         try:  # the yardstick; not every shape reaches 0.955
             place.pack(disks.radii * np.sqrt(0.955 / phi), bc, make(), sampler=sampler)
-            one_955 = f"{time.process_time() - c0:.2f}"
+            one_955 = time.process_time() - c0
+            one_955_text = f"{one_955:.2f}"
         except PackingFailed:
-            one_955 = f"fails ({time.process_time() - c0:.2f})"
+            one_955 = time.process_time() - c0
+            one_955_text = f"fails ({one_955:.2f})"
         c0 = time.process_time()
         place.pack(disks.radii * np.sqrt(got.phi / phi), bc, make(), sampler=sampler)
         one_found = time.process_time() - c0
         rows.append((label, f"{D:g}", N, f"{disks.ratio:.0f}", bc, f"{phi:g}", sampler,
                      f"{got.phi:.4f}", f"{sum(fresh)} + {len(fresh) - sum(fresh)}",
-                     f"{wall:.1f}", f"{cpu:.1f}", one_955, f"{one_found:.2f}",
-                     f"{cpu / one_found:.1f}", f"{os.getloadavg()[0]:.1f}"))
+                     f"{wall:.1f}", f"{cpu:.1f}", one_955_text, f"{one_found:.2f}",
+                     f"{cpu / one_found:.1f}", f"{cpu / one_955:.1f}",
+                     f"{one_found / one_955:.2f}", f"{os.getloadavg()[0]:.1f}"))
         print(" | ".join(map(str, rows[-1])), flush=True)
     return rows
 
@@ -175,10 +178,17 @@ def samplers_section(out, cases=SAMPLER_CASES, samplers=("boxes", "cells"),
     head = ("case", "D", "N", "R/a", "bc", "phi target", "sampler", "phi found",
             "packings (from scratch + continued)", "search s", "search CPU s",
             "one packing at 0.955, CPU s", "one packing at the phi found, CPU s",
-            "search CPU / one at the phi found", "load")
+            "search CPU / one at the phi found", "search CPU / one at 0.955 (goal <= 10)",
+            "one at the phi found / one at 0.955 (goal <= 2)", "load")
     rows = []
     for case in cases:
         rows += run_samplers(case, samplers)
+        # the section as it stands after each case: a run stopped part way keeps its rows
+        _write_section(out, section, flag, head, rows)
+    print("wrote", out)
+
+
+def _write_section(out, section, flag, head, rows):
     text = [section, "",
             f"`python benchmarks/bench_phi_highest.py {flag}`, "
             f"{time.strftime('%Y-%m-%d %H:%M')}, {platform.processor() or platform.machine()}, "
@@ -192,7 +202,6 @@ def samplers_section(out, cases=SAMPLER_CASES, samplers=("boxes", "cells"),
     path = Path(out)
     old = path.read_text().split(section)[0].rstrip("\n") if path.exists() else ""
     path.write_text(old + "\n\n" + "\n".join(text) + "\n")
-    print("wrote", path)
 
 
 def main():
@@ -202,6 +211,8 @@ def main():
                     help="the search with each sampler: its section of --out")
     ap.add_argument("--sweep-shapes", action="store_true",
                     help="the search with the cell sampler on sweep-dt's shapes: its section")
+    ap.add_argument("--heading-note", default="",
+                    help="appended to --sweep-shapes's section heading (a new section)")
     ap.add_argument("--out", default=str(HERE / "results" / "phi-highest.md"))
     args = ap.parse_args()
     logging.basicConfig(level=logging.ERROR)
@@ -209,7 +220,10 @@ def main():
         samplers_section(args.out)
         return
     if args.sweep_shapes:
-        samplers_section(args.out, SWEEP_SHAPES, ("cells",), SWEEP_HEAD, "--sweep-shapes")
+        note = f" {args.heading_note}" if args.heading_note else ""
+        samplers_section(args.out, SWEEP_SHAPES, ("cells",), SWEEP_HEAD + note,
+                         "--sweep-shapes" + (f" --heading-note '{args.heading_note}'"
+                                             if note else ""))
         return
     head = ("case", "D", "N", "R/a", "bc", "phi target", "phi_step", "trial", "phi old",
             "phi new", "same bits", "packings old", "packings new (+ continued)",
