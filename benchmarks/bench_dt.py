@@ -11,6 +11,9 @@ every placed disk) on the same disk set.
     python benchmarks/bench_dt.py --quick    # small sizes only
     python benchmarks/bench_dt.py --samplers # only the box and cell samplers (same child):
                                              # its section of benchmarks/results/dt.md
+    python benchmarks/bench_dt.py --samplers --before /tmp/main-src
+        # and, in the same run, a child with the cell sampler of another source tree (e.g.
+        # `git archive main src | tar -x -C /tmp/main-src`): a before/after section
 """
 
 from __future__ import annotations
@@ -165,7 +168,8 @@ def sampler_table(rows):
             x = r[sampler]
             lines.append("| " + " | ".join([
                 f"{r['D']:g}", str(r["N"]), f"{r['R_over_a']:.0f}", r["bc"], f"{r['phi']:g}",
-                f"{r['delaunay_s']:.3f} ({r['delaunay_cpu']:.3f})", sampler,
+                f"{r['delaunay_s']:.3f} ({r['delaunay_cpu']:.3f})",
+                sampler + (f" ({r['tree']})" if r.get("tree") else ""),
                 str(x["placed"]), f"{x['s']:.2f}", f"{x['cpu']:.2f}",
                 f"{x['cpu'] / r['delaunay_cpu']:.1f}", str(x["triangulations"]),
                 f"{x['tri_s']:.2f}", f"{x['candidates_per_disk']:.1f}",
@@ -175,27 +179,42 @@ def sampler_table(rows):
 
 SAMPLER_HEAD = ("## Samplers after issue 28 step 1: a run makes its cells only once its box misses "
                 "pay for them")
+BEFORE_HEAD = ("## The cell sampler before and after the incremental triangulation (issue 28), "
+               "same run")
 
 
-def sampler_section(cases, flags):
+def sampler_section(cases, flags, before=None):
+    """The samplers' table; ``before``: a source tree whose cell sampler runs too, in a child
+    of its own just before each case's (the rows marked "before"), and then the cell sampler
+    only."""
     rows = []
     for spec in cases:
+        if before:  # the box sampler is the same in both trees: the cell sampler only
+            spec = dict(spec, samplers=["cells"])
+            rows.append(dict(run_child(dict(spec, samplers=["cells"]), "--two", before),
+                             tree="before"))
+            print(sampler_table(rows[-1:]).splitlines()[-1], flush=True)
         rows.append(run_child(spec, "--two"))
         print(sampler_table(rows[-1:]).splitlines()[-1], flush=True)
     return "\n".join([
-        SAMPLER_HEAD, "",
+        BEFORE_HEAD if before else SAMPLER_HEAD, "",
         f"`python benchmarks/bench_dt.py{flags}`, {time.strftime('%Y-%m-%d %H:%M')}, "
         f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores shared with "
         f"other work (load average at the start and end of each row: the wall times are "
         f"noisy, CPU seconds less so). One child process a row, pinned to one core: one "
         f"scipy Delaunay of N uniform points, then the same disk set and seed with "
-        f"`dt.pack(sampler=\"boxes\")` and `sampler=\"cells\"`.", "",
+        f"`dt.pack(sampler=\"boxes\")` and `sampler=\"cells\"`"
+        + (f"; the rows marked before: the cell sampler of the tree {before} (its own child, "
+           f"run first)" if before else "") + ".", "",
         sampler_table(rows), ""])
 
 
-def run_child(spec: dict, what="--one") -> dict:
+def run_child(spec: dict, what="--one", src=None) -> dict:
+    """Run one configuration in a child process; ``src``: the fracpack source tree it imports
+    (default: the one this process imports)."""
+    env = dict(os.environ, PYTHONPATH=src) if src else None
     proc = subprocess.run([sys.executable, __file__, what, json.dumps(spec)],
-                          capture_output=True, text=True)
+                          capture_output=True, text=True, env=env)
     if proc.returncode:
         raise RuntimeError(proc.stderr[-2000:])
     return json.loads(proc.stdout.strip().splitlines()[-1])
@@ -236,6 +255,8 @@ def main():
                         help="only the box and cell samplers: their section of --out")
     parser.add_argument("--big", action="store_true",
                         help="with --samplers: also N = 1e6, R/a = 100, zero BC, phi 0.95")
+    parser.add_argument("--before", help="with --samplers: a source tree (its src/ folder) "
+                        "whose cell sampler runs beside this one's")
     parser.add_argument("--quick", action="store_true", help="small sizes only")
     parser.add_argument("--out", default=str(HERE / "results" / "dt.md"))
     args = parser.parse_args()
@@ -248,10 +269,12 @@ def main():
     if args.samplers:
         cases = SAMPLER_CASES + ([dict(D=1.5, N=1000000, ratio=100, bc="zero", phi=0.95,
                                        samplers=["cells"])] if args.big else [])
-        section = sampler_section(cases, f" --samplers{' --big' if args.big else ''}")
+        flags = (f" --samplers{' --big' if args.big else ''}"
+                 f"{f' --before {args.before}' if args.before else ''}")
+        section = sampler_section(cases, flags, args.before)
         out = Path(args.out)
         old = out.read_text() if out.exists() else "# DT benchmark\n"
-        old = old.split(SAMPLER_HEAD)[0].rstrip("\n")
+        old = old.split(BEFORE_HEAD if args.before else SAMPLER_HEAD)[0].rstrip("\n")
         out.write_text(old + "\n\n" + section)
         print("wrote", out)
         return

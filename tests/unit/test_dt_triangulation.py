@@ -6,7 +6,7 @@ from scipy.spatial import ConvexHull
 
 from fracpack.disks import power_law_disks
 from fracpack.dt import place
-from fracpack.dt.triangulation import FAR, PowerTriangulation, spatial_order
+from fracpack.dt.triangulation import FAR, PowerTriangulation, _image_disks, spatial_order
 
 
 def _hull_triangles(xy, w):
@@ -97,7 +97,7 @@ def test_a_packing_with_its_images_inserted_in_batches(bc):
     T = PowerTriangulation()
     xy_all, w_all = np.zeros((0, 2)), np.zeros(0)
     for lo, hi in ((0, 10), (10, 200), (200, 1500)):
-        ip, ir = place._image_disks(pos[lo:hi], rad[lo:hi], bc, 0.1)
+        ip, ir = _image_disks(pos[lo:hi], rad[lo:hi], bc, 0.1)
         for p, w in ((pos[lo:hi], rad[lo:hi] ** 2), (ip, ir ** 2)):
             order = spatial_order(p)
             T.insert(p[order], w[order])

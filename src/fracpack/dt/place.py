@@ -11,7 +11,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from numba import njit
-from scipy.spatial import ConvexHull, Delaunay
 from tqdm.auto import tqdm
 
 from ..errors import ConfigError, PackingFailed
@@ -19,6 +18,7 @@ from ..packing import Packing
 from ..resources import check_memory as _check_memory
 from ..resources import memory_limit, size_text
 from .grid import MAX_LEVEL, _grid, _grid_cells, _grid_insert, _grid_insert_all, _overlaps
+from .triangulation import DiskTriangulation, _triangulate
 
 #: the package's logger (its messages read "fracpack.dt" as they did before the split)
 log = logging.getLogger("fracpack.dt")
@@ -417,60 +417,6 @@ def _place(pos, rad, level_of, start, stop, txy, tr, neg_g_sorted, box, cum_area
 # ---------------------------------------------------------------- driver
 
 
-def _image_disks(pos, rad, bc, margin):
-    """Image disks beyond the walls that reach within ``margin`` of the square."""
-    out_p, out_r = [], []
-    near_lo = pos - rad[:, None] < margin
-    near_hi = pos + rad[:, None] > 1.0 - margin
-    for sx in (-1, 0, 1):
-        for sy in (-1, 0, 1):
-            if sx == 0 and sy == 0:
-                continue
-            sel = np.ones(len(rad), dtype=bool)
-            for axis, s in ((0, sx), (1, sy)):
-                if s == -1:
-                    sel &= near_lo[:, axis]
-                elif s == 1:
-                    sel &= near_hi[:, axis]
-            if not sel.any():
-                continue
-            p = pos[sel].copy()
-            for axis, s in ((0, sx), (1, sy)):
-                if s == 0:
-                    continue
-                if bc == "periodic":
-                    p[:, axis] += 1.0 if s == -1 else -1.0
-                else:  # mirror in the wall x = 0 (s = -1) or x = 1 (s = +1)
-                    p[:, axis] = -p[:, axis] if s == -1 else 2.0 - p[:, axis]
-            out_p.append(p)
-            out_r.append(rad[sel])
-    if not out_p:
-        return np.zeros((0, 2)), np.zeros(0)
-    return np.concatenate(out_p), np.concatenate(out_r)
-
-
-_FAR = np.array([[-3.0, -3.0], [4.0, -3.0], [-3.0, 4.0], [4.0, 4.0]])
-
-
-def _triangulate(pos, rad, bc, method):
-    """Triangles (vertex coordinates, vertex radii) covering the unit square."""
-    n = len(rad)
-    # images within a few mean spacings of the walls keep the boundary triangles local
-    margin = min(0.5, 4.0 / np.sqrt(n + 1.0) + 2.0 * (rad[-1] if n else 0.0))
-    ip, ir = _image_disks(pos, rad, bc, margin)
-    pts = np.concatenate([pos, ip, _FAR])
-    rr = np.concatenate([rad, ir, np.zeros(len(_FAR))])
-    if method == "power" and n >= 1:
-        lifted = np.column_stack([pts, np.einsum("ij,ij->i", pts, pts) - rr**2])
-        hull = ConvexHull(lifted)
-        simplices = hull.simplices[hull.equations[:, 2] < 0.0]
-    else:
-        simplices = Delaunay(pts).simplices
-    txy = pts[simplices].reshape(-1, 6)
-    tr = rr[simplices]
-    return np.ascontiguousarray(txy), np.ascontiguousarray(tr)
-
-
 def memory_estimate(N, R=None, a=None) -> int:
     """Peak bytes of :func:`pack` for N disks of radii R (largest) to a (smallest), box units.
 
@@ -573,6 +519,10 @@ def pack(radii, bc, rng, *, rebuild_fraction=0.5, max_failures=MAX_FAILURES,
         stats.per_disk = np.zeros(n_total, dtype=np.int64)
         stats.cell_info = np.zeros(12, dtype=np.int64)
         level_r = cell_sampler.level_radii(rad[0], ncell)
+        # triangulated once, then grown by each batch's disks (issue 28: the rebuilds were
+        # half of a packing's time)
+        mesh = DiskTriangulation(bc, triangulation, n_total + n_total // 4)
+        bound = np.zeros(0)  # g of each triangle slot of the mesh
     t_start = time.perf_counter()
     placed = 0
     if placed_positions is not None:
@@ -582,8 +532,16 @@ def pack(radii, bc, rng, *, rebuild_fraction=0.5, max_failures=MAX_FAILURES,
     bar = tqdm(total=n_total, disable=not progress, unit="disk", desc=f"DT {bc}")
     while placed < n_total:
         t0 = time.perf_counter()
-        txy, tr = _triangulate(pos[:placed], rad[:placed], bc, triangulation)
-        g = _triangle_bounds(txy, tr, not periodic)
+        if cells:
+            slots, txy, tr, new = mesh.update(pos[:placed], rad[:placed])
+            # the bounds of the triangles that the batch's disks left as they were are kept
+            if len(bound) < mesh.mesh.nt:
+                bound = np.resize(bound, 2 * mesh.mesh.nt)
+            bound[slots[new]] = _triangle_bounds(txy[new], tr[new], not periodic)
+            g = bound[slots]
+        else:
+            txy, tr = _triangulate(pos[:placed], rad[:placed], bc, triangulation)
+            g = _triangle_bounds(txy, tr, not periodic)
         order = np.argsort(-g, kind="stable")
         order = order[np.isfinite(g[order])]
         txy, tr = txy[order], tr[order]

@@ -20,16 +20,21 @@ where rounding makes it not so, the offending triangle is left out and the regio
 again, so the result is always a valid triangulation of the square (at worst not locally
 regular by a rounding error there, which only makes a gap bound looser, never wrong).
 Cost: O(1) a point for a short walk and a bounded region; O(N) memory.
+
+:class:`DiskTriangulation` keeps it for the disks of a DT packing and their images beyond
+the walls; :func:`_triangulate` is the triangulation from scratch (qhull) that the box
+sampler rebuilds.
 """
 
 from __future__ import annotations
 
 import numpy as np
 from numba import njit
+from scipy.spatial import ConvexHull, Delaunay
 
-#: the far corner points every triangulation starts from (counter-clockwise): far enough
+#: the far corner points that every triangulation of the box includes (weight 0): far enough
 #: outside the unit square that their distance to any point of it exceeds every clearance
-FAR = np.array([[-3.0, -3.0], [4.0, -3.0], [4.0, 4.0], [-3.0, 4.0]])
+FAR = np.array([[-3.0, -3.0], [4.0, -3.0], [-3.0, 4.0], [4.0, 4.0]])
 
 # the entries of the state array
 _NV, _NT, _NFREE, _LAST, _STAMP = 0, 1, 2, 3, 4
@@ -122,7 +127,7 @@ def _grow_region(pts, tri, nbr, mark, t0, px, py, pw, sin, sout, banned, nbanned
 
 
 @njit(cache=True)
-def _insert(pts, tri, nbr, alive, free, mark, fan, state, q, region, edges, banned):
+def _insert(pts, tri, nbr, alive, born, free, mark, fan, state, q, region, edges, banned):
     """Insert vertex q (its row of ``pts`` written); see the module docstring. Returns a
     status: _OK, _SCRATCH_FULL (``region`` or ``edges`` too small), _NOT_FOUND (q outside
     the triangulation) or _UNREPAIRED (no star-shaped region within ``banned``'s length of
@@ -177,6 +182,7 @@ def _insert(pts, tri, nbr, alive, free, mark, fan, state, q, region, edges, bann
         tri[t, 0], tri[t, 1], tri[t, 2] = u, v, q
         nbr[t, 2] = s
         alive[t] = True
+        born[t] = q
         mark[t] = 0
         if s >= 0:  # the outside triangle's entry for edge (v, u): opposite its third vertex
             for j in range(3):
@@ -194,10 +200,11 @@ def _insert(pts, tri, nbr, alive, free, mark, fan, state, q, region, edges, bann
 
 
 @njit(cache=True)
-def _insert_all(pts, tri, nbr, alive, free, mark, fan, state, first, region, edges, banned):
+def _insert_all(pts, tri, nbr, alive, born, free, mark, fan, state, first, region, edges,
+                banned):
     """Insert vertices first..state[_NV]-1 in order: (status, the first one not inserted)."""
     for q in range(first, state[_NV]):
-        status = _insert(pts, tri, nbr, alive, free, mark, fan, state, q, region, edges,
+        status = _insert(pts, tri, nbr, alive, born, free, mark, fan, state, q, region, edges,
                          banned)
         if status != _OK:
             return status, q
@@ -232,6 +239,8 @@ class PowerTriangulation:
         opposite each (-1 on the outer boundary).
     alive : ndarray of bool
         Whether a triangle slot holds a triangle (dead ones are on the free stack).
+    born : ndarray of int64
+        The vertex whose insertion made each slot's triangle (< 4: one of the first two).
     """
 
     def __init__(self, capacity=64):
@@ -242,10 +251,11 @@ class PowerTriangulation:
         nt = 2 * nv
         self.tri = np.zeros((nt, 3), dtype=np.int64)
         self.nbr = np.full((nt, 3), -1, dtype=np.int64)
-        self.tri[0], self.tri[1] = (0, 1, 2), (0, 2, 3)
+        self.tri[0], self.tri[1] = (0, 1, 3), (0, 3, 2)  # counter-clockwise
         self.nbr[0, 1], self.nbr[1, 2] = 1, 0
         self.alive = np.zeros(nt, dtype=np.bool_)
         self.alive[:2] = True
+        self.born = np.zeros(nt, dtype=np.int64)
         self.free = np.zeros(nt, dtype=np.int64)
         self.mark = np.zeros(nt, dtype=np.int64)
         self.state = np.array([4, 2, 0, 0, 0], dtype=np.int64)
@@ -276,6 +286,7 @@ class PowerTriangulation:
             self.tri = np.concatenate([self.tri, np.zeros((cap - old, 3), np.int64)])
             self.nbr = np.concatenate([self.nbr, np.full((cap - old, 3), -1, np.int64)])
             self.alive = np.concatenate([self.alive, np.zeros(cap - old, np.bool_)])
+            self.born = np.concatenate([self.born, np.zeros(cap - old, np.int64)])
             self.free = np.concatenate([self.free, np.zeros(cap - old, np.int64)])
             self.mark = np.concatenate([self.mark, np.zeros(cap - old, np.int64)])
 
@@ -292,9 +303,9 @@ class PowerTriangulation:
         self.state[_NV] = first + k
         q = first
         while True:
-            status, q = _insert_all(self.pts, self.tri, self.nbr, self.alive, self.free,
-                                    self.mark, self.fan, self.state, q, self.region,
-                                    self.edges, self.banned)
+            status, q = _insert_all(self.pts, self.tri, self.nbr, self.alive, self.born,
+                                    self.free, self.mark, self.fan, self.state, q,
+                                    self.region, self.edges, self.banned)
             if status == _OK:
                 return np.arange(first, first + k)
             if status != _SCRATCH_FULL:
@@ -309,3 +320,132 @@ class PowerTriangulation:
     def triangles(self):
         """The vertex indices (m, 3) of the triangles, counter-clockwise, in slot order."""
         return self.tri[:self.nt][self.alive[:self.nt]]
+
+
+# ---------------------------------------------------------------- the disks of a packing
+
+
+def _image_disks(pos, rad, bc, margin):
+    """Image disks beyond the walls that reach within ``margin`` of the square."""
+    out_p, out_r = [], []
+    near_lo = pos - rad[:, None] < margin
+    near_hi = pos + rad[:, None] > 1.0 - margin
+    for sx in (-1, 0, 1):
+        for sy in (-1, 0, 1):
+            if sx == 0 and sy == 0:
+                continue
+            sel = np.ones(len(rad), dtype=bool)
+            for axis, s in ((0, sx), (1, sy)):
+                if s == -1:
+                    sel &= near_lo[:, axis]
+                elif s == 1:
+                    sel &= near_hi[:, axis]
+            if not sel.any():
+                continue
+            p = pos[sel].copy()
+            for axis, s in ((0, sx), (1, sy)):
+                if s == 0:
+                    continue
+                if bc == "periodic":
+                    p[:, axis] += 1.0 if s == -1 else -1.0
+                else:  # mirror in the wall x = 0 (s = -1) or x = 1 (s = +1)
+                    p[:, axis] = -p[:, axis] if s == -1 else 2.0 - p[:, axis]
+            out_p.append(p)
+            out_r.append(rad[sel])
+    if not out_p:
+        return np.zeros((0, 2)), np.zeros(0)
+    return np.concatenate(out_p), np.concatenate(out_r)
+
+
+def _image_margin(rad):
+    """How far beyond the walls the images of n placed disks (radii ``rad``) reach: a few
+    mean spacings and twice the smallest radius, so the boundary triangles stay local."""
+    n = len(rad)
+    return min(0.5, 4.0 / np.sqrt(n + 1.0) + 2.0 * (rad[-1] if n else 0.0))
+
+
+def _triangulate(pos, rad, bc, method):
+    """Triangles (vertex coordinates, vertex radii) covering the unit square."""
+    ip, ir = _image_disks(pos, rad, bc, _image_margin(rad))
+    pts = np.concatenate([pos, ip, FAR])
+    rr = np.concatenate([rad, ir, np.zeros(len(FAR))])
+    if method == "power" and len(rad) >= 1:
+        lifted = np.column_stack([pts, np.einsum("ij,ij->i", pts, pts) - rr**2])
+        hull = ConvexHull(lifted)
+        simplices = hull.simplices[hull.equations[:, 2] < 0.0]
+    else:
+        simplices = Delaunay(pts).simplices
+    txy = pts[simplices].reshape(-1, 6)
+    tr = rr[simplices]
+    return np.ascontiguousarray(txy), np.ascontiguousarray(tr)
+
+
+@njit(cache=True)
+def _extract(pts, radius, tri, alive, born, nt, since):
+    """The live slots (m,), their triangles' vertex coordinates (m, 6) and radii (m, 3), and
+    whether each was made by a vertex >= ``since`` (m,)."""
+    m = 0
+    for t in range(nt):
+        m += alive[t]
+    slots = np.empty(m, dtype=np.int64)
+    txy = np.empty((m, 6))
+    tr = np.empty((m, 3))
+    new = np.empty(m, dtype=np.bool_)
+    k = 0
+    for t in range(nt):
+        if not alive[t]:
+            continue
+        slots[k] = t
+        for i in range(3):
+            v = tri[t, i]
+            txy[k, 2 * i], txy[k, 2 * i + 1] = pts[v, 0], pts[v, 1]
+            tr[k, i] = radius[v]
+        new[k] = born[t] >= since
+        k += 1
+    return slots, txy, tr, new
+
+
+class DiskTriangulation:
+    """The triangulation of a packing's placed disks and their images, kept up to date.
+
+    What :func:`_triangulate` builds from scratch, grown instead: :meth:`update` inserts the
+    disks placed since the last call and their images within :func:`_image_margin` of the
+    walls (each set in :func:`spatial_order`). Images once inserted stay (the margin only
+    shrinks as disks come in), so the triangles beyond the walls are a superset of a fresh
+    triangulation's; inside the square the triangles are the same up to ties.
+
+    Parameters
+    ----------
+    bc : {"zero", "periodic"}
+        Mirror images in the walls, or translated copies.
+    method : {"power", "delaunay"}
+        Weights r^2 or 0.
+    capacity : int
+        Vertices to make room for at once (the disks and their images, roughly).
+    """
+
+    def __init__(self, bc, method, capacity=64):
+        self.bc, self.power = bc, method == "power"
+        self.mesh = PowerTriangulation(capacity + 8)
+        self.radius = np.zeros(len(self.mesh.pts))  # of each vertex (0: a far point)
+        self.placed = 0
+        self.seen = 0  # vertices when last updated (0: every triangle is new to the caller)
+
+    def update(self, pos, rad):
+        """Insert disks self.placed..len(rad)-1 (centres ``pos``, radii ``rad``, all placed
+        so far) and their images. Returns the triangles in slot order: their slots (m,),
+        vertex coordinates (m, 6), vertex radii (m, 3), and whether each is new since the
+        last update (m,; the others are unchanged)."""
+        new = slice(self.placed, len(rad))
+        images = _image_disks(pos[new], rad[new], self.bc, _image_margin(rad))
+        for p, r in ((pos[new], rad[new]), images):
+            order = spatial_order(p)
+            first = self.mesh.nv
+            self.mesh.insert(p[order], r[order] ** 2 if self.power else np.zeros(len(r)))
+            if len(self.radius) < self.mesh.nv:
+                self.radius = np.concatenate([self.radius, np.zeros(len(self.mesh.pts)
+                                                                    - len(self.radius))])
+            self.radius[first:self.mesh.nv] = r[order]
+        self.placed = len(rad)
+        m, since, self.seen = self.mesh, self.seen, self.mesh.nv
+        return _extract(m.pts, self.radius, m.tri, m.alive, m.born, m.nt, since)
