@@ -6,7 +6,8 @@ from scipy.spatial import ConvexHull
 
 from fracpack.disks import power_law_disks
 from fracpack.dt import place
-from fracpack.dt.triangulation import FAR, PowerTriangulation, _image_disks, spatial_order
+from fracpack.dt.triangulation import (FAR, DiskTriangulation, PowerTriangulation, _image_disks,
+                                      _image_margin, spatial_order)
 
 
 def _hull_triangles(xy, w):
@@ -84,34 +85,40 @@ def test_inserted_disks_give_the_power_triangulation(spatial):
 
 
 @pytest.mark.parametrize("bc", ["zero", "periodic"])
-def test_a_packing_with_its_images_inserted_in_batches(bc):
-    # a DT packing (power-law radii, R/a about 30) and its image disks beyond the walls,
-    # inserted as the packing placed them: each batch's disks, then their images, each set
-    # in spatial order; after every batch the triangle set is qhull's of the same points.
-    # Zero BC: a disk and its mirror image make exactly cocircular quadruples with another
-    # such pair, where either diagonal is right; there the triangles with a vertex beyond
-    # a wall are compared by regularity only
+def test_a_packing_triangulated_batch_by_batch(bc):
+    # a DT packing (power-law radii, R/a about 30) grown into a DiskTriangulation as
+    # dt.pack grows it: each batch's disks, then their images; after every batch the
+    # triangle set is qhull's of the same points, the triangles handed back carry their
+    # vertices' coordinates and radii, and the ones not flagged new are unchanged in their
+    # slots. Zero BC: a disk and its mirror image make exactly cocircular quadruples with
+    # another such pair, where either diagonal is right; there the triangles with a vertex
+    # beyond a wall are compared by regularity only
     disks = power_law_disks(1.5, 1500, 0.8, m=10)
     packing, _ = place.pack(disks.radii, bc, np.random.default_rng(5))
     pos, rad = packing.positions, packing.radii
-    T = PowerTriangulation()
-    xy_all, w_all = np.zeros((0, 2)), np.zeros(0)
-    for lo, hi in ((0, 10), (10, 200), (200, 1500)):
-        ip, ir = _image_disks(pos[lo:hi], rad[lo:hi], bc, 0.1)
-        for p, w in ((pos[lo:hi], rad[lo:hi] ** 2), (ip, ir ** 2)):
-            order = spatial_order(p)
-            T.insert(p[order], w[order])
-            xy_all = np.concatenate([xy_all, p[order]])
-            w_all = np.concatenate([w_all, w[order]])
-        got, want = _triples(T), _hull_triangles(xy_all, w_all)
+    mesh = DiskTriangulation(bc, "power")
+    last = {}
+    for hi in (10, 200, 1500):
+        slots, txy, tr, new = mesh.update(pos[:hi], rad[:hi])
+        T = mesh.mesh
+        got, want = _triples(T), _hull_triangles(T.pts[4:T.nv, :2], T.pts[4:T.nv, 2])
         if bc == "zero":
-            pts = np.concatenate([FAR, xy_all])
-            inside = np.all((pts >= 0.0) & (pts <= 1.0), axis=1)
+            inside = np.all((T.pts[:T.nv, :2] >= 0.0) & (T.pts[:T.nv, :2] <= 1.0), axis=1)
             got = {t for t in got if inside[list(t)].all()}
             want = {t for t in want if inside[list(t)].all()}
         assert len(got) >= hi  # not a vacuous comparison
         assert got == want
         _check_valid_and_regular(T)
+        tri = T.triangles()
+        assert np.array_equal(txy, T.pts[tri, :2].reshape(-1, 6))
+        assert np.array_equal(tr ** 2, T.pts[tri, 2])
+        assert 0 < np.sum(~new) if last else np.all(new)
+        assert all(last[s] == tuple(xy) for s, xy in zip(slots[~new], txy[~new]))
+        last = dict(zip(slots, map(tuple, txy)))
+    # every disk and the images within the last margin are vertices
+    ip, _ = _image_disks(pos, rad, bc, _image_margin(rad))
+    vertices = {tuple(v) for v in T.pts[:T.nv, :2]}
+    assert vertices >= {tuple(v) for v in np.concatenate([pos, ip])}
 
 
 def test_cocircular_points_give_a_valid_regular_triangulation():
