@@ -31,7 +31,9 @@ Because g_T and the boxes bound the admissible region from outside and every
 box is sampled with the same density, accepted points are uniform over the
 admissible region: the statistics are those of RSA. The triangulation is
 rebuilt when the number of disks has grown by a fixed fraction (O(log N)
-rebuilds, O(N log N) in all) or when the sampler keeps failing.
+rebuilds, O(N log N) in all) or when the sampler keeps failing; with
+``sampler="cells"`` it is grown instead, by each batch's disks and their images
+(:mod:`~fracpack.dt.triangulation`).
 
 That is ``placement="uniform"``, the default. The study's own rule is
 unpublished; ``placement="contact"`` is the other common reading of "put the
@@ -42,8 +44,10 @@ which raises M(r) at r of a few a. It is not RSA: the statistics are those
 of the rule.
 
 The package: :mod:`~fracpack.dt.place` (the placement kernels and
-:func:`~fracpack.dt.place.pack`), :mod:`~fracpack.dt.highest` (the target or the highest
-phi, :func:`~fracpack.dt.highest.pack_power_law`), :mod:`~fracpack.dt.trim` (the
-boundary-trimmed construction). Its functions take plain arguments; the stages build
-them from :class:`fracpack.settings.DTSettings`, where the options' ranges are checked.
+:func:`~fracpack.dt.place.pack`), :mod:`~fracpack.dt.triangulation` (the triangulation of
+the disks and their images: from scratch, or grown), :mod:`~fracpack.dt.highest` (the
+target or the highest phi, :func:`~fracpack.dt.highest.pack_power_law`),
+:mod:`~fracpack.dt.trim` (the boundary-trimmed construction). Its functions take plain
+arguments; the stages build them from :class:`fracpack.settings.DTSettings`, where the
+options' ranges are checked.
 """
