@@ -60,20 +60,16 @@ def _check_valid_and_regular(T):
     assert np.all(np.linalg.det(rows) <= 1e-12 * scale)
 
 
-def _jittered_disks(n, rng):
-    """n disks (or a few fewer) on a jittered lattice with radii below the gaps, in random
-    order: non-overlapping, radii spanning two decades."""
-    m = int(np.sqrt(n))
-    g = (np.stack(np.meshgrid(np.arange(m), np.arange(m)), -1).reshape(-1, 2) + 0.5) / m
-    xy = g + rng.uniform(-0.2, 0.2, g.shape) / m
-    r = 0.3 / m * 10.0 ** rng.uniform(-2, 0, len(xy))
-    order = rng.permutation(len(xy))
-    return xy[order], r[order]
+def _packed_disks(n, bc, seed):
+    """The disks of a small DT packing (power-law radii, D 1.5, R/a about 30): centres, radii."""
+    disks = power_law_disks(1.5, n, 0.8, m=n // 150)
+    packing, _ = place.pack(disks.radii, bc, np.random.default_rng(seed))
+    return packing.positions, packing.radii
 
 
 @pytest.mark.parametrize("spatial", [False, True])
 def test_inserted_disks_give_the_power_triangulation(spatial):
-    xy, r = _jittered_disks(3000, np.random.default_rng(3))
+    xy, r = _packed_disks(3000, "zero", 3)
     order = spatial_order(xy) if spatial else np.arange(len(xy))
     T = PowerTriangulation()
     T.insert(xy[order], r[order] ** 2)
@@ -93,9 +89,7 @@ def test_a_packing_triangulated_batch_by_batch(bc):
     # slots. Zero BC: a disk and its mirror image make exactly cocircular quadruples with
     # another such pair, where either diagonal is right; there the triangles with a vertex
     # beyond a wall are compared by regularity only
-    disks = power_law_disks(1.5, 1500, 0.8, m=10)
-    packing, _ = place.pack(disks.radii, bc, np.random.default_rng(5))
-    pos, rad = packing.positions, packing.radii
+    pos, rad = _packed_disks(1500, bc, 5)
     mesh = DiskTriangulation(bc, "power")
     last = {}
     for hi in (10, 200, 1500):
@@ -141,9 +135,9 @@ def test_a_collinear_start():
     T = PowerTriangulation()
     T.insert(line, np.full(9, 0.02 ** 2))
     _check_valid_and_regular(T)
-    rng = np.random.default_rng(11)
-    xy, r = _jittered_disks(400, rng)
-    keep = np.min(np.hypot(*(xy[:, None, :] - line[None]).transpose(2, 0, 1)), axis=1) > 0.05
+    xy, r = _packed_disks(450, "zero", 11)
+    # the packing's disks that overlap no disk of the line
+    keep = np.min(np.hypot(*(xy[:, None, :] - line[None]).transpose(2, 0, 1)), axis=1) > r + 0.02
     T.insert(xy[keep], r[keep] ** 2)
     _check_valid_and_regular(T)
     assert _triples(T) == _hull_triangles(np.concatenate([line, xy[keep]]),

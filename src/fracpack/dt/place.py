@@ -456,7 +456,8 @@ def pack(radii, bc, rng, *, rebuild_fraction=0.5, max_failures=MAX_FAILURES,
         same bits.
     rebuild_fraction : float
         Re-triangulate when the number of placed disks has grown by this
-        fraction (at least 64 disks).
+        fraction (at least 64 disks); ``sampler="cells"`` grows its triangulation
+        by the new disks instead (:class:`~fracpack.dt.triangulation.DiskTriangulation`).
     max_failures : int
         Consecutive rejected candidates for one disk after which the
         triangulation is rebuilt; on a fresh triangulation, after which the
