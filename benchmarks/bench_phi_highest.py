@@ -131,9 +131,11 @@ SWEEP_SHAPES = [(f"sweep-dt D = {D:g}, R/a = {ratio}", D,
                 for m in [-(-125000 // round(ratio**D))]]
 
 
-def run_samplers(case, samplers=("boxes", "cells")):
+def run_samplers(case, samplers=("boxes", "cells"), options=None):
     """pack_power_law(policy="highest") with each sampler, same process, and one packing of
-    the same disks at phi 0.955 with each (the yardstick of issue 28)."""
+    the same disks at phi 0.955 with each (the yardstick of issue 28); ``options``: more
+    arguments of every ``dt.pack``."""
+    options = options or {}
     label, D, N, m, bc, phi, step, seed = case
     disks = power_law_disks(D, N, phi, m=m)
     make = (lambda: trial_rng(seed, 0))
@@ -144,7 +146,7 @@ def run_samplers(case, samplers=("boxes", "cells")):
 
         def counting(*a, **k):
             fresh.append(k.get("placed_positions") is None)
-            return pack(*a, sampler=sampler, **k)
+            return pack(*a, sampler=sampler, **options, **k)
 
         highest.pack = counting
         try:
@@ -155,14 +157,15 @@ def run_samplers(case, samplers=("boxes", "cells")):
             highest.pack = pack
         c0 = time.process_time()
         try:  # the issue's yardstick; not every shape reaches 0.955
-            place.pack(disks.radii * np.sqrt(0.955 / phi), bc, make(), sampler=sampler)
+            place.pack(disks.radii * np.sqrt(0.955 / phi), bc, make(), sampler=sampler,
+                       **options)
             one_955 = time.process_time() - c0
             one_955_text = f"{one_955:.2f}"
         except PackingFailed:
             one_955 = time.process_time() - c0
             one_955_text = f"fails ({one_955:.2f})"
         c0 = time.process_time()
-        place.pack(disks.radii * np.sqrt(got.phi / phi), bc, make(), sampler=sampler)
+        place.pack(disks.radii * np.sqrt(got.phi / phi), bc, make(), sampler=sampler, **options)
         one_found = time.process_time() - c0
         rows.append((label, f"{D:g}", N, f"{disks.ratio:.0f}", bc, f"{phi:g}", sampler,
                      f"{got.phi:.4f}", f"{sum(fresh)} + {len(fresh) - sum(fresh)}",
@@ -174,7 +177,7 @@ def run_samplers(case, samplers=("boxes", "cells")):
 
 
 def samplers_section(out, cases=SAMPLER_CASES, samplers=("boxes", "cells"),
-                     section=SAMPLER_HEAD, flag="--samplers"):
+                     section=SAMPLER_HEAD, flag="--samplers", options=None):
     head = ("case", "D", "N", "R/a", "bc", "phi target", "sampler", "phi found",
             "packings (from scratch + continued)", "search s", "search CPU s",
             "one packing at 0.955, CPU s", "one packing at the phi found, CPU s",
@@ -182,7 +185,7 @@ def samplers_section(out, cases=SAMPLER_CASES, samplers=("boxes", "cells"),
             "one at the phi found / one at 0.955 (goal <= 2)", "load")
     rows = []
     for case in cases:
-        rows += run_samplers(case, samplers)
+        rows += run_samplers(case, samplers, options)
         # the section as it stands after each case: a run stopped part way keeps its rows
         _write_section(out, section, flag, head, rows)
     print("wrote", out)
@@ -211,6 +214,10 @@ def main():
                     help="the search with each sampler: its section of --out")
     ap.add_argument("--sweep-shapes", action="store_true",
                     help="the search with the cell sampler on sweep-dt's shapes: its section")
+    ap.add_argument("--rebuild-fraction", type=float,
+                    help="with --sweep-shapes: dt.pack's rebuild_fraction (default: its own)")
+    ap.add_argument("--only", type=int, nargs="*",
+                    help="with --sweep-shapes: these shapes only (0-3, in the table's order)")
     ap.add_argument("--heading-note", default="",
                     help="appended to --sweep-shapes's section heading (a new section)")
     ap.add_argument("--out", default=str(HERE / "results" / "phi-highest.md"))
@@ -221,9 +228,14 @@ def main():
         return
     if args.sweep_shapes:
         note = f" {args.heading_note}" if args.heading_note else ""
-        samplers_section(args.out, SWEEP_SHAPES, ("cells",), SWEEP_HEAD + note,
-                         "--sweep-shapes" + (f" --heading-note '{args.heading_note}'"
-                                             if note else ""))
+        options = ({} if args.rebuild_fraction is None else
+                   dict(rebuild_fraction=args.rebuild_fraction))
+        shapes = [SWEEP_SHAPES[i] for i in args.only] if args.only else SWEEP_SHAPES
+        flags = "".join(f" --{k.replace('_', '-')} {v}" for k, v in options.items())
+        flags += f" --only {' '.join(map(str, args.only))}" if args.only else ""
+        samplers_section(args.out, shapes, ("cells",), SWEEP_HEAD + note,
+                         "--sweep-shapes" + flags + (f" --heading-note '{args.heading_note}'"
+                                                     if note else ""), options)
         return
     head = ("case", "D", "N", "R/a", "bc", "phi target", "phi_step", "trial", "phi old",
             "phi new", "same bits", "packings old", "packings new (+ continued)",

@@ -7,12 +7,17 @@ the nearest surface gap of each disk (in units of a) and the fraction of disks w
 standard error (z); with the same distribution, |z| > 3 is rare.
 
     python benchmarks/equiv_dt_samplers.py          # -> benchmarks/results/dt-samplers-equiv.md
+    python benchmarks/equiv_dt_samplers.py --before /tmp/main-src/src
+        # the cell sampler of another tree against this one's: a section appended to it
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
+import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -51,6 +56,20 @@ def observables(packing, bc, r, fit):
     return M, Df, float(np.mean(np.minimum(gaps, 10.0))), float(np.mean(gaps < 0.01))
 
 
+def trial_rows(ds, sampler, args, r, fit):
+    """Per trial: (M(r), D_f, mean nearest gap / a, contact fraction), the fraction of disks
+    placed from the cells (cells) and the CPU s of all trials."""
+    rows, from_cells = [], []
+    c0 = time.process_time()
+    for t in range(args.trials):
+        p, st = dt.pack(ds.radii, args.bc, trial_rng(args.seed, t), sampler=sampler)
+        M, Df, gap, contact = observables(p, args.bc, r, fit)
+        rows.append((M.tolist(), Df, gap, contact))
+        if sampler == "cells":
+            from_cells.append(1.0 - st.cell_info[7] / args.N)
+    return rows, from_cells, time.process_time() - c0
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--N", type=int, default=5000)
@@ -59,47 +78,71 @@ def main():
     ap.add_argument("--phi", type=float, default=0.92)
     ap.add_argument("--trials", type=int, default=20)
     ap.add_argument("--seed", type=int, default=28)
+    ap.add_argument("--before", help="compare the cell sampler of this source tree (its src/ "
+                    "folder, run in a child) with this tree's, instead of boxes with cells; "
+                    "the result is a section appended to --out")
+    ap.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
     ap.add_argument("--out", default=str(HERE / "results" / "dt-samplers-equiv.md"))
     args = ap.parse_args()
     ds = power_law_disks(1.5, args.N, args.phi, ratio=args.ratio)
     a = ds.radii[-1]
     r = np.geomspace(2 * a, 0.2, 24)
     fit = (4 * a, 0.1)
-    res, cost = {}, {}
-    from_cells = []  # per cells trial: the fraction of disks placed from the cells
-    for sampler in ("boxes", "cells"):
-        rows = []
-        c0 = time.process_time()
-        for t in range(args.trials):
-            p, st = dt.pack(ds.radii, args.bc, trial_rng(args.seed, t), sampler=sampler)
-            rows.append(observables(p, args.bc, r, fit))
-            if sampler == "cells":
-                from_cells.append(1.0 - st.cell_info[7] / args.N)
-        cost[sampler] = time.process_time() - c0
-        res[sampler] = rows
-        print(sampler, "done", round(cost[sampler], 1), "CPU s", flush=True)
+    if args.child:
+        print(json.dumps(trial_rows(ds, "cells", args, r, fit)))
+        return
+    res, cost, from_cells = {}, {}, {}
+    if args.before:
+        names = ("cells before", "cells")
+        argv = [sys.executable, __file__, "--child"] + [
+            f"--{k}={getattr(args, k)}" for k in ("N", "ratio", "bc", "phi", "trials", "seed")]
+        proc = subprocess.run(argv, capture_output=True, text=True, check=True,
+                              env=dict(os.environ, PYTHONPATH=args.before))
+        got = json.loads(proc.stdout.strip().splitlines()[-1])
+        res[names[0]], from_cells[names[0]], cost[names[0]] = got
+        res[names[1]], from_cells[names[1]], cost[names[1]] = trial_rows(ds, "cells", args, r,
+                                                                          fit)
+    else:
+        names = ("boxes", "cells")
+        for sampler in names:
+            res[sampler], from_cells[sampler], cost[sampler] = trial_rows(ds, sampler, args, r,
+                                                                          fit)
+            print(sampler, "done", round(cost[sampler], 1), "CPU s", flush=True)
+    fc = from_cells["cells"]
 
     def stat(sampler, k):
         v = np.array([row[k] for row in res[sampler]], dtype=float)
         return v.mean(axis=0), v.std(axis=0, ddof=1) / np.sqrt(len(v))
 
-    lines = ["# DT samplers, boxes against cells: the same distribution?", "",
-             f"`python benchmarks/equiv_dt_samplers.py`, {time.strftime('%Y-%m-%d %H:%M')}: "
-             f"D = 1.5, N = {args.N}, R/a = {ds.ratio:.0f}, {args.bc}, phi = {args.phi}, "
-             f"{args.trials} trials each (trial_rng({args.seed}, t)), load average "
-             f"{os.getloadavg()[0]:.1f}; CPU s for all trials of each sampler (packing and "
-             f"analysis): boxes {cost['boxes']:.1f}, cells {cost['cells']:.1f}; disks placed "
-             f"from the cells (not the boxes) by the cell sampler: {np.mean(from_cells):.1%} "
-             f"(trial range {min(from_cells):.1%}-{max(from_cells):.1%}). z: the "
+    x, y = names
+    flags = " ".join(f"--{k} {getattr(args, k)}" for k in ("N", "bc", "phi", "trials", "seed"))
+    if args.before:
+        head = [f"## The cell sampler before and after the incremental triangulation "
+                f"({args.bc}, {args.trials} trials of trial_rng({args.seed}, t))", "",
+                f"`python benchmarks/equiv_dt_samplers.py {flags} --before {args.before}`, "
+                f"{time.strftime('%Y-%m-%d %H:%M')}: the cell sampler of the tree "
+                f"{args.before} (before: the triangulation rebuilt by qhull at every batch) "
+                f"against this tree's (grown incrementally): the same disk set and streams, "
+                f"other bits."]
+    else:
+        head = ["# DT samplers, boxes against cells: the same distribution?", "",
+                f"`python benchmarks/equiv_dt_samplers.py`, {time.strftime('%Y-%m-%d %H:%M')}:"]
+    lines = head[:-1] + [
+             head[-1] + f" D = 1.5, N = {args.N}, R/a = {ds.ratio:.0f}, {args.bc}, phi = "
+             f"{args.phi}, {args.trials} trials each (trial_rng({args.seed}, t)), load average "
+             f"{os.getloadavg()[0]:.1f}; CPU s for all trials of each (packing and "
+             f"analysis): {x} {cost[x]:.1f}, {y} {cost[y]:.1f}; disks placed "
+             f"from the cells (not the boxes) by the cell sampler: {np.mean(fc):.1%} "
+             f"(trial range {min(fc):.1%}-{max(fc):.1%}). z: the "
              f"difference of the trial means over its standard error.", "",
-             "| observable | boxes | cells | z |", "|---|---|---|---|"]
+             f"| observable | {x} | {y} | z |", "|---|---|---|---|"]
     for k, name in ((1, f"D_f (M(r) over r/a {fit[0] / a:.0f} to {fit[1] / a:.0f})"),
                     (2, "mean nearest surface gap / a (capped at 10)"),
                     (3, "fraction of disks within 0.01 a of a neighbour")):
-        (mb, sb), (mc, sc) = stat("boxes", k), stat("cells", k)
+        (mb, sb), (mc, sc) = stat(x, k), stat(y, k)
         z = (mc - mb) / np.hypot(sb, sc)
         lines.append(f"| {name} | {mb:.4f} ± {sb:.4f} | {mc:.4f} ± {sc:.4f} | {z:+.2f} |")
-    (mb, sb), (mc, sc) = stat("boxes", 0), stat("cells", 0)
+    (mb, sb), (mc, sc) = stat(x, 0), stat(y, 0)
     with np.errstate(invalid="ignore"):  # M(2 a) = 1 exactly in both: 0 / 0, no z
         z = (mc - mb) / np.hypot(sb, sc)
     lines += ["", f"M(r) at {len(r)} radii from 2 a to 0.2 box: largest |z| = "
@@ -107,11 +150,16 @@ def main():
               f"M(2 a) = 1 exactly in both, no z); "
               f"|z| > 2 at {int(np.sum(np.abs(z) > 2))} of {len(r)} radii (neighbouring radii "
               f"are correlated).", "",
-              "| r/a | M boxes | M cells | z |", "|---|---|---|---|"]
+              f"| r/a | M {x} | M {y} | z |", "|---|---|---|---|"]
     for i in range(0, len(r), 3):
         lines.append(f"| {r[i] / a:.1f} | {mb[i]:.3f} ± {sb[i]:.3f} | {mc[i]:.3f} ± {sc[i]:.3f} "
                      f"| {'-' if np.isnan(z[i]) else f'{z[i]:+.2f}'} |")
-    Path(args.out).write_text("\n".join(lines) + "\n")
+    out = Path(args.out)
+    if args.before:
+        old = out.read_text().rstrip("\n") + "\n\n" if out.exists() else ""
+        out.write_text(old + "\n".join(lines) + "\n")
+    else:
+        out.write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
 
 
