@@ -12,7 +12,9 @@ Disk k (radius r_k) first draws up to BOX_DRAWS candidates as the box sampler do
 on drawing from the boxes until the run's cells exist or are worth making: the run's
 failed box draws have reached ROOT_COST a root cell (at phi 0.955 a third as many cells
 are made as without the rule, at 0.97 nine tenths; the switch depends on counts of failures only,
-not on where they fell, so it keeps the statistics). Then it draws a live cell with
+not on where they fell, so it keeps the statistics); once the cells exist, a disk skips the
+boxes while they have placed fewer than one of the run's disks per BOX_DRAWS draws (a
+count of the run's past too). Then it draws a live cell with
 u >= r_k with probability proportional to its
 area and a uniform point in it, and keeps the point if it lies in T, inside the walls
 and clear of every placed disk (the exact test of ``dt.grid._overlaps`` on the multi-level
@@ -345,6 +347,7 @@ def place_cells(pos, rad, level_of, start, stop, txy, tr, neg_g, box_b, cum_b, n
     # disks have missed that many times in the boxes
     build_at = root_cost * np.searchsorted(neg_g, -rho_min, side="right")
     misses = 0
+    tries = hits = 0   # the run's box draws and the disks they placed
     k = start
     while k < stop:
         rho = rad[k]
@@ -352,11 +355,14 @@ def place_cells(pos, rad, level_of, start, stop, txy, tr, neg_g, box_b, cum_b, n
         # the box sampler's draws first
         nt = min(nbox, np.searchsorted(neg_g, -rho, side="right"))
         done = False
-        if nt > 0 and cum_b[nt - 1] > 0.0:
+        # once the cells are made, the boxes only while they place at least one disk in
+        # box_draws draws (a count of the run's past, so the choice keeps RSA exact)
+        if nt > 0 and cum_b[nt - 1] > 0.0 and not (built and hits * box_draws < tries):
             draws = 0
             # past box_draws, on to the cells once they are made or worth making
             while draws < box_draws or not (built or misses >= build_at):
                 draws += 1
+                tries += 1
                 attempts += 1
                 per_disk[k] += 1
                 t = np.searchsorted(cum_b, rng.random() * cum_b[nt - 1], side="right")
@@ -369,6 +375,7 @@ def place_cells(pos, rad, level_of, start, stop, txy, tr, neg_g, box_b, cum_b, n
                     pos[k, 1] = py
                     _grid_insert(k, px, py, level_of[k], ncell, offset, head, nxt)
                     info[7] += 1
+                    hits += 1
                     done = True
                     break
                 misses += 1
