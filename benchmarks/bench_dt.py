@@ -183,6 +183,11 @@ BEFORE_HEAD = ("## The cell sampler before and after the incremental triangulati
                "same run")
 
 
+def before_head(before):
+    """The heading of a before/after section: one section per "before" tree."""
+    return f"{BEFORE_HEAD} (before: {before})"
+
+
 def sampler_section(cases, flags, before=None):
     """The samplers' table; ``before``: a source tree whose cell sampler runs too, in a child
     of its own just before each case's (the rows marked "before"), and then the cell sampler
@@ -197,7 +202,7 @@ def sampler_section(cases, flags, before=None):
         rows.append(run_child(spec, "--two"))
         print(sampler_table(rows[-1:]).splitlines()[-1], flush=True)
     return "\n".join([
-        BEFORE_HEAD if before else SAMPLER_HEAD, "",
+        before_head(before) if before else SAMPLER_HEAD, "",
         f"`python benchmarks/bench_dt.py{flags}`, {time.strftime('%Y-%m-%d %H:%M')}, "
         f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores shared with "
         f"other work (load average at the start and end of each row: the wall times are "
@@ -274,7 +279,8 @@ def main():
         section = sampler_section(cases, flags, args.before)
         out = Path(args.out)
         old = out.read_text() if out.exists() else "# DT benchmark\n"
-        old = old.split(BEFORE_HEAD if args.before else SAMPLER_HEAD)[0].rstrip("\n")
+        old = old.split(before_head(args.before) if args.before else SAMPLER_HEAD)[0]
+        old = old.rstrip("\n")
         out.write_text(old + "\n\n" + section)
         print("wrote", out)
         return
