@@ -533,6 +533,7 @@ def pack(radii, bc, rng, *, rebuild_fraction=0.5, max_failures=MAX_FAILURES,
     bar = tqdm(total=n_total, disable=not progress, unit="disk", desc=f"DT {bc}")
     while placed < n_total:
         t0 = time.perf_counter()
+        stop = min(n_total, placed + max(64, int(rebuild_fraction * placed)))
         if cells:
             slots, txy, tr, new = mesh.update(pos[:placed], rad[:placed])
             # the bounds of the triangles that the batch's disks left as they were are kept
@@ -540,14 +541,17 @@ def pack(radii, bc, rng, *, rebuild_fraction=0.5, max_failures=MAX_FAILURES,
                 bound = np.resize(bound, 2 * mesh.mesh.nt)
             bound[slots[new]] = _triangle_bounds(txy[new], tr[new], not periodic)
             g = bound[slots]
+            # the sampler never reads a triangle with g below the batch's smallest radius:
+            # sorted are only the others (a stable sort: the same order as sorting them all)
+            order = np.flatnonzero(g >= rad[stop - 1])
+            order = order[np.argsort(-g[order], kind="stable")]
         else:
             txy, tr = _triangulate(pos[:placed], rad[:placed], bc, triangulation)
             g = _triangle_bounds(txy, tr, not periodic)
-        order = np.argsort(-g, kind="stable")
-        order = order[np.isfinite(g[order])]
+            order = np.argsort(-g, kind="stable")
+            order = order[np.isfinite(g[order])]
         txy, tr = txy[order], tr[order]
         neg_g = -g[order]
-        stop = min(n_total, placed + max(64, int(rebuild_fraction * placed)))
         # every disk of this batch is at least as large as the last one
         count = int(np.searchsorted(neg_g, -rad[stop - 1], side="right"))
         if cells:
