@@ -3,9 +3,10 @@
 N non-overlapping disks (a jittered square lattice, radii spanning two decades below the
 gaps), in one process: scipy's Delaunay of the centres and the four far points, the lifted
 convex hull that ``dt.triangulation._triangulate`` builds (qhull), and
-:class:`PowerTriangulation` fed the same disks one at a time, in spatial order (:func:`spatial_order`, as the DT packing
-inserts a batch) and, at the smaller N, in random order (every walk from the last point
-crosses about sqrt(N) triangles). CPU seconds (user + sys of the process) beside wall.
+:class:`PowerTriangulation` fed the same disks one at a time, in spatial order
+(:func:`spatial_order`, as the DT packing inserts a batch) and, at the smaller N, in random
+order (every walk from the last point crosses about sqrt(N) triangles). CPU seconds (user +
+sys of the process) beside wall.
 
     python benchmarks/bench_triangulation.py   # -> benchmarks/results/dt-triangulation.md
 """
