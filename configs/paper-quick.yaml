@@ -6,7 +6,9 @@
 #   DT and GAP: the study's N and R/a (DT is cheap), 5 trials (D = 1.7, 1.9: 2) instead of 20;
 #   CP and DT+CP: R/a divided by 8 and N = m round((R/a)^D) >= 2000 (N_min), with the
 #     smallest m that CP allows (cp-1575, cp-d17-1497: m = 2), 2 trials,
-#     KE per disk < 1e-8 kn a^2 (docs/results.md section 6: same phi within 1e-3); the
+#     the default scene's CP setting (below: t_c / 8 and KE per disk < 1e-8 kn a^2;
+#     docs/results.md section 6: the same phi within 1e-3 and exponents within the
+#     trials' spread at N = 2000-10000); the
 #     study's sizes are cluster work (configs/paper.yaml), so the reproduction table shows
 #     these rows as "not run" and the figures label them with their R/a and N;
 #     and one fit range for all of them, {q_frac: [0, 0.4], r_frac: [0.2, 0.7]} (the shape
@@ -18,6 +20,8 @@
 #   snakemake ... --configfile configs/paper-quick.yaml --config 'disks={radii: random}' results=DIR
 # (docs/results.md section 10: at R/a 1575 its DT disk set does not reach phi 0.983).
 results: results/paper-quick
+# config.yaml's CP setting, for every CP and DT+CP case (configs/paper.yaml keeps the defaults)
+cp: {dt_fraction: 0.125, ke_threshold: 1.0e-8}
 report: {paper: true, packing_figures: []}
 cases:
   - id: gap-1575
@@ -106,7 +110,6 @@ cases:
     sigma_r: 0.2
     fit: {q_frac: [0.0, 0.4], r_frac: [0.2, 0.7]}
     pores: true
-    cp: {ke_threshold: 1.0e-8}
   - id: cp-292
     protocol: cp
     D: 1.5
@@ -119,7 +122,6 @@ cases:
     sigma_r: 0.2
     fit: {q_frac: [0.0, 0.4], r_frac: [0.2, 0.7]}
     pores: true
-    cp: {ke_threshold: 1.0e-8}
   - id: cp-1575
     protocol: cp
     D: 1.5
@@ -134,7 +136,6 @@ cases:
     sigma_r: 0.2
     fit: {q_frac: [0.0, 0.4], r_frac: [0.2, 0.7]}
     pores: true
-    cp: {max_overlap: 0.3, ke_threshold: 1.0e-8}
   - id: cp-d17-292
     protocol: cp
     D: 1.7
@@ -147,7 +148,6 @@ cases:
     sigma_r: 0.2
     fit: {q_frac: [0.0, 0.4], r_frac: [0.2, 0.7]}
     pores: true
-    cp: {ke_threshold: 1.0e-8}
   - id: cp-d17-1497
     protocol: cp
     D: 1.7
@@ -162,7 +162,6 @@ cases:
     sigma_r: 0.2
     fit: {q_frac: [0.0, 0.4], r_frac: [0.2, 0.7]}
     pores: true
-    cp: {ke_threshold: 1.0e-8}
   - id: cp-d19-292
     protocol: cp
     D: 1.9
@@ -175,7 +174,6 @@ cases:
     sigma_r: 0.2
     fit: {q_frac: [0.0, 0.4], r_frac: [0.2, 0.7]}
     pores: true
-    cp: {ke_threshold: 1.0e-8}
   - id: cp-d19-693
     protocol: cp
     D: 1.9
@@ -188,7 +186,6 @@ cases:
     sigma_r: 0.2
     fit: {q_frac: [0.0, 0.4], r_frac: [0.2, 0.7]}
     pores: true
-    cp: {ke_threshold: 1.0e-8}
 
 pores:
   pixels: 8192
