@@ -330,6 +330,12 @@ MAX_PORES_DRAWN = 100000
 MAX_PORE_DOTS = 2000
 #: raster edge on which the zoomed square is placed where the pores are densest
 ZOOM_RASTER = 1024
+#: colour of the disks (dark on the pore colour) and of their borders: a light line round
+#: each disk, so that touching disks stay apart
+DISK_FACE, DISK_EDGE = "0.15", "0.85"
+#: a border's width as a fraction of its disk's drawn diameter, and at most (points): a
+#: disk too small to see keeps its dark face instead of turning into a light dot
+DISK_EDGE_FRACTION, DISK_EDGE_MAX = 0.06, 0.5
 
 
 def periodic_images(positions, radii):
@@ -395,8 +401,35 @@ def drawn_pores(pores, a: float, window):
     return pc, pr, note + f", {int(inside.sum() - big.sum())} smaller not drawn"
 
 
+def _points_per_unit(ax, side: float) -> float:
+    """Points per box unit of a square view of edge ``side`` in ``ax`` (its shorter side,
+    as the equal aspect draws it; from the figure's layout at the time of the call)."""
+    box = ax.get_position()
+    w, h = ax.figure.get_size_inches()
+    return 72.0 * min(box.width * w, box.height * h) / side
+
+
+def disk_collection(ax, positions, radii, side: float, facecolor=DISK_FACE):
+    """The disks as one collection in data units, each with its light border
+    (:data:`DISK_EDGE`, width :data:`DISK_EDGE_FRACTION` of its drawn diameter, at most
+    :data:`DISK_EDGE_MAX` points); ``side`` the view's edge (box units). Added to ``ax``
+    and returned. The one way fracpack draws disks.
+    """
+    from matplotlib.collections import EllipseCollection
+
+    d = 2 * np.asarray(radii, dtype=np.float64)
+    widths = np.minimum(DISK_EDGE_MAX, DISK_EDGE_FRACTION * d * _points_per_unit(ax, side))
+    coll = EllipseCollection(d, d, np.zeros_like(d), units="xy", offsets=positions,
+                             offset_transform=ax.transData, facecolor=facecolor,
+                             edgecolor=DISK_EDGE, linewidths=widths,
+                             rasterized=d.size > ZOOM_N)
+    ax.add_collection(coll)
+    return coll
+
+
 def _draw_disks(ax, pos, rad, window, pores):
-    """Disks dark on the pore colour in ``window``; pore disks of radius >= a in purple.
+    """Disks dark with light borders on the pore colour in ``window``
+    (:func:`disk_collection`); pore disks of radius >= a in purple.
 
     Returns what the view shows of the pores (:func:`drawn_pores`), for the
     figure's note ("" without pores).
@@ -404,11 +437,8 @@ def _draw_disks(ax, pos, rad, window, pores):
     from matplotlib.collections import EllipseCollection
 
     sel = _in_square(pos, rad, window)
-    d = 2 * rad[sel]
     ax.set_facecolor(PORE_COLOUR)
-    ax.add_collection(EllipseCollection(d, d, np.zeros_like(d), units="xy", offsets=pos[sel],
-                                        offset_transform=ax.transData, facecolor="0.15",
-                                        edgecolor="none", rasterized=d.size > ZOOM_N))
+    disk_collection(ax, pos[sel], rad[sel], window[2]).set_gid("disks")
     _frame(ax, window)
     if pores is None:
         return ""
@@ -443,6 +473,33 @@ def _frame(ax, window):
     ax.set_ylabel("$y$ (box units)", fontsize=7)
 
 
+#: the colour key of a packing picture (:func:`_draw_disks`)
+PACKING_KEY = "dark: disks (light borders); yellow: pore space."
+
+
+def packing_zoom(positions, bc, pores=None) -> tuple:
+    """The zoomed square of a packing picture: :func:`zoom_window` of the pore centres
+    (else of the disk centres): where the pore space is most divided."""
+    return zoom_window(pores[0] if pores is not None and len(pores[1]) else positions, bc=bc)
+
+
+def draw_zoom(ax, az, pos, rad, zoom, pores) -> str:
+    """The square ``zoom`` of a packing drawn in ``az``, framed red and marked red on the
+    whole view ``ax`` (gid ``zoom-square``); what it shows of the pores (:func:`_draw_disks`)."""
+    from matplotlib.patches import Rectangle
+
+    note = _draw_disks(az, pos, rad, zoom, pores)
+    # on top of the frame and unclipped: a square at an edge or corner stays whole
+    mark = Rectangle(zoom[:2], zoom[2], zoom[2], fill=False, edgecolor="red", lw=1.2,
+                     clip_on=False, zorder=5)
+    mark.set_gid("zoom-square")
+    ax.add_patch(mark)
+    for spine in az.spines.values():
+        spine.set_linewidth(1.2)
+        spine.set_edgecolor("red")
+    return note
+
+
 def packing_figure(positions, radii, bc, *, window=None, pores=None, title=None, zoom=None,
                    note=None):
     """The figure of :func:`plot_packing`, not yet saved; the zoomed square or None.
@@ -459,7 +516,7 @@ def packing_figure(positions, radii, bc, *, window=None, pores=None, title=None,
         pores = (np.asarray(pores[0], dtype=np.float64).reshape(-1, 2),
                  np.asarray(pores[1], dtype=np.float64))
     if zoom is None and window is None and n >= ZOOM_N:
-        zoom = zoom_window(pores[0] if pores is not None and len(pores[1]) else pos, bc=bc)
+        zoom = packing_zoom(pos, bc, pores)
     if bc == "periodic":
         pos, rad = periodic_images(pos, rad)
         if pores is not None:
@@ -471,23 +528,13 @@ def packing_figure(positions, radii, bc, *, window=None, pores=None, title=None,
         fig, ax = plt.subplots(figsize=(6, 6.3))
     notes = [_draw_disks(ax, pos, rad, window or (0.0, 0.0, 1.0), pores)]
     if zoom:
-        from matplotlib.patches import Rectangle
-
-        notes.append(_draw_disks(az, pos, rad, zoom, pores))
-        # on top of the frame and unclipped: a square at an edge or corner stays whole
-        mark = Rectangle(zoom[:2], zoom[2], zoom[2], fill=False, edgecolor="red", lw=1.2,
-                         clip_on=False, zorder=5)
-        mark.set_gid("zoom-square")
-        ax.add_patch(mark)
+        notes.append(draw_zoom(ax, az, pos, rad, zoom, pores))
         az.set_title(f"zoom: the {zoom[2]:.2g} x {zoom[2]:.2g} square (red on the left) where "
                      "the pore disks are densest", fontsize=8)
-        for spine in az.spines.values():
-            spine.set_linewidth(1.2)
-            spine.set_edgecolor("red")
     if title:
         fig.suptitle(title, fontsize=9)
     where = ("whole box: ", "zoom: ") if zoom else ("",)
-    lines = ["dark: disks; yellow: pore space."] + [w + n + "." for w, n in zip(where, notes)
+    lines = [PACKING_KEY] + [w + n + "." for w, n in zip(where, notes)
                                                    if n]
     lines += [note] if note else []
     fig.text(0.5, 0.005, "\n".join(lines), ha="center", va="bottom", fontsize=7)

@@ -12,7 +12,8 @@ The study's composition
   (b) M(r) against r/R; DT solid black, CP solid blue, DT+CP dashed orange, the
   boundary-trimmed DT solid green (:func:`study_style`); curve k multiplied by 10^k;
   the fit range's borders as vertical dotted lines; the standard error of the trial mean
-  (the error after averaging over trials) in red, shifted with its curve.
+  (the error after averaging over trials) in red, shifted with its curve, each case's in
+  its own shade and dash pattern (:func:`error_style`), named in the legend.
 * Supplementary figures (S1, S2): a row per case (DT, CP, CP), columns packing, S(q), M(r).
 * Pore figures (pores, pores_comp): (a) the cumulative N_p(r) for r >= a, (b) N(r) + N_p(r);
   CP red, DT black, GAP blue; shifted by 10.
@@ -23,7 +24,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .plots import (_draw_disks, periodic_images, plateau_end, pyplot, save, shift_label,
+from .plots import (DISK_FACE, PACKING_KEY, ZOOM_N, _draw_disks, disk_collection, draw_zoom,
+                    packing_zoom, periodic_images, plateau_end, pyplot, save, shift_label,
                     styled)
 from .plots_pores import EROSION_COLOURS
 from .plots_pores import erosion_figure as pores_erosion_figure
@@ -35,9 +37,17 @@ STUDY_STYLES = {"DT": ("black", "-"), "CP": ("tab:blue", "-"), "DT+CP": ("tab:or
                 "DT, trimmed": ("tab:green", "-"), "GAP": ("black", "-")}
 #: colours of the pore figures, per protocol (the study's fig-pores)
 PORE_COLOURS = {"CP": "tab:red", "DT": "black", "GAP": "tab:blue", "DT+CP": "tab:orange"}
-#: the colour of the error curves
-ERROR_COLOUR = "red"
+#: the error curves are red (the study's colour); case k of a panel gets a shade of red and
+#: a dash pattern of its own (never the fit borders' dots), so that the error curves of
+#: several cases stay apart: ERROR_SHADES[k], ERROR_DASHES[k]
+ERROR_SHADES = ("red", "darkred", "lightcoral", "firebrick", "tomato")
+ERROR_DASHES = ("-", (0, (5, 2)), (0, (6, 2, 1, 2)), (0, (1.5, 1.5)), (0, (8, 2, 1, 2, 1, 2)))
 SHIFT = 10.0
+
+
+def error_style(k: int) -> tuple:
+    """(colour, dash pattern) of case k's error curve in a panel (cycling past five)."""
+    return ERROR_SHADES[k % len(ERROR_SHADES)], ERROR_DASHES[k % len(ERROR_DASHES)]
 
 
 def protocol_of(attrs) -> str:
@@ -97,7 +107,10 @@ def _structure_panel(ax, k, cid, data, attrs, kind):
     line.set_gid(f"curve:{cid}:{kind}")
     good = ok & np.isfinite(e) & (e > 0) if e is not None else np.zeros(0, dtype=bool)
     if good.any():       # one packing (GAP, one trial) has no error to draw
-        err, = ax.loglog(x[good], f * e[good], color=ERROR_COLOUR, lw=0.7, ls=ls)
+        ec, dash = error_style(k)
+        err, = ax.loglog(x[good], f * e[good], color=ec, lw=0.9, ls=dash,
+                         label=f"error after averaging over trials, {cid}"
+                               + shift_label(k, SHIFT))
         err.set_gid(f"err:{cid}:{kind}")
     if fit is not None:
         for b in np.ravel(fit)[:2]:
@@ -140,10 +153,8 @@ def structure_figure(cases, *, missing=(), title=None):
         if not cases:
             _none_drawn(ax)
             continue
-        # legend entries for the error curves and fit borders only where some are drawn
-        # (one trial, GAP's one packing: no error curve)
-        if _drawn(ax, "err:"):
-            ax.plot([], [], color=ERROR_COLOUR, lw=0.7, label="error after averaging over trials")
+        # a legend entry for the fit borders only where some are drawn; each error curve
+        # has its own (one trial, GAP's one packing: no error curve)
         if _drawn(ax, "fit-border:"):
             ax.plot([], [], color="0.3", ls=":", lw=0.9, label="fit range borders")
         ax.legend(loc="best", fontsize=6)
@@ -224,22 +235,58 @@ def pores_figure(summaries, *, colours=None, missing=(), title=None):
 
 def methods_figure(panels, *, title=None):
     """Packings side by side: panels of (label, positions, radii, bc, pores or None) or
-    (label, None, ...) for one not run; disks dark on the pore space, pore disks outlined."""
+    (label, None, ...) for one not run; disks dark with light borders on the pore space,
+    pore disks of radius >= a purple (:func:`fracpack.plots._draw_disks`). Where a packing
+    has at least :data:`~fracpack.plots.ZOOM_N` disks, a second row zooms into the square
+    where its pores are densest (:func:`~fracpack.plots.packing_zoom`; marked red above),
+    where the borders of the disks can be told apart."""
     plt = pyplot()
-    fig, axes = plt.subplots(1, len(panels), figsize=(4.2 * len(panels), 4.4), squeeze=False)
-    for k, (ax, (label, pos, rad, bc, pores)) in enumerate(zip(axes[0], panels)):
-        ax.set_title(f"({chr(ord('a') + k)}) {label}", fontsize=7)
+    n = max(len(panels), 1)
+    zoomed = any(p[1] is not None and len(p[2]) >= ZOOM_N for p in panels)
+    rows = 2 if zoomed else 1
+    fig, axes = plt.subplots(rows, n, figsize=(4.2 * n, 4.4 * rows), squeeze=False)
+    notes = []
+    for k, (label, pos, rad, bc, pores) in enumerate(panels):
+        letter = chr(ord("a") + k)
+        ax, az = axes[0, k], (axes[1, k] if zoomed else None)
+        ax.set_title(f"({letter}) {label}", fontsize=7)
         if pos is None:
             ax.set_axis_off()
             ax.text(0.5, 0.5, "not run", ha="center", va="center", color="tab:red",
                     transform=ax.transAxes)
+            if az is not None:
+                az.set_axis_off()
             continue
+        pos, rad = np.asarray(pos, dtype=np.float64), np.asarray(rad, dtype=np.float64)
+        if pores is not None:
+            pores = (np.asarray(pores[0], dtype=np.float64).reshape(-1, 2),
+                     np.asarray(pores[1], dtype=np.float64))
+        n_disks = rad.size
+        zoom = packing_zoom(pos, bc, pores) if az is not None and n_disks >= ZOOM_N else None
         if bc == "periodic":
             pos, rad = periodic_images(pos, rad)
             if pores is not None:
                 pores = periodic_images(*pores)
-        _draw_disks(ax, np.asarray(pos), np.asarray(rad), (0.0, 0.0, 1.0), pores)
-    return _finish(fig, title)
+        note = _draw_disks(ax, pos, rad, (0.0, 0.0, 1.0), pores)
+        if note:
+            notes.append(f"({letter}) whole box: {note}")
+        if zoom is None:
+            if az is not None:
+                az.set_axis_off()
+                az.text(0.5, 0.5, f"no zoom: {n_disks} disks,\ntheir borders resolved above",
+                        ha="center", va="center", transform=az.transAxes, fontsize=7)
+            continue
+        note = draw_zoom(ax, az, pos, rad, zoom, pores)
+        az.set_title(f"({letter}) zoom: the {zoom[2]:.2g} x {zoom[2]:.2g} square marked red "
+                     "above,\nwhere the pore disks are densest", fontsize=7)
+        if note:
+            notes.append(f"({letter}) zoom: {note}")
+    if title:
+        fig.suptitle(title)
+    lines = [PACKING_KEY + (" Purple: pore disks of radius >= a." if notes else "")] + notes
+    fig.text(0.5, 0.005, "\n".join(lines), ha="center", va="bottom", fontsize=7)
+    fig.tight_layout(rect=(0, 0.01 + 0.025 * len(lines) / rows, 1, 0.98), h_pad=2.0)
+    return fig
 
 
 def trim_figure(positions, radii, trim: float, *, title=None):
@@ -252,15 +299,8 @@ def trim_figure(positions, radii, trim: float, *, title=None):
     kept = np.all((pos >= lo) & (pos < hi), axis=1)
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(5.6, 5.6))
-    from matplotlib.collections import EllipseCollection
-
-    for sel, colour, gid in ((kept, "0.15", "kept"), (~kept, "tab:red", "removed")):
-        d = 2 * rad[sel]
-        coll = EllipseCollection(d, d, np.zeros_like(d), units="xy", offsets=pos[sel],
-                                 offset_transform=ax.transData, facecolor=colour,
-                                 edgecolor="none", rasterized=d.size > 5000)
-        coll.set_gid(f"disks:{gid}")
-        ax.add_collection(coll)
+    for sel, colour, gid in ((kept, DISK_FACE, "kept"), (~kept, "tab:red", "removed")):
+        disk_collection(ax, pos[sel], rad[sel], 1.0, facecolor=colour).set_gid(f"disks:{gid}")
     sq = Rectangle((lo, lo), trim, trim, fill=False, edgecolor="tab:blue", lw=1.2)
     sq.set_gid("inner-square")
     ax.add_patch(sq)
@@ -269,8 +309,6 @@ def trim_figure(positions, radii, trim: float, *, title=None):
                           f"inner square of edge {trim:g}", fontsize=8)
     fig.tight_layout()
     return fig, int(kept.sum())
-
-
 
 
 def erosion_figure(dt_window, *, eps=1.0, origin=(0, 0), title=None):

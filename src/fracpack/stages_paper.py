@@ -159,6 +159,7 @@ def paper_figure(name, study_dir, outs, caption, *, curves=(), summaries=(), pac
     ``packings``/``pores``: trial packings and their pores files (trial 0 is drawn).
     """
     from . import plots_paper as pp
+    from .plots import ZOOM_N
     from .stages import FITTED_CURVES, _read_cases, trial_case
 
     if name not in rp.PAPER_FIGURES:
@@ -187,7 +188,8 @@ def paper_figure(name, study_dir, outs, caption, *, curves=(), summaries=(), pac
         extra = ["(a) smoothed S(q) against qR, (b) M(r) against r/R; curve k multiplied by "
                  "10^k; dotted vertical lines: the case's fit range; red: the standard error "
                  "of the trial mean (the error after averaging over trials), shifted with its "
-                 "curve. DT black, CP blue, DT+CP dashed orange, trimmed DT green."]
+                 "curve, each case's in its own shade of red and dash pattern (named in the "
+                 "legend). DT black, CP blue, DT+CP dashed orange, trimmed DT green."]
     elif kind == "pores":
         cases = [(sid, *summ[sid]) for sid in members if sid in summ]
         drawn = {sid: a for sid, _, a in cases}
@@ -226,8 +228,11 @@ def paper_figure(name, study_dir, outs, caption, *, curves=(), summaries=(), pac
             panels.append((pp.case_label(sid, at), p.positions, p.radii, p.bc, pr_))
         pp.draw(pp.methods_figure, outs, panels, title=title)
         extra = ["(a) DT with zero BC, (b) CP periodic, (c) GAP, trial 0 of each: disks dark "
-                 "on the pore space (yellow), pore disks outlined purple where a view holds "
-                 "at most 8000 of them."]
+                 "with light borders on the pore space (yellow), the pore disks of radius >= a "
+                 "in translucent purple (those too small to see at the scale of a view marked "
+                 f"by a dot). A packing of at least {ZOOM_N} disks gets a second panel below "
+                 "it: the square marked red on it, where the pore disks are densest, zoomed so "
+                 "that the disks' borders can be told apart."]
     elif kind == "trim":
         drawn = {}
         sid = members[0] if members else None

@@ -1,7 +1,10 @@
 """The paper figures' artists: panels, curves, error curves, fit borders, labels."""
 
+import re
+
 import numpy as np
 import pytest
+from matplotlib.colors import to_hex
 
 from fracpack import plots_paper as pp
 from fracpack.structure.curves import average_trials
@@ -24,6 +27,21 @@ def case(protocol="dt", trials=3, seed=0, trimmed=False, N=10000.0):
     return average_trials(per), attrs
 
 
+def is_red(colour) -> bool:
+    """A shade of red: the red channel well above green and blue."""
+    from matplotlib.colors import to_rgb
+
+    r, g, b = to_rgb(colour)
+    return r > 0.4 and r > 1.3 * max(g, b)
+
+
+def dashes(line):
+    """The dash pattern a line is drawn with (offset, on-off sequence or None for solid);
+    get_linestyle() names every custom pattern "--"."""
+    offset, seq = line._unscaled_dash_pattern
+    return float(offset), None if seq is None else tuple(float(v) for v in seq)
+
+
 def gids(ax, prefix):
     return [a.get_gid() for a in ax.get_children() if str(a.get_gid()).startswith(prefix)]
 
@@ -44,12 +62,42 @@ def test_structure_figure_composition():
         y0, y1 = curves[0].get_ydata()[5], curves[1].get_ydata()[5]
         assert 3 < y1 / y0 < 30
         errs = [l for l in ax.get_lines() if str(l.get_gid()).startswith("err:")]
-        assert len(errs) == 4 and all(l.get_color() == "red" for l in errs)
+        assert len(errs) == 4 and all(is_red(l.get_color()) for l in errs)
         borders = [l for l in ax.get_lines() if str(l.get_gid()).startswith("fit-border:")]
         assert len(borders) == 8 and all(l.get_linestyle() == ":" for l in borders)
         assert "N$ = 10000" in curves[0].get_label() and "3 trials" in curves[0].get_label()
     assert fig.axes[0].get_xlabel() == "$qR$" and fig.axes[1].get_xlabel() == "$r/R$"
     assert any("not run: x" in t.get_text() for t in fig.texts)
+
+
+def test_error_curves_of_the_cases_can_be_told_apart():
+    """Three solid-drawn protocols (DT, CP, trimmed DT) and a dashed one: each case's red
+    error curve has its own (shade, dash pattern), none the fit borders' dots, its own
+    legend entry naming the case, and is shifted with its curve (err/curve as in the data)."""
+    cases = [("dt-1575", *case("dt")), ("dt-1575-trim", *case("dt", 2, 3, True)),
+             ("cp-1575", *case("cp", seed=2)), ("dtcp-292", *case("dt+cp", seed=1))]
+    fig = pp.structure_figure(cases)
+    dotted = dashes(fig.axes[0].plot([], [], ls=":")[0])
+    for ax, (key, ekey) in zip(fig.axes, (("S_smooth", "S_smooth_err"), ("M", "M_err"))):
+        errs = {str(l.get_gid()).split(":")[1]: l for l in ax.get_lines()
+                if str(l.get_gid()).startswith("err:")}
+        curves = {str(l.get_gid()).split(":")[1]: l for l in ax.get_lines()
+                  if str(l.get_gid()).startswith("curve:")}
+        assert list(errs) == [c[0] for c in cases]
+        styles = [(to_hex(l.get_color()), dashes(l)) for l in errs.values()]
+        assert len(set(styles)) == len(cases), styles
+        assert all(is_red(l.get_color()) and dashes(l) != dotted for l in errs.values())
+        labels = [t.get_text() for t in ax.get_legend().get_texts()]
+        for cid, _, _ in cases:
+            named = [t for t in labels if re.fullmatch(rf"error.*, {re.escape(cid)}( \(.*)?", t)]
+            assert len(named) == 1, (cid, labels)
+        for cid, data, _ in cases:
+            e, c = errs[cid], curves[cid]
+            x = e.get_xdata()[3]
+            i, j = np.flatnonzero(c.get_xdata() == x)[0], np.flatnonzero(data["qR" if key[0]
+                   == "S" else "rR"] == x)[0]
+            assert e.get_ydata()[3] / c.get_ydata()[i] == pytest.approx(
+                data[ekey][j] / data[key][j], rel=1e-9)
 
 
 def test_supplement_figure_rows_and_not_run():
@@ -87,6 +135,8 @@ def test_trim_and_erosion_figures():
     assert kept == inner
     assert {c.get_gid() for c in ax.collections} == {"disks:kept", "disks:removed"}
     assert [p.get_gid() for p in ax.patches] == ["inner-square"]
+    assert all(len(c.get_edgecolor()) and (np.asarray(c.get_linewidths()) > 0).all()
+               for c in ax.collections)
     fig = pp.erosion_figure(rng.integers(0, 9, (20, 20)))
     labels = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
     assert labels[1:7] == [f"step {k}" for k in range(1, 7)]
@@ -104,6 +154,54 @@ def test_methods_figure_panels():
                                                    "(c) gap-1575 (GAP)"]
     assert len(fig.axes[0].collections) == 1 and len(fig.axes[2].collections) == 2  # + pores
     assert [t.get_text() for t in fig.axes[1].texts] == ["not run"]
+
+
+def luminance(rgba):
+    r, g, b = np.asarray(rgba, dtype=float).reshape(-1, 4)[:, :3].T
+    return 0.2126 * r + 0.7152 * g + 0.0722 * b
+
+
+def test_methods_figure_draws_disk_borders_and_zooms_where_they_are_resolved():
+    """Disks dark with light borders (on main: no edges); a packing of ZOOM_N disks or more
+    gets a zoom below it, marked on the whole box, where each border is a visible line but
+    thin beside its disk; the pores are drawn in a colour apart from the disks'."""
+    from fracpack import plots
+
+    rng = np.random.default_rng(3)
+    n = plots.ZOOM_N
+    pos, rad = rng.random((n, 2)), np.full(n, 0.001)
+    pores = (rng.random((40, 2)), np.full(40, 0.002))
+    small = rng.random((30, 2))
+    panels = [("dt-1575 (DT)", pos, rad, "zero", pores),
+              ("cp-1575 (CP)", small, np.full(30, 0.02), "periodic", None),
+              ("gap-1575: not run", None, None, None, None)]
+    fig = pp.methods_figure(panels)
+    whole = fig.axes[0]
+
+    def borders_light_on_dark(ax):
+        [disks] = [c for c in ax.collections if c.get_gid() in ("disks", None)][:1]
+        face, edge = disks.get_facecolor(), disks.get_edgecolor()
+        assert edge.shape[0] >= 1 and (np.asarray(disks.get_linewidths()) > 0).all()
+        assert (luminance(edge) - luminance(face) > 0.5).all()
+
+    borders_light_on_dark(whole)
+    borders_light_on_dark(fig.axes[1])
+    assert len(fig.axes) == 6                       # the packings, and a row of zooms
+    zoom = fig.axes[3]
+    assert zoom.get_xlim()[1] - zoom.get_xlim()[0] == pytest.approx(plots.ZOOM_SIDE, rel=0.02)
+    assert [p.get_gid() for p in whole.patches] == ["zoom-square"]
+    assert not fig.axes[4].axison and not fig.axes[5].axison     # CP small; GAP not run
+    borders_light_on_dark(zoom)
+    # in the zoom a border is a visible line (>= 0.3 pt, a pixel at 200 dpi) yet at most a
+    # tenth of the disk's diameter as drawn (axes width in points over the zoom's edge)
+    [disks] = [c for c in zoom.collections if c.get_gid() == "disks"]
+    box = zoom.get_position()
+    w, h = fig.get_size_inches()
+    diameter_pt = 2 * 0.001 * 72 * min(box.width * w, box.height * h) / plots.ZOOM_SIDE
+    lw = np.asarray(disks.get_linewidths())
+    assert (lw >= 0.3).all() and (lw <= diameter_pt / 10).all()
+    [pore] = [c for c in whole.collections if c.get_gid() == "pores"]
+    assert np.abs(pore.get_facecolor()[0, :3] - disks.get_facecolor()[0, :3]).max() > 0.3
 
 
 def test_a_single_curve_is_not_labelled_shifted():
@@ -134,11 +232,11 @@ def test_legend_names_only_what_is_drawn_and_empty_figures_say_not_run():
     for ax, kind in zip(fig.axes, "SM"):
         labels = [t.get_text() for t in ax.get_legend().get_texts()]
         assert not gids(ax, "err:")                       # one trial: no error curve
-        assert "error after averaging over trials" not in labels
+        assert not any("error" in t for t in labels)
         assert ("fit range borders" in labels) == (kind == "S")
     three = pp.structure_figure([("dt-292", *case("dt"))])
     labels = [t.get_text() for t in three.axes[0].get_legend().get_texts()]
-    assert "error after averaging over trials" in labels and "fit range borders" in labels
+    assert "error after averaging over trials, dt-292" in labels and "fit range borders" in labels
     empty = pp.structure_figure([], missing=["dt-2500"])
     assert all(not ax.axison and [t.get_text() for t in ax.texts] == ["not run"]
                for ax in empty.axes)
