@@ -119,8 +119,23 @@ def _structure_panel(ax, k, cid, data, attrs, kind):
     return line
 
 
+def legible_log_ticks(ax) -> None:
+    """Tick labels of a log axis spanning less than a decade as plain numbers ("1.5", not
+    "1.5 x 10^0", whose row overlaps): matplotlib labels the minor ticks of such an axis."""
+    from matplotlib.ticker import FuncFormatter
+
+    plain = FuncFormatter(lambda v, _: f"{v:.3g}")
+    for axis, lim in ((ax.xaxis, ax.get_xlim()), (ax.yaxis, ax.get_ylim())):
+        lo, hi = sorted(lim)
+        if axis.get_scale() == "log" and lo > 0 and np.log10(hi / lo) < 1:
+            axis.set_major_formatter(plain)
+            axis.set_minor_formatter(plain)
+
+
 def _finish(fig, title, missing=()):
     """The study figures' common end: the title, a note of the cases not run, the layout."""
+    for ax in fig.axes:
+        legible_log_ticks(ax)
     if title:
         fig.suptitle(title)
     if missing:
@@ -142,7 +157,7 @@ def structure_figure(cases, *, missing=(), title=None):
         The figure's study cases that were not run (written under the panels).
     """
     plt = pyplot()
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.6))
+    fig, axes = plt.subplots(1, 2, figsize=(11, 5.4))
     for k, (cid, data, attrs) in enumerate(cases):
         _structure_panel(axes[0], k, cid, data, attrs, "S")
         _structure_panel(axes[1], k, cid, data, attrs, "M")
@@ -157,7 +172,9 @@ def structure_figure(cases, *, missing=(), title=None):
         # has its own (one trial, GAP's one packing: no error curve)
         if _drawn(ax, "fit-border:"):
             ax.plot([], [], color="0.3", ls=":", lw=0.9, label="fit range borders")
-        ax.legend(loc="best", fontsize=6)
+        # under the panel: with a curve and an error curve per case, a legend inside
+        # covers some of them wherever it goes
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2, fontsize=6)
         ax.grid(True, which="major", alpha=0.2)
     return _finish(fig, title, missing)
 

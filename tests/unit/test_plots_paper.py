@@ -10,6 +10,12 @@ from fracpack import plots_paper as pp
 from fracpack.structure.curves import average_trials
 
 
+@pytest.fixture(autouse=True)
+def close_figures():
+    yield
+    pp.pyplot().close("all")
+
+
 def case(protocol="dt", trials=3, seed=0, trimmed=False, N=10000.0):
     rng = np.random.default_rng(seed)
     R = 0.05
@@ -241,3 +247,39 @@ def test_legend_names_only_what_is_drawn_and_empty_figures_say_not_run():
     assert all(not ax.axison and [t.get_text() for t in ax.texts] == ["not run"]
                for ax in empty.axes)
     assert all(not ax.axison for ax in pp.pores_figure([], missing=["x"]).axes)
+
+
+def drawn_boxes(fig, labels):
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    return [t.get_window_extent(renderer) for t in labels
+            if t.get_visible() and (not hasattr(t, "get_text") or t.get_text())]
+
+
+def test_tick_labels_of_a_log_axis_under_a_decade_do_not_overlap():
+    """N_p(r) for r >= a over less than a decade: matplotlib labels the minor ticks, as
+    "1.25 x 10^0", in a row that overlapped; every visible label now stands apart."""
+    for hi in (1.6, 2.4, 2.6, 2.75):              # spans whose labels overlapped on main
+        r = np.geomspace(1.05, hi, 12)
+        data = {"r_over_a": r, "Np": np.vstack([r**-3] * 2), "Nc": np.vstack([r**-3] * 2)}
+        fig = pp.pores_figure([("cp-292", data, {"protocol": "cp"}),
+                               ("cp-1575", data, {"protocol": "cp"})])
+        ax = fig.axes[0]
+        boxes = drawn_boxes(fig, ax.get_xticklabels() + ax.get_xticklabels(minor=True))
+        frame = ax.get_window_extent()
+        boxes = sorted((b for b in boxes if frame.x0 - 1 <= (b.x0 + b.x1) / 2 <= frame.x1 + 1),
+                       key=lambda b: b.x0)           # the labels within the axis
+        assert len(boxes) >= 3, hi                   # the axis is labelled at all
+        assert all(a.x1 <= b.x0 for a, b in zip(boxes, boxes[1:])), (hi, [(b.x0, b.x1)
+                                                                         for b in boxes])
+
+
+def test_structure_legends_cover_no_curve():
+    """With a curve and an error curve per case the legend goes under its panel (inside, at
+    "best", it covered an error curve): its box is outside the axes."""
+    cases = [("dt-292", *case("dt")), ("dtcp-292", *case("dt+cp", seed=1)),
+             ("cp-292", *case("cp", seed=2))]
+    fig = pp.structure_figure(cases)
+    for ax in fig.axes:
+        [box] = drawn_boxes(fig, [ax.get_legend()])
+        assert not box.overlaps(ax.get_window_extent())
