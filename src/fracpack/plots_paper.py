@@ -132,16 +132,30 @@ def legible_log_ticks(ax) -> None:
             axis.set_minor_formatter(plain)
 
 
-def _finish(fig, title, missing=()):
-    """The study figures' common end: the title, a note of the cases not run, the layout."""
+def _finish(fig, title, missing=(), legend_axes=()):
+    """The study figures' common end: the title, a note of the cases not run, the layout;
+    with ``legend_axes``, one legend of their entries (by label, in order) under the
+    panels, the note of the cases not run as its title."""
     for ax in fig.axes:
         legible_log_ticks(ax)
     if title:
         fig.suptitle(title)
-    if missing:
-        fig.text(0.5, -0.02, "not run: " + "; ".join(missing), ha="center", fontsize=7,
-                 color="tab:red")
+    note = "not run: " + "; ".join(missing) if missing else None
     fig.tight_layout()
+    entries = {}
+    for ax in legend_axes:
+        for handle, label in zip(*ax.get_legend_handles_labels()):
+            entries.setdefault(label, handle)
+    if entries:
+        # under the panels, across the figure: with a curve and an error curve per case, a
+        # legend inside a panel covers some of them wherever it goes
+        leg = fig.legend(list(entries.values()), list(entries), loc="upper center",
+                         bbox_to_anchor=(0.5, 0.0), ncol=3, fontsize=6, title=note,
+                         title_fontsize=7)
+        if note:
+            leg.get_title().set_color("tab:red")
+    elif note:
+        fig.text(0.5, -0.02, note, ha="center", fontsize=7, color="tab:red")
     return fig
 
 
@@ -154,10 +168,11 @@ def structure_figure(cases, *, missing=(), title=None):
         Case curves files (``qR``, ``S_smooth``, ``S_smooth_err``, ``rR``, ``M``, ``M_err``;
         attributes ``fit_q``, ``fit_r``, protocol, N, ratio, trials).
     missing : sequence of str
-        The figure's study cases that were not run (written under the panels).
+        The figure's study cases that were not run (written under the panels, over the
+        figure's one legend).
     """
     plt = pyplot()
-    fig, axes = plt.subplots(1, 2, figsize=(11, 5.4))
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.6))
     for k, (cid, data, attrs) in enumerate(cases):
         _structure_panel(axes[0], k, cid, data, attrs, "S")
         _structure_panel(axes[1], k, cid, data, attrs, "M")
@@ -172,11 +187,8 @@ def structure_figure(cases, *, missing=(), title=None):
         # has its own (one trial, GAP's one packing: no error curve)
         if _drawn(ax, "fit-border:"):
             ax.plot([], [], color="0.3", ls=":", lw=0.9, label="fit range borders")
-        # under the panel: with a curve and an error curve per case, a legend inside
-        # covers some of them wherever it goes
-        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2, fontsize=6)
         ax.grid(True, which="major", alpha=0.2)
-    return _finish(fig, title, missing)
+    return _finish(fig, title, missing, legend_axes=axes if cases else ())
 
 
 def _drawn(ax, prefix: str) -> bool:

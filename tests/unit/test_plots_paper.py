@@ -48,6 +48,12 @@ def dashes(line):
     return float(offset), None if seq is None else tuple(float(v) for v in seq)
 
 
+def legend_texts(fig):
+    """The entries of a structure figure's one legend (under its panels)."""
+    [legend] = fig.legends
+    return [t.get_text() for t in legend.get_texts()]
+
+
 def gids(ax, prefix):
     return [a.get_gid() for a in ax.get_children() if str(a.get_gid()).startswith(prefix)]
 
@@ -73,7 +79,7 @@ def test_structure_figure_composition():
         assert len(borders) == 8 and all(l.get_linestyle() == ":" for l in borders)
         assert "N$ = 10000" in curves[0].get_label() and "3 trials" in curves[0].get_label()
     assert fig.axes[0].get_xlabel() == "$qR$" and fig.axes[1].get_xlabel() == "$r/R$"
-    assert any("not run: x" in t.get_text() for t in fig.texts)
+    assert fig.legends[0].get_title().get_text() == "not run: x: not run"
 
 
 def test_error_curves_of_the_cases_can_be_told_apart():
@@ -93,7 +99,7 @@ def test_error_curves_of_the_cases_can_be_told_apart():
         styles = [(to_hex(l.get_color()), dashes(l)) for l in errs.values()]
         assert len(set(styles)) == len(cases), styles
         assert all(is_red(l.get_color()) and dashes(l) != dotted for l in errs.values())
-        labels = [t.get_text() for t in ax.get_legend().get_texts()]
+        labels = legend_texts(fig)
         for cid, _, _ in cases:
             named = [t for t in labels if re.fullmatch(rf"error.*, {re.escape(cid)}( \(.*)?", t)]
             assert len(named) == 1, (cid, labels)
@@ -236,13 +242,16 @@ def test_legend_names_only_what_is_drawn_and_empty_figures_say_not_run():
     attrs.pop("fit_r")
     fig = pp.structure_figure([("gap-1575", data, attrs)])
     for ax, kind in zip(fig.axes, "SM"):
-        labels = [t.get_text() for t in ax.get_legend().get_texts()]
         assert not gids(ax, "err:")                       # one trial: no error curve
-        assert not any("error" in t for t in labels)
-        assert ("fit range borders" in labels) == (kind == "S")
+        assert bool(gids(ax, "fit-border:")) == (kind == "S")
+    labels = legend_texts(fig)
+    assert not any("error" in t for t in labels) and "fit range borders" in labels
+    attrs.pop("fit_q")
+    assert "fit range borders" not in legend_texts(pp.structure_figure([("g", data, attrs)]))
     three = pp.structure_figure([("dt-292", *case("dt"))])
-    labels = [t.get_text() for t in three.axes[0].get_legend().get_texts()]
-    assert "error after averaging over trials, dt-292" in labels and "fit range borders" in labels
+    labels = legend_texts(three)
+    assert labels.count("error after averaging over trials, dt-292") == 1      # once, not
+    assert labels.count("fit range borders") == 1                             # per panel
     empty = pp.structure_figure([], missing=["dt-2500"])
     assert all(not ax.axison and [t.get_text() for t in ax.texts] == ["not run"]
                for ax in empty.axes)
@@ -274,12 +283,15 @@ def test_tick_labels_of_a_log_axis_under_a_decade_do_not_overlap():
                                                                          for b in boxes])
 
 
-def test_structure_legends_cover_no_curve():
-    """With a curve and an error curve per case the legend goes under its panel (inside, at
-    "best", it covered an error curve): its box is outside the axes."""
-    cases = [("dt-292", *case("dt")), ("dtcp-292", *case("dt+cp", seed=1)),
-             ("cp-292", *case("cp", seed=2))]
-    fig = pp.structure_figure(cases)
+def test_structure_legend_covers_no_curve():
+    """With a curve and an error curve per case the legend goes under the panels (inside,
+    at "best", it covered an error curve): its box is outside both axes, and the note of
+    the cases not run is its title."""
+    cases = [("dt-1575", *case("dt")), ("dt-1575-trim", *case("dt", 2, 3, True)),
+             ("cp-1575", *case("cp", seed=2))]
+    fig = pp.structure_figure(cases, missing=["cp-1575-big"])
+    [box] = drawn_boxes(fig, fig.legends)
     for ax in fig.axes:
-        [box] = drawn_boxes(fig, [ax.get_legend()])
         assert not box.overlaps(ax.get_window_extent())
+        assert ax.get_legend() is None
+    assert fig.legends[0].get_title().get_text() == "not run: cp-1575-big"
