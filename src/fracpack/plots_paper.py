@@ -314,7 +314,9 @@ def methods_figure(panels, *, title=None):
         fig.suptitle(title)
     lines = [PACKING_KEY + (" Purple: pore disks of radius >= a." if notes else "")] + notes
     fig.text(0.5, 0.005, "\n".join(lines), ha="center", va="bottom", fontsize=7)
-    fig.tight_layout(rect=(0, 0.01 + 0.025 * len(lines) / rows, 1, 0.98), h_pad=2.0)
+    # the note's lines of 7 pt take about 0.14 inch each
+    fig.tight_layout(rect=(0, (0.08 + 0.14 * len(lines)) / fig.get_figheight(), 1, 0.98),
+                     h_pad=2.0)
     return fig
 
 
