@@ -65,6 +65,16 @@ def study_style(attrs) -> tuple[str, str]:
     return STUDY_STYLES.get(protocol_of(attrs), ("0.4", "-"))
 
 
+def style_key(attrs_list) -> str:
+    """The words of the drawn protocols' styles, for a caption: "DT black, CP blue"."""
+    words = []
+    for key in dict.fromkeys(protocol_of(a) for a in attrs_list):
+        colour, ls = STUDY_STYLES.get(key, ("0.4", "-"))
+        name = "trimmed DT" if key == "DT, trimmed" else key
+        words.append(f"{name} {'dashed ' if ls == '--' else ''}{colour.removeprefix('tab:')}")
+    return ", ".join(words)
+
+
 def sequence_colours(n: int) -> list:
     """``n`` colours of a sequential map (one per size ratio in fig-pores_comp)."""
     cmap = pyplot().get_cmap("viridis")

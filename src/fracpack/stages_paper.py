@@ -141,11 +141,27 @@ def _caption(name, members, drawn: dict, sizes: dict, extra=()) -> str:
         trials = at.get("trials")
         lines.append(f"* {sid}: fracpack {protocol_of(at)}, {at.get('bc', '?')} BC, "
                      f"N = {fN:.0f}, R/a = {fr:.4g}"
-                     + (f", {int(trials)} trials" if trials is not None else "")
+                     + (f", {int(trials)} trial{'s' if int(trials) != 1 else ''}"
+                        if trials is not None else "")
                      + (f" (study: N = {N:.0f}, R/a = {ratio:.4g})" if N == N else "")
                      + ("; " + "; ".join(diffs) if diffs else "") + ".")
     lines += ["", *extra]
     return "\n".join(lines).rstrip() + "\n"
+
+
+def _error_words(drawn: dict) -> str:
+    """The caption's words on the red error curves: which cases have one (two trials or
+    more) and which not (one packing)."""
+    one = [sid for sid, a in drawn.items() if int(a.get("trials", 1)) < 2]
+    words = ""
+    if len(one) < len(drawn):
+        words += ("; red: the standard error of the trial mean (the error after averaging "
+                  "over trials), shifted with its curve"
+                  + (", each case's in its own shade of red and dash pattern (named in the "
+                     "legend)" if len(drawn) - len(one) > 1 else ""))
+    if one:
+        words += f"; no error curve for {', '.join(one)} (one trial)"
+    return words
 
 
 def paper_figure(name, study_dir, outs, caption, *, curves=(), summaries=(), packings=(),
@@ -185,11 +201,10 @@ def paper_figure(name, study_dir, outs, caption, *, curves=(), summaries=(), pac
         drawn = {sid: a for sid, _, a in cases}
         missing = [s for s in members if s not in cur]
         pp.draw(pp.structure_figure, outs, cases, missing=missing, title=title)
-        extra = ["(a) smoothed S(q) against qR, (b) M(r) against r/R; curve k multiplied by "
-                 "10^k; dotted vertical lines: the case's fit range; red: the standard error "
-                 "of the trial mean (the error after averaging over trials), shifted with its "
-                 "curve, each case's in its own shade of red and dash pattern (named in the "
-                 "legend). DT black, CP blue, DT+CP dashed orange, trimmed DT green."]
+        extra = ["(a) smoothed S(q) against qR, (b) M(r) against r/R; "
+                 + ("curve k multiplied by 10^k; " if len(cases) > 1 else "")
+                 + "dotted vertical lines: the case's fit range" + _error_words(drawn)
+                 + (f". {pp.style_key(list(drawn.values()))}." if drawn else ".")]
     elif kind == "pores":
         cases = [(sid, *summ[sid]) for sid in members if sid in summ]
         drawn = {sid: a for sid, _, a in cases}
@@ -198,7 +213,8 @@ def paper_figure(name, study_dir, outs, caption, *, curves=(), summaries=(), pac
         pp.draw(pp.pores_figure, outs, cases, colours=colours, missing=missing, title=title)
         extra = ["(a) the cumulative pore-size distribution N_p(r) for r >= a, (b) N(r) + "
                  "N_p(r), the trial means of the pore summaries; case k multiplied by 10^k."
-                 + (" CP red, DT black, GAP blue." if name == "pores" else "")]
+                 + (" CP red, DT black, GAP blue." if name == "pores" else
+                    " One colour per size ratio, dark to light in the legend's order.")]
     elif kind == "supplement":
         rows, drawn = [], {}
         for sid in members:
@@ -211,7 +227,7 @@ def paper_figure(name, study_dir, outs, caption, *, curves=(), summaries=(), pac
             rows.append((sid, cur.get(sid), pk))
         pp.draw(pp.supplement_figure, outs, rows, title=title)
         extra = ["Rows: the study's cases; columns: the packing (trial 0), smoothed S(q) with "
-                 "its fit borders (dotted) and the standard error (red), M(r) likewise."]
+                 "its fit borders (dotted), M(r) likewise" + _error_words(drawn) + "."]
     elif kind == "methods":
         panels, drawn = [], {}
         for sid in members:

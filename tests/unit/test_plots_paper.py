@@ -295,3 +295,34 @@ def test_structure_legend_covers_no_curve():
         assert not box.overlaps(ax.get_window_extent())
         assert ax.get_legend() is None
     assert fig.legends[0].get_title().get_text() == "not run: cp-1575-big"
+
+
+def test_captions_say_what_is_drawn(tmp_path):
+    """fig-A2 (GAP, one packing) draws no error curve: its caption said "red: the standard
+    error", and "1 trials"; it names the styles of the protocols drawn, not all four."""
+    from pathlib import Path
+
+    from fracpack import stages_paper
+    from fracpack.io.layouts import write_h5
+
+    study = Path(__file__).resolve().parents[2] / "workflow/data/study"
+
+    def curves_file(cid, protocol, trials, seed):
+        data, attrs = case(protocol, trials, seed)
+        path = tmp_path / cid / "curves.h5"
+        path.parent.mkdir()
+        write_h5(path, data, dict(attrs, R=0.05))
+        return path
+
+    gap = curves_file("gap-1575", "gap", 1, 0)
+    stages_paper.paper_figure("A2", study, [tmp_path / "a2.png"], tmp_path / "a2.rst",
+                              curves=[gap])
+    text = (tmp_path / "a2.rst").read_text()
+    assert "red:" not in text and "no error curve for gap-1575" in text
+    assert "1 trial (" in text and "1 trials" not in text and "CP blue" not in text and "GAP black" in text
+    files = [curves_file("dt-292", "dt", 3, 1), curves_file("cp-292", "cp", 1, 2)]
+    stages_paper.paper_figure("DT_CP_300", study, [tmp_path / "s.png"], tmp_path / "s.rst",
+                              curves=files)
+    text = (tmp_path / "s.rst").read_text()
+    assert "red: the standard error" in text and "no error curve for cp-292" in text
+    assert "DT black" in text and "CP blue" in text and "orange" not in text
