@@ -145,7 +145,8 @@ def legible_log_ticks(ax) -> None:
 def _finish(fig, title, missing=(), legend_axes=()):
     """The study figures' common end: the title, a note of the cases not run, the layout;
     with ``legend_axes``, one legend of their entries (by label, in order) under the
-    panels, the note of the cases not run as its title."""
+    panels, the note of the cases not run as its title (the structure and pore figures:
+    inside a panel, a legend covered curves)."""
     for ax in fig.axes:
         legible_log_ticks(ax)
     if title:
@@ -157,8 +158,8 @@ def _finish(fig, title, missing=(), legend_axes=()):
         for handle, label in zip(*ax.get_legend_handles_labels()):
             entries.setdefault(label, handle)
     if entries:
-        # under the panels, across the figure: with a curve and an error curve per case, a
-        # legend inside a panel covers some of them wherever it goes
+        # under the panels, across the figure: with a curve (and an error curve) per case
+        # running across a panel, a legend inside covers some of them wherever it goes
         leg = fig.legend(list(entries.values()), list(entries), loc="upper center",
                          bbox_to_anchor=(0.5, 0.0), ncol=3, fontsize=6, title=note,
                          title_fontsize=7)
@@ -267,9 +268,8 @@ def pores_figure(summaries, *, colours=None, missing=(), title=None):
         if not summaries:
             _none_drawn(ax)
             continue
-        ax.legend(loc="lower left", fontsize=6)
         ax.grid(True, which="major", alpha=0.2)
-    return _finish(fig, title, missing)
+    return _finish(fig, title, missing, legend_axes=axes if summaries else ())
 
 
 def methods_figure(panels, *, title=None):

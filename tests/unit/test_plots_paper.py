@@ -283,18 +283,25 @@ def test_tick_labels_of_a_log_axis_under_a_decade_do_not_overlap():
                                                                          for b in boxes])
 
 
-def test_structure_legend_covers_no_curve():
-    """With a curve and an error curve per case the legend goes under the panels (inside,
-    at "best", it covered an error curve): its box is outside both axes, and the note of
-    the cases not run is its title."""
+def test_structure_and_pore_legends_cover_no_curve():
+    """The legend goes under the panels (inside, at "best" or "lower left", it covered an
+    error curve, or fig-pores' CP curve): its box is outside both axes, one entry per
+    case, and the note of the cases not run is its title."""
     cases = [("dt-1575", *case("dt")), ("dt-1575-trim", *case("dt", 2, 3, True)),
              ("cp-1575", *case("cp", seed=2))]
-    fig = pp.structure_figure(cases, missing=["cp-1575-big"])
-    [box] = drawn_boxes(fig, fig.legends)
-    for ax in fig.axes:
-        assert not box.overlaps(ax.get_window_extent())
-        assert ax.get_legend() is None
-    assert fig.legends[0].get_title().get_text() == "not run: cp-1575-big"
+    r = np.geomspace(0.5, 300, 40)
+    data = {"r_over_a": r, "Np": np.vstack([1e4 * r**-1.5] * 2),
+            "Nc": np.vstack([2e4 * r**-1.5] * 2)}
+    summ = [(cid, data, {"protocol": p}) for cid, p in (("cp-1575", "cp"), ("dt-1575", "dt"))]
+    for fig in (pp.structure_figure(cases, missing=["cp-1575-big"]),
+                pp.pores_figure(summ, missing=["cp-1575-big"])):
+        [box] = drawn_boxes(fig, fig.legends)
+        for ax in fig.axes:
+            assert not box.overlaps(ax.get_window_extent())
+            assert ax.get_legend() is None
+        assert fig.legends[0].get_title().get_text() == "not run: cp-1575-big"
+    assert [t.get_text().split(" ")[0] for t in fig.legends[0].get_texts()] == ["cp-1575",
+                                                                                "dt-1575"]
 
 
 def test_captions_say_what_is_drawn(tmp_path):
