@@ -215,6 +215,12 @@ def paper_figure(name, study_dir, outs, caption, *, curves=(), summaries=(), pac
                  "N_p(r), the trial means of the pore summaries; case k multiplied by 10^k."
                  + (" CP red, DT black, GAP blue." if name == "pores" else
                     " One colour per size ratio, dark to light in the legend's order.")]
+        if drawn:       # the raster's resolution decides how far N_p(r) reaches in r/a
+            extra.append("Pores on a P x P raster of pixel eps = 1/P (the study: P = 16384, "
+                         "a/eps 5 to 7): " + "; ".join(
+                             f"{sid} P = {int(a['pixels'])}, a/eps = "
+                             f"{float(a['a']) * int(a['pixels']):.2g}"
+                             for sid, a in drawn.items() if "pixels" in a and "a" in a) + ".")
     elif kind == "supplement":
         rows, drawn = [], {}
         for sid in members:

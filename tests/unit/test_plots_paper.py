@@ -333,3 +333,14 @@ def test_captions_say_what_is_drawn(tmp_path):
     text = (tmp_path / "s.rst").read_text()
     assert "red: the standard error" in text and "no error curve for cp-292" in text
     assert "DT black" in text and "CP blue" in text and "orange" not in text
+    # the pore figures name each case's raster and a/eps (a * P, the pixels per a)
+    r = np.geomspace(0.5, 30, 20)
+    summary = tmp_path / "dt-1575" / "pores-summary.h5"
+    summary.parent.mkdir()
+    write_h5(summary, {"r_over_a": r, "Np": np.vstack([r**-2] * 2), "Nc": np.vstack([r**-2] * 2)},
+             {"phi": 0.98, "protocol": "dt", "bc": "zero", "N": 125000, "trials": 2,
+              "pixels": 8192, "a": 1.34e-4})
+    stages_paper.paper_figure("pores", study, [tmp_path / "p.png"], tmp_path / "p.rst",
+                              summaries=[summary])
+    text = (tmp_path / "p.rst").read_text()
+    assert "dt-1575 P = 8192, a/eps = 1.1" in text and "P = 16384" in text
