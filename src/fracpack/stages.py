@@ -608,7 +608,8 @@ def figure_pore_distributions(summary_paths, outs) -> None:
 def figure_erosion(packing_path, outs, erosion: ErosionSettings, *,
                    neighbourhood: int = PoreSettings.neighbourhood,
                    count: str = PoreSettings.count, case=None) -> None:
-    """The erosion picture: the window of the distance map with the most pore disks.
+    """The erosion picture: the window of the distance map with the most pore disks of
+    at least as many steps as the picture has colours (so that it shows them all).
 
     The window and its pores are :func:`fracpack.pores.erosion_window`'s (the
     pores found on the picture's own raster, with ``neighbourhood`` and
@@ -621,12 +622,13 @@ def figure_erosion(packing_path, outs, erosion: ErosionSettings, *,
     PoreSettings.check_fields(neighbourhood=neighbourhood, count=count)
     check_outputs({"packing": packing_path}, {"--out": list(outs)})
     packing = layouts.read_packing(packing_path)
+    steps = len(plots_pores.EROSION_COLOURS)
     win = pr.erosion_window(packing.positions, packing.radii, packing.bc,
                             neighbourhood=neighbourhood, pixels=e.pixels, size=e.size,
-                            reading=count)
+                            reading=count, min_steps=steps)
     name = case or trial_case(packing_path)
     title = (f"erosion of {name}, $P$ = {e.pixels}: the {e.size} x {e.size} pixel window "
-             f"with the most pore disks")
+             f"with the most pore disks of {steps} steps or more")
     plots_pores.plot_erosion(win.map, outs, eps=1.0 / e.pixels,
                              pores=(win.pore_yx, win.pore_steps), title=title,
                              origin=win.origin)

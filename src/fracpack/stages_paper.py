@@ -279,13 +279,19 @@ def paper_figure(name, study_dir, outs, caption, *, curves=(), summaries=(), pac
         else:
             e = erosion or ErosionSettings()
             p = layouts.read_packing(packs[source])
-            win = pr.erosion_window(p.positions, p.radii, p.bc, pixels=e.pixels, size=e.size)
+            steps = len(pp.EROSION_COLOURS)
+            win = pr.erosion_window(p.positions, p.radii, p.bc, pixels=e.pixels, size=e.size,
+                                    min_steps=steps)
+            shown = int(min(steps, win.map.max()))      # the steps the window reaches
             drawn[sid if source == sid else source] = dict(p.attrs, N=p.N)
             pp.draw(pp.erosion_figure, outs, win.map, eps=1.0 / e.pixels, origin=win.origin,
                     title=f"erosion of {source} (trial 0), {e.pixels} x {e.pixels} pixels")
             extra = [f"The erosion illustrated on {source} (trial 0) at {e.pixels} pixels: the "
-                     f"mass added at steps 1-6 in red, green, blue, cyan, magenta, orange, in "
-                     f"the {e.size} x {e.size} pixel window with the most pore disks."
+                     f"mass added at steps 1-{shown} in "
+                     f"{', '.join(pp.EROSION_COLOURS[:shown])}, in the {e.size} x {e.size} "
+                     f"pixel window with the most pore disks of at least {steps} steps"
+                     + ("" if shown == steps else f" (none is that deep: of the deepest, "
+                        f"{shown})") + "."
                      + ("" if source == sid else f" The study's case {sid} was not run: drawn "
                         f"from {source}.")]
     Path(caption).write_text(_caption(name, members, drawn, sizes, extra))

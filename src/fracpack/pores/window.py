@@ -114,13 +114,18 @@ class ErosionWindow:
 
 def erosion_window(positions, radii, bc: str = "periodic",
                    pixels: int = EROSION_DEFAULTS["pixels"], size: int = EROSION_DEFAULTS["size"],
-                   neighbourhood: int = 8, reading: str = "pixels") -> ErosionWindow:
-    """The ``size`` x ``size`` window of the distance map that holds the most pore disks.
+                   neighbourhood: int = 8, reading: str = "pixels",
+                   min_steps: int = 1) -> ErosionWindow:
+    """The ``size`` x ``size`` window of the distance map that holds the most pore disks
+    of at least ``min_steps`` steps (radius in pixels).
 
     For the erosion picture: the packing is rasterised at ``pixels``, its
     erosion pores found (:func:`.pixels.erosion_pores`, ``reading``) and the
-    window chosen by :func:`densest_window` on the pores' centre pixels, so it
-    shows the pores rather than the inside of a large disk.
+    window chosen by :func:`densest_window` on the centre pixels of the pores
+    of ``min_steps`` steps or more (of the deepest, where no pore is that
+    deep), so it shows the pores rather than the inside of a large disk, and,
+    with ``min_steps`` k, the erosion's steps 1 to k around them rather than
+    a field of one-pixel pores. All the window's pores are returned.
     """
     P = _raster_edge(pixels)
     size = int(size)            # 3 <= size <= P: ErosionSettings
@@ -134,10 +139,12 @@ def erosion_window(positions, radii, bc: str = "periodic",
     y, x, n = _pores_of_map(dt, eight, bc == "periodic", reading)
     cy = np.floor(y + 0.5).astype(np.int64) % P     # island centroids: the nearest pixel
     cx = np.floor(x + 0.5).astype(np.int64) % P
-    (y0, x0), _, _ = densest_window(cy, cx, P, size, bc)
+    n = np.asarray(n)
+    deep = n >= min(int(min_steps), int(n.max())) if n.size else np.zeros(0, dtype=bool)
+    (y0, x0), _, _ = densest_window(cy[deep], cx[deep], P, size, bc)
     rows, cols = np.arange(y0, y0 + size) % P, np.arange(x0, x0 + size) % P
     dy, dx = (cy - y0) % P, (cx - x0) % P
     inside = (dy < size) & (dx < size)
     yx = np.column_stack([dy[inside] + (y - cy)[inside], dx[inside] + (x - cx)[inside]])
     return ErosionWindow(map=dt[np.ix_(rows, cols)], origin=(int(y0), int(x0)), pixels=P,
-                         pore_yx=yx, pore_steps=np.asarray(n)[inside])
+                         pore_yx=yx, pore_steps=n[inside])

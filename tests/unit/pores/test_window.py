@@ -53,3 +53,26 @@ def test_erosion_window_holds_the_most_pores(bc):
     assert np.allclose(np.array(got, dtype=float), np.array(want, dtype=float))
     # and the map is the distance map's window: the step of each pore's pixel is its radius
     assert all(win.map[int(a), int(b)] == s for a, b, s in got)
+
+
+@pytest.mark.parametrize("bc", ["periodic", "zero"])
+def test_erosion_window_with_min_steps_holds_the_most_deep_pores(bc):
+    """min_steps k: the window holding the most pore disks of k steps or more (against the
+    literal erosion, window by window), so that the picture shows steps 1 to k; on main the
+    window held the most pores of any depth, mostly one-pixel ones at a low a/eps."""
+    ds = disks.power_law_disks(1.5, 200, 0.6, m=2)
+    pos, rad = rsa(ds.radii, np.random.default_rng(3), bc=bc)
+    P, size, k = 160, 24, 4
+    y, x, n = pores.erosion_pores_literal(pores.rasterize(pos, rad, P, bc), 8, bc)
+    assert n.max() >= k and (n < k).sum() > (n >= k).sum()     # deep pores are the few
+    deep = n >= k
+    iy, ix = y.astype(int)[deep], x.astype(int)[deep]
+    starts = pores.window_starts(P, size, bc, max(1, size // 8))
+    ref = brute_window_counts(iy, ix, P, size, bc, starts)
+    win = pores.erosion_window(pos, rad, bc, pixels=P, size=size, min_steps=k)
+    assert (win.pore_steps >= k).sum() == ref.max()
+    assert win.map.max() >= k                                   # steps 1..k all in the picture
+    assert set(range(1, k + 1)) <= set(np.unique(win.map).tolist())
+    # deeper than any pore: the deepest pores decide
+    top = pores.erosion_window(pos, rad, bc, pixels=P, size=size, min_steps=10**6)
+    assert top.pore_steps.max() == n.max()
