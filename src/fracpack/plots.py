@@ -534,8 +534,7 @@ def packing_figure(positions, radii, bc, *, window=None, pores=None, title=None,
     if title:
         fig.suptitle(title, fontsize=9)
     where = ("whole box: ", "zoom: ") if zoom else ("",)
-    lines = [PACKING_KEY] + [w + n + "." for w, n in zip(where, notes)
-                                                   if n]
+    lines = [PACKING_KEY] + [w + n + "." for w, n in zip(where, notes) if n]
     lines += [note] if note else []
     fig.text(0.5, 0.005, "\n".join(lines), ha="center", va="bottom", fontsize=7)
     fig.tight_layout(rect=(0, 0.015 + 0.022 * len(lines), 1, 0.96))
