@@ -205,6 +205,10 @@ def paper_figure(name, study_dir, outs, caption, *, curves=(), summaries=(), pac
                  + ("curve k multiplied by 10^k; " if len(cases) > 1 else "")
                  + "dotted vertical lines: the case's fit range" + _error_words(drawn)
                  + (f". {pp.style_key(list(drawn.values()))}." if drawn else ".")]
+        Ns = [float(a["N"]) for a in drawn.values() if "N" in a]
+        if len(Ns) > 1 and max(Ns) > 2 * min(Ns):
+            extra.append(f"The cases' N differ ({min(Ns):.0f} to {max(Ns):.0f}; M(r) counts "
+                         "disks): the study's shift by 10 need not keep their curves apart.")
     elif kind == "pores":
         cases = [(sid, *summ[sid]) for sid in members if sid in summ]
         drawn = {sid: a for sid, _, a in cases}

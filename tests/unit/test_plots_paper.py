@@ -344,3 +344,26 @@ def test_captions_say_what_is_drawn(tmp_path):
                               summaries=[summary])
     text = (tmp_path / "p.rst").read_text()
     assert "dt-1575 P = 8192, a/eps = 1.1" in text and "P = 16384" in text
+
+
+def test_a_structure_caption_says_when_the_shift_cannot_separate(tmp_path):
+    """Reduced-N CP beside DT at the study's N: M(r) counts disks, so the curves cross
+    although shifted by 10; the caption says so (and not when the N agree)."""
+    from pathlib import Path
+
+    from fracpack import stages_paper
+    from fracpack.io.layouts import write_h5
+
+    study = Path(__file__).resolve().parents[2] / "workflow/data/study"
+    files = []
+    for cid, protocol, N in (("dt-292", "dt", 125000.0), ("cp-292", "cp", 2000.0)):
+        data, attrs = case(protocol, 2, len(files), N=N)
+        files.append(tmp_path / cid / "curves.h5")
+        files[-1].parent.mkdir()
+        write_h5(files[-1], data, dict(attrs, R=0.05))
+    stages_paper.paper_figure("DT_CP_300", study, [tmp_path / "s.png"], tmp_path / "s.rst",
+                              curves=files)
+    assert "N differ (2000 to 125000" in (tmp_path / "s.rst").read_text()
+    stages_paper.paper_figure("DT_CP_300", study, [tmp_path / "t.png"], tmp_path / "t.rst",
+                              curves=files[:1])
+    assert "N differ" not in (tmp_path / "t.rst").read_text()
