@@ -141,11 +141,27 @@ def _caption(name, members, drawn: dict, sizes: dict, extra=()) -> str:
         trials = at.get("trials")
         lines.append(f"* {sid}: fracpack {protocol_of(at)}, {at.get('bc', '?')} BC, "
                      f"N = {fN:.0f}, R/a = {fr:.4g}"
-                     + (f", {int(trials)} trials" if trials is not None else "")
+                     + (f", {int(trials)} trial{'s' if int(trials) != 1 else ''}"
+                        if trials is not None else "")
                      + (f" (study: N = {N:.0f}, R/a = {ratio:.4g})" if N == N else "")
                      + ("; " + "; ".join(diffs) if diffs else "") + ".")
     lines += ["", *extra]
     return "\n".join(lines).rstrip() + "\n"
+
+
+def _error_words(drawn: dict) -> str:
+    """The caption's words on the red error curves: which cases have one (two trials or
+    more) and which not (one packing)."""
+    one = [sid for sid, a in drawn.items() if int(a.get("trials", 1)) < 2]
+    words = ""
+    if len(one) < len(drawn):
+        words += ("; red: the standard error of the trial mean (the error after averaging "
+                  "over trials), shifted with its curve"
+                  + (", each case's in its own shade of red and dash pattern (named in the "
+                     "legend)" if len(drawn) - len(one) > 1 else ""))
+    if one:
+        words += f"; no error curve for {', '.join(one)} (one trial)"
+    return words
 
 
 def paper_figure(name, study_dir, outs, caption, *, curves=(), summaries=(), packings=(),
@@ -159,6 +175,7 @@ def paper_figure(name, study_dir, outs, caption, *, curves=(), summaries=(), pac
     ``packings``/``pores``: trial packings and their pores files (trial 0 is drawn).
     """
     from . import plots_paper as pp
+    from .plots import ZOOM_N
     from .stages import FITTED_CURVES, _read_cases, trial_case
 
     if name not in rp.PAPER_FIGURES:
@@ -184,10 +201,14 @@ def paper_figure(name, study_dir, outs, caption, *, curves=(), summaries=(), pac
         drawn = {sid: a for sid, _, a in cases}
         missing = [s for s in members if s not in cur]
         pp.draw(pp.structure_figure, outs, cases, missing=missing, title=title)
-        extra = ["(a) smoothed S(q) against qR, (b) M(r) against r/R; curve k multiplied by "
-                 "10^k; dotted vertical lines: the case's fit range; red: the standard error "
-                 "of the trial mean (the error after averaging over trials), shifted with its "
-                 "curve. DT black, CP blue, DT+CP dashed orange, trimmed DT green."]
+        extra = ["(a) smoothed S(q) against qR, (b) M(r) against r/R; "
+                 + ("curve k multiplied by 10^k; " if len(cases) > 1 else "")
+                 + "dotted vertical lines: the case's fit range" + _error_words(drawn)
+                 + (f". {pp.style_key(list(drawn.values()))}." if drawn else ".")]
+        Ns = [float(a["N"]) for a in drawn.values() if "N" in a]
+        if len(Ns) > 1 and max(Ns) > 2 * min(Ns):
+            extra.append(f"The cases' N differ ({min(Ns):.0f} to {max(Ns):.0f}; M(r) counts "
+                         "disks): the study's shift by 10 need not keep their curves apart.")
     elif kind == "pores":
         cases = [(sid, *summ[sid]) for sid in members if sid in summ]
         drawn = {sid: a for sid, _, a in cases}
@@ -196,7 +217,14 @@ def paper_figure(name, study_dir, outs, caption, *, curves=(), summaries=(), pac
         pp.draw(pp.pores_figure, outs, cases, colours=colours, missing=missing, title=title)
         extra = ["(a) the cumulative pore-size distribution N_p(r) for r >= a, (b) N(r) + "
                  "N_p(r), the trial means of the pore summaries; case k multiplied by 10^k."
-                 + (" CP red, DT black, GAP blue." if name == "pores" else "")]
+                 + (" CP red, DT black, GAP blue." if name == "pores" else
+                    " One colour per size ratio, dark to light in the legend's order.")]
+        if drawn:       # the raster's resolution decides how far N_p(r) reaches in r/a
+            extra.append("Pores on a P x P raster of pixel eps = 1/P (the study: P = 16384, "
+                         "a/eps 5 to 7): " + "; ".join(
+                             f"{sid} P = {int(a['pixels'])}, a/eps = "
+                             f"{float(a['a']) * int(a['pixels']):.2g}"
+                             for sid, a in drawn.items() if "pixels" in a and "a" in a) + ".")
     elif kind == "supplement":
         rows, drawn = [], {}
         for sid in members:
@@ -209,7 +237,7 @@ def paper_figure(name, study_dir, outs, caption, *, curves=(), summaries=(), pac
             rows.append((sid, cur.get(sid), pk))
         pp.draw(pp.supplement_figure, outs, rows, title=title)
         extra = ["Rows: the study's cases; columns: the packing (trial 0), smoothed S(q) with "
-                 "its fit borders (dotted) and the standard error (red), M(r) likewise."]
+                 "its fit borders (dotted), M(r) likewise" + _error_words(drawn) + "."]
     elif kind == "methods":
         panels, drawn = [], {}
         for sid in members:
@@ -226,8 +254,11 @@ def paper_figure(name, study_dir, outs, caption, *, curves=(), summaries=(), pac
             panels.append((pp.case_label(sid, at), p.positions, p.radii, p.bc, pr_))
         pp.draw(pp.methods_figure, outs, panels, title=title)
         extra = ["(a) DT with zero BC, (b) CP periodic, (c) GAP, trial 0 of each: disks dark "
-                 "on the pore space (yellow), pore disks outlined purple where a view holds "
-                 "at most 8000 of them."]
+                 "with light borders on the pore space (yellow), the pore disks of radius >= a "
+                 "in translucent purple (those too small to see at the scale of a view marked "
+                 f"by a dot). A packing of at least {ZOOM_N} disks gets a second panel below "
+                 "it: the square marked red on it, where the pore disks are densest, zoomed so "
+                 "that the disks' borders can be told apart."]
     elif kind == "trim":
         drawn = {}
         sid = members[0] if members else None
@@ -252,13 +283,19 @@ def paper_figure(name, study_dir, outs, caption, *, curves=(), summaries=(), pac
         else:
             e = erosion or ErosionSettings()
             p = layouts.read_packing(packs[source])
-            win = pr.erosion_window(p.positions, p.radii, p.bc, pixels=e.pixels, size=e.size)
+            steps = len(pp.EROSION_COLOURS)
+            win = pr.erosion_window(p.positions, p.radii, p.bc, pixels=e.pixels, size=e.size,
+                                    min_steps=steps)
+            shown = int(min(steps, win.map.max()))      # the steps the window reaches
             drawn[sid if source == sid else source] = dict(p.attrs, N=p.N)
             pp.draw(pp.erosion_figure, outs, win.map, eps=1.0 / e.pixels, origin=win.origin,
                     title=f"erosion of {source} (trial 0), {e.pixels} x {e.pixels} pixels")
             extra = [f"The erosion illustrated on {source} (trial 0) at {e.pixels} pixels: the "
-                     f"mass added at steps 1-6 in red, green, blue, cyan, magenta, orange, in "
-                     f"the {e.size} x {e.size} pixel window with the most pore disks."
+                     f"mass added at steps 1-{shown} in "
+                     f"{', '.join(pp.EROSION_COLOURS[:shown])}, in the {e.size} x {e.size} "
+                     f"pixel window with the most pore disks of at least {steps} steps"
+                     + ("" if shown == steps else f" (none is that deep: of the deepest, "
+                        f"{shown})") + "."
                      + ("" if source == sid else f" The study's case {sid} was not run: drawn "
                         f"from {source}.")]
     Path(caption).write_text(_caption(name, members, drawn, sizes, extra))
