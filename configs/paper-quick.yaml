@@ -14,7 +14,7 @@
 #     and one fit range for all of them, {q_frac: [0, 0.4], r_frac: [0.2, 0.7]} (the shape
 #     of the study's DT ranges, docs/methods.md section 8): the study's own ranges do not fit
 #     a smaller R/a (cp-d19-292's qR 1.13 lies below the first lattice shell there);
-#   pores: 8192 pixels instead of 16384 (a/eps about 3 instead of 5-7), 2 trials per case.
+#   pores: 8192 pixels instead of 16384 (a/eps = a P: 1.0-1.7 instead of 1.9-3.3 at R/a 2500-292), 2 trials per case.
 # DT and GAP fit ranges, smoothing and every other setting are configs/paper.yaml's.
 # The radii are the quantiles (the default `disks` block); the other reading, for every case:
 #   snakemake ... --configfile configs/paper-quick.yaml --config 'disks={radii: random}' results=DIR
