@@ -14,7 +14,8 @@
 #     and one fit range for all of them, {q_frac: [0, 0.4], r_frac: [0.2, 0.7]} (the shape
 #     of the study's DT ranges, docs/methods.md section 8): the study's own ranges do not fit
 #     a smaller R/a (cp-d19-292's qR 1.13 lies below the first lattice shell there);
-#   pores: 8192 pixels instead of 16384 (a/eps = a P: 1.0-1.7 instead of 1.9-3.3 at R/a 2500-292), 2 trials per case.
+#   pores: the study's 16384 pixels (at 8192 the smallest disk of dt-d17 is 0.86 pixel,
+#     which the pores job refuses, and those of dt-1575 and dt-d19 1.0-1.1), 2 trials per case.
 # DT and GAP fit ranges, smoothing and every other setting are configs/paper.yaml's.
 # The radii are the quantiles (the default `disks` block); the other reading, for every case:
 #   snakemake ... --configfile configs/paper-quick.yaml --config 'disks={radii: random}' results=DIR
@@ -188,7 +189,7 @@ cases:
     pores: true
 
 pores:
-  pixels: 8192
+  pixels: 16384
   neighbourhood: 8
   count: pixels
   p_range: [1, null]

@@ -66,6 +66,31 @@ def test_a_cp_disk_set_the_box_cannot_hold_is_refused_at_parse_time(D, N0):
     read_scene({"cases": [dict(case, N=need * N0, m=need)]})
 
 
+def test_a_pore_raster_the_pores_job_would_refuse_is_refused_at_parse_time():
+    """The smallest DT disk below one pixel: the dry run says what the pores job would, with
+    the same fix (PoreSettings.check_packing on the packing's own a)."""
+    from fracpack.disks import power_law_disks
+    from fracpack.settings import PoreSettings
+
+    case = dict(DT, N=20000, m=1, phi=0.9, pores=True)
+    a = power_law_disks(1.5, 20000, 0.9, m=1).radii.min()
+    fine, coarse = int(np.ceil(1.0 / a)), int(np.ceil(1.0 / a)) - 1
+    with pytest.raises(ConfigError) as job:
+        PoreSettings(pixels=coarse).check_packing(a)
+    with pytest.raises(ConfigError) as err:
+        read_scene({"cases": [case], "pores": {"pixels": coarse}})
+    assert str(err.value) == f"config: case z: {job.value}"
+    assert f"pores.pixels must be at least {fine}" in str(err.value)
+    read_scene({"cases": [case], "pores": {"pixels": fine}})
+    read_scene({"cases": [dict(case, pores=False)], "pores": {"pixels": coarse}})
+    # CP's box shrinks, so only a raster that even phi = 1 cannot resolve is refused
+    cp = dict(CP, N=20000, m=10, pores=True)
+    a_cp = power_law_disks(1.5, 20000, 0.66, m=10).radii.min()
+    read_scene({"cases": [cp], "pores": {"pixels": int(np.ceil(1.0 / a_cp)) - 1}})
+    _refused({"cases": [cp], "pores": {"pixels": int(np.floor(0.99 * np.sqrt(0.66) / a_cp))}},
+             "(even at phi = 1, the most CP can reach)")
+
+
 def test_a_valid_scene_takes_the_documented_defaults():
     scene = read_scene({"cases": [DT, TRIM, GAP]}, default_results="results-x")
     assert scene.results == "results-x"
