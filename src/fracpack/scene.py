@@ -29,12 +29,10 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
-
 from . import sweep as sweeps
-from .cp.checks import MAX_REACH, reach_at_full_density
 from .disks import is_integral, power_law_disks, resolve_counts
 from .errors import ConfigError
+from .job_checks import check_cp_reach, check_pore_raster
 from .packing import STORED_PROTOCOL
 from .settings import (ID_PATTERN, MAX_TRIALS, CPParams, DiskSettings, DTSettings, ErosionSettings,
                        FitSettings, GapSettings, PoreSettings, ReportSettings, Settings,
@@ -436,9 +434,9 @@ def _check_protocol_rules(scene: Scene, raw_cases: dict) -> None:
                 seen.add(source)
                 source = scene.cases[source].keys.source
         if CPParams in rule.settings:
-            _check_cp_reach(case.dt, where)
+            check_cp_reach(case.dt, where)
         if case.keys.pores and case.protocol in ("dt", "cp", "dtcp"):
-            _check_pore_raster(scene, case, where)
+            check_pore_raster(scene, case, where)
         if case.protocol == "dt" and case.dt.bc == "periodic":
             # the DT radii are known before packing (CP ones grow with the compression; random
             # radii are a draw whose largest lies near the quantiles' R, and the structure
@@ -450,39 +448,6 @@ def _check_protocol_rules(scene: Scene, raw_cases: dict) -> None:
                 case.fit.check_defined(case.structure, R, "periodic")
             except ConfigError as err:
                 raise ConfigError(f"{where}: {err}") from None
-
-
-def _check_cp_reach(d: DTSettings, where: str) -> None:
-    """Refuse a CP disk set whose largest disk would outgrow the box (cp.checks.check_start,
-    which would refuse the start only after its DT packing): the quantile radii k^(-1/D),
-    k = 1..N0, m times each, decide it; a random reading's draw lies near them."""
-    m, n0, _ = resolve_counts(d.D, d.N, d.m, d.ratio)
-    reach = reach_at_full_density(np.arange(1, n0 + 1, dtype=np.float64) ** (-1.0 / d.D), m)
-    if reach >= MAX_REACH:
-        # the reach falls as 1/sqrt(m)
-        need = math.floor(m * (reach / MAX_REACH) ** 2) + 1
-        raise ConfigError(
-            f"{where}: N = {d.N} (m = {m}, N0 = {n0}) is too few disks for CP "
-            f"at R/a {d.ratio or n0 ** (1.0 / d.D):.4g}: the largest disk would reach "
-            f"{reach:.3g} of the box edge at phi = 1, and LAMMPS's contact search needs less "
-            f"than {MAX_REACH}; use m >= {need}, i.e. N = {need * n0} (N_min: {need * n0})")
-
-
-def _check_pore_raster(scene: Scene, case: Case, where: str) -> None:
-    """Refuse a pore raster that the pores job would refuse (PoreSettings.check_packing): the
-    smallest disk below one pixel. DT knows its box-unit a before packing (a random reading
-    draws no radius below it); CP compresses the box, so its a is known only as a bound,
-    a / sqrt(phi_start) at phi = 1, and a case is refused only where even that is below."""
-    d = case.dt
-    a = power_law_disks(d.D, d.N, d.phi, m=d.m, ratio=d.ratio).radii[-1]
-    if case.protocol != "dt":
-        a /= math.sqrt(d.phi)
-    for reading in scene.pore_readings():
-        try:
-            scene.pores.for_reading(reading).check_packing(a)
-        except ConfigError as err:
-            bound = "" if case.protocol == "dt" else " (even at phi = 1, the most CP can reach)"
-            raise ConfigError(f"{where}: {err}{bound}") from None
 
 
 def read_scene(config: dict, *, default_results: str = "results") -> Scene:

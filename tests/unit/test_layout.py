@@ -16,7 +16,7 @@ SRC = Path(__file__).resolve().parents[2] / "src" / "fracpack"
 #: the science units (a module or a package, by its first name under fracpack)
 SCIENCE = ("structure", "fit", "pores", "stats", "gap", "disks", "dt", "cp")
 #: what no science unit may import
-UPPER = ("settings", "scene", "sweep", "io", "stages", "cli", "tables", "plots",
+UPPER = ("settings", "scene", "job_checks", "sweep", "io", "stages", "cli", "tables", "plots",
          "plots_pores", "plots_sweep")
 #: no module over this many lines
 MAX_LINES = 700
