@@ -12,7 +12,7 @@ import math
 import numpy as np
 
 from .cp.checks import MAX_REACH, reach_at_full_density
-from .disks import power_law_disks, resolve_counts
+from .disks import resolve_counts
 from .errors import ConfigError
 
 
@@ -40,7 +40,7 @@ def check_cp_reach(d, where: str) -> None:
             f"than {MAX_REACH}; use m >= {need}, i.e. N = {need * n0} (N_min: {need * n0})")
 
 
-def check_pore_raster(scene, case, where: str) -> None:
+def check_pore_raster(scene, case, a: float, where: str) -> None:
     """Refuse a pore raster that the pores job would refuse (PoreSettings.check_packing): the
     smallest disk below one pixel. DT knows its box-unit a before packing (a random reading
     draws no radius below it); CP compresses the box, so its a is known only as a bound,
@@ -52,13 +52,13 @@ def check_pore_raster(scene, case, where: str) -> None:
         The scene (its pore settings and readings).
     case : fracpack.scene.Case
         A DT, CP or DT+CP case with ``pores: true``.
+    a : float
+        The smallest radius of its quantile disk set at the DT phi, box units.
     where : str
         How the message names the case.
     """
-    d = case.dt
-    a = power_law_disks(d.D, d.N, d.phi, m=d.m, ratio=d.ratio).radii[-1]
     if case.protocol != "dt":
-        a /= math.sqrt(d.phi)
+        a /= math.sqrt(case.dt.phi)
     for reading in scene.pore_readings():
         try:
             scene.pores.for_reading(reading).check_packing(a)

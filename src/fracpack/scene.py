@@ -435,14 +435,19 @@ def _check_protocol_rules(scene: Scene, raw_cases: dict) -> None:
                 source = scene.cases[source].keys.source
         if CPParams in rule.settings:
             check_cp_reach(case.dt, where)
-        if case.keys.pores and case.protocol in ("dt", "cp", "dtcp"):
-            check_pore_raster(scene, case, where)
-        if case.protocol == "dt" and case.dt.bc == "periodic":
+        pores = case.keys.pores and case.protocol in ("dt", "cp", "dtcp")
+        periodic_dt = case.protocol == "dt" and case.dt.bc == "periodic"
+        if pores or periodic_dt:
+            # the quantile disk set, made once for the checks that read it
+            d = case.dt
+            disks = power_law_disks(d.D, d.N, d.phi, m=d.m, ratio=d.ratio)
+        if pores:
+            check_pore_raster(scene, case, disks.radii[-1], where)
+        if periodic_dt:
             # the DT radii are known before packing (CP ones grow with the compression; random
             # radii are a draw whose largest lies near the quantiles' R, and the structure
             # stage checks the packing's own)
-            d = case.dt
-            R = power_law_disks(d.D, d.N, d.phi, m=d.m, ratio=d.ratio).R
+            R = disks.R
             try:
                 case.structure.check_packing(R, "periodic")
                 case.fit.check_defined(case.structure, R, "periodic")
