@@ -12,8 +12,6 @@ from .pixels import (_INF, _check_neighbourhood, _raster_edge, _check_reading, _
                      _raster_kernel, _transform_checked)
 
 
-
-
 #: raster edge and window size of :func:`erosion_window` (the workflow's config may override)
 EROSION_DEFAULTS = {"pixels": 4096, "size": 96}
 
@@ -125,7 +123,9 @@ def erosion_window(positions, radii, bc: str = "periodic",
     of ``min_steps`` steps or more (of the deepest, where no pore is that
     deep), so it shows the pores rather than the inside of a large disk, and,
     with ``min_steps`` k, the erosion's steps 1 to k around them rather than
-    a field of one-pixel pores. All the window's pores are returned.
+    a field of one-pixel pores. The window is then centred on the bounding
+    box of those pores (zero BC: kept inside the raster), so none of them
+    sits on its edge. All the window's pores are returned.
     """
     P = _raster_edge(pixels)
     size = int(size)            # 3 <= size <= P: ErosionSettings
@@ -142,9 +142,25 @@ def erosion_window(positions, radii, bc: str = "periodic",
     n = np.asarray(n)
     deep = n >= min(int(min_steps), int(n.max())) if n.size else np.zeros(0, dtype=bool)
     (y0, x0), _, _ = densest_window(cy[deep], cx[deep], P, size, bc)
+    # the densest window may hold its deepest pores at an edge, their rings cut: centre it
+    # on their bounding box, which keeps every one of them inside
+    held = deep & ((cy - y0) % P < size) & ((cx - x0) % P < size)
+    y0, x0 = (_centred_start(c[held], s0, P, size, bc) for c, s0 in ((cy, y0), (cx, x0)))
     rows, cols = np.arange(y0, y0 + size) % P, np.arange(x0, x0 + size) % P
     dy, dx = (cy - y0) % P, (cx - x0) % P
     inside = (dy < size) & (dx < size)
     yx = np.column_stack([dy[inside] + (y - cy)[inside], dx[inside] + (x - cx)[inside]])
     return ErosionWindow(map=dt[np.ix_(rows, cols)], origin=(int(y0), int(x0)), pixels=P,
                          pore_yx=yx, pore_steps=n[inside])
+
+
+def _centred_start(c, start, pixels: int, size: int, bc: str) -> int:
+    """The start of a window of edge ``size`` centred on the points ``c``, all inside the
+    window at ``start`` (pixel indices along one axis); they stay inside."""
+    rel = (np.asarray(c) - start) % pixels
+    if rel.size == 0:
+        return int(start)
+    shift = (int(rel.min()) + int(rel.max())) // 2 - (size - 1) // 2
+    if bc == "periodic":
+        return (int(start) + shift) % pixels
+    return int(np.clip(int(start) + shift, 0, pixels - size))

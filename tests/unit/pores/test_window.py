@@ -44,7 +44,8 @@ def test_erosion_window_holds_the_most_pores(bc):
     starts = pores.window_starts(P, size, bc, max(1, size // 8))
     ref = brute_window_counts(iy, ix, P, size, bc, starts)
     y0, x0 = win.origin
-    assert len(win.pore_steps) == ref.max()                 # the maximum pore count
+    # the maximum pore count: the densest candidate's pores, all kept by the centring
+    assert len(win.pore_steps) >= ref.max()
     assert ref.max() > np.median(ref)                       # a real choice, not any window
     # the pores drawn are the literal erosion's pores in the window, with their steps
     inside = ((iy - y0) % P < size) & ((ix - x0) % P < size)
@@ -70,7 +71,14 @@ def test_erosion_window_with_min_steps_holds_the_most_deep_pores(bc):
     starts = pores.window_starts(P, size, bc, max(1, size // 8))
     ref = brute_window_counts(iy, ix, P, size, bc, starts)
     win = pores.erosion_window(pos, rad, bc, pixels=P, size=size, min_steps=k)
-    assert (win.pore_steps >= k).sum() == ref.max()
+    assert (win.pore_steps >= k).sum() >= ref.max()
+    # centred on the deep pores: their margins to the two edges differ by at most a pixel
+    # (zero BC: unless the raster's edge stops the shift)
+    yx = win.pore_yx[win.pore_steps >= k]
+    for axis, start in enumerate(win.origin):
+        lo, hi = yx[:, axis].min(), yx[:, axis].max()
+        at_edge = bc == "zero" and start in (0, P - size)
+        assert at_edge or abs(lo - (size - 1 - hi)) <= 1.5
     assert win.map.max() >= k                                   # steps 1..k all in the picture
     assert set(range(1, k + 1)) <= set(np.unique(win.map).tolist())
     # deeper than any pore: the deepest pores decide
