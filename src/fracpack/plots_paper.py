@@ -222,7 +222,7 @@ def supplement_figure(rows, *, title=None):
     fig, axes = plt.subplots(n, 3, figsize=(12, 3.6 * n), squeeze=False)
     for k, ax in enumerate(axes.flat):       # panels (a), (b), ... row by row, as the study
         ax.set_title(f"({chr(ord('a') + k)})", fontsize=8, loc="left")
-    for (cid, curves, packing), (ap, aS, aM) in zip(rows, axes):
+    for row, ((cid, curves, packing), (ap, aS, aM)) in enumerate(zip(rows, axes)):
         if packing is not None:
             pos, rad, bc = packing
             pos, rad = (periodic_images(pos, rad) if bc == "periodic"
@@ -237,7 +237,10 @@ def supplement_figure(rows, *, title=None):
                     transform=aS.transAxes, color="tab:red")
             continue
         data, attrs = curves
-        ap.set_title(case_label(cid, attrs), fontsize=7)    # the centre title, beside (a)
+        # the case in the packing panel's own title, its letter in front: a centred title
+        # beside the left-hand letter ran into it where the label is long
+        ap.set_title(f"({chr(ord('a') + 3 * row)}) {case_label(cid, attrs)}", fontsize=7,
+                     loc="left")
         for ax, kind in ((aS, "S"), (aM, "M")):
             _structure_panel(ax, 0, cid, data, attrs, kind)
             ax.grid(True, which="major", alpha=0.2)

@@ -230,7 +230,11 @@ def test_a_single_curve_is_not_labelled_shifted():
 def test_supplement_panels_are_lettered_row_by_row():
     rows = [("dt-d17", case("dt"), None), ("cp-d17-292", None, None)]
     fig = pp.supplement_figure(rows)
-    assert [ax.get_title(loc="left") for ax in fig.axes] == [f"({c})" for c in "abcdef"]
+    # each left title starts with its letter; the packing panel of a row run also names
+    # its case there (one title, so letter and case cannot overlap)
+    titles = [ax.get_title(loc="left") for ax in fig.axes]
+    assert [t.split(" ")[0] for t in titles] == [f"({c})" for c in "abcdef"]
+    assert titles[0].startswith("(a) dt-d17") and not fig.axes[0].get_title(loc="center")
     # a row not run: one note, in its middle panel
     assert [t.get_text() for ax in fig.axes[3:] for t in ax.texts] == ["cp-d17-292: not run"]
 
