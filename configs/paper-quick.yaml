@@ -195,4 +195,4 @@ pores:
   p_range: [1, null]
   c_range: [1, null]
   trials: 2
-  erosion: {pixels: 8192, size: 96}
+  erosion: {pixels: 16384, size: 96}
