@@ -225,6 +225,12 @@ def paper_figure(name, study_dir, outs, caption, *, curves=(), summaries=(), pac
                              f"{sid} P = {int(a['pixels'])}, a/eps = "
                              f"{float(a['a']) * int(a['pixels']):.2g}"
                              for sid, a in drawn.items() if "pixels" in a and "a" in a) + ".")
+        gaps = [sid for sid, a in drawn.items() if a.get("protocol") == "gap"]
+        if gaps:        # a referee's first question about GAP's long N_p(r)
+            extra.append(f"{', '.join(gaps)}: the window keeps the circles wholly inside it, "
+                         "so its walls leave holes where the circles they cut were, and the "
+                         "long tail of its N_p(r) is the pores of those holes, not of the "
+                         "gaps between circles (docs/results.md section 7, GAP's pores).")
     elif kind == "supplement":
         rows, drawn = [], {}
         for sid in members:
