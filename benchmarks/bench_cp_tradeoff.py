@@ -394,7 +394,8 @@ def table(runs: Path, out: Path) -> None:
         lines.append(f"- {case}: " + ", ".join(f"{key} {v:.4g}" for key, v in sp.items()))
     if not spread:
         lines.append("- not yet: the reference has run on fewer than 2 starts of each case")
-    lines += ["", *choice(rows, ref, spread), "", "## Every run", "",
+    lines += ["", *choice(rows, ref, spread), "", *floor_lines(rows, ref), "",
+              *bias_lines(rows, ref, spread), "", "## Every run", "",
               "| case | start | run | KE < | steps | CPU s | phi | d phi | d alpha | d D_f | "
               "d S_pcov | d D_c | P/p_a | max overlap / a |",
               "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
@@ -476,6 +477,61 @@ def choice(rows, ref, spread) -> list[str]:
     return [f"**Choice:** {run} with KE < {t:.0e} ({RUNS[run]}): the cheapest setting that "
             f"passes on every start ({cpu:.0f} CPU s over the {len(STARTS) * len(_BOTH)} "
             "starts)."]
+
+
+def floor_lines(rows, ref) -> list[str]:
+    """The reference against half its timestep on the same start: how far two final states
+    of one start lie apart when only the integration's rounding and step differ."""
+    half = [r for r in rows if (r["run"], r["threshold"]) == ("dt100", REFERENCE[1])
+            and (r["case"], r["start"]) in ref]
+    lines = ["**The reference's own floor** (dt_fraction 1/100 against 1/50, KE < 1e-9, "
+             "same start): "]
+    if not half:
+        return [lines[0] + "not yet run."]
+    for r in half:
+        base = ref[r["case"], r["start"]]
+        lines.append(f"- {r['case']} start {r['start']}: " + ", ".join(
+            f"d {key} {r[key] - base[key]:+.3g}" for key in KEYS))
+    return lines
+
+
+def bias_lines(rows, ref, spread) -> list[str]:
+    """The second reading: the mean difference over the starts and its standard error, a
+    setting's bias on a trial mean, beside the standard error of a 20-trial mean."""
+    lines = ["**Second reading: the bias on a trial mean.** Per setting and case, the mean "
+             "of (setting - reference) over the starts ± its standard error; `bound` is "
+             "|mean| + 2 SE, the largest bias the starts leave possible, to be read against "
+             "the standard error of a 20-trial mean, spread / sqrt(20). A setting passes this "
+             f"reading when no mean is beyond 2 SE of zero and |mean d phi| <= {PHI_TOL:g}, on "
+             "both cases; unlike the first reading it does not ask each start's final state "
+             "to repeat the reference's.", "",
+             "| run | KE < | case | starts | " + " | ".join(f"mean d {k} (bound)" for k in KEYS)
+             + " | verdict |", "|---|---|---|---|" + "---|" * len(KEYS) + "---|"]
+    for (run, t), rs in by_setting(rows).items():
+        if (run, t) == REFERENCE:
+            continue
+        cells, ok, complete = [], True, True
+        for case in _BOTH:
+            ds = {key: [r[key] - ref[case, r["start"]][key] for r in rs
+                        if r["case"] == case and (case, r["start"]) in ref] for key in KEYS}
+            n = len(ds["phi"])
+            complete &= n == len(STARTS) and case in spread
+            if n < 2:
+                continue
+            row = []
+            for key in KEYS:
+                m, se = float(np.mean(ds[key])), float(np.std(ds[key], ddof=1) / math.sqrt(n))
+                ok &= abs(m) <= 2 * se and (key != "phi" or abs(m) <= PHI_TOL)
+                row.append(f"{m:+.2g} ± {se:.2g} ({abs(m) + 2 * se:.2g})")
+            cells.append(f"| {run} | {t:.0e} | {case} | {n} | " + " | ".join(row))
+        word = ("incomplete" if not complete else verdict(rs, ref, spread).split(":")[0]
+                if any(r["error"] or r["refused"] or not r["met"] for r in rs)
+                else "pass" if ok else "fail")
+        lines += [c + f" | {word} |" for c in cells]
+    for case, sp in spread.items():
+        lines.append(f"\n{case}: spread / sqrt(20) = " + ", ".join(
+            f"{key} {v / math.sqrt(20):.2g}" for key, v in sp.items()))
+    return lines
 
 
 def figure(rows, ref, spread, path: Path) -> None:
