@@ -348,6 +348,18 @@ def test_captions_say_what_is_drawn(tmp_path):
                               summaries=[summary])
     text = (tmp_path / "p.rst").read_text()
     assert "dt-1575 P = 8192, a/eps = 1.1" in text and "P = 16384" in text
+    assert "holes" not in text                      # no GAP drawn: no note on its holes
+    # with GAP drawn, the caption says that its long N_p(r) tail is the window's edge holes
+    gap_summary = tmp_path / "gap-1575" / "pores-summary.h5"      # beside its packing
+    write_h5(gap_summary, {"r_over_a": r, "Np": np.vstack([r**-1] * 2),
+                           "Nc": np.vstack([r**-2] * 2)},
+             {"phi": 0.946, "protocol": "gap", "bc": "zero", "N": 64374, "trials": 1,
+              "pixels": 16384, "a": 1.59e-4})
+    stages_paper.paper_figure("pores", study, [tmp_path / "p.png"], tmp_path / "p.rst",
+                              summaries=[summary, gap_summary])
+    text = (tmp_path / "p.rst").read_text()
+    assert "gap-1575: the window keeps the circles wholly inside it" in text
+    assert "dt-1575: the window" not in text and "dt-1575, gap-1575: the window" not in text
 
 
 def test_a_structure_caption_says_when_the_shift_cannot_separate(tmp_path):
