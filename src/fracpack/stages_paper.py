@@ -221,8 +221,8 @@ def paper_figure(name, study_dir, outs, caption, *, curves=(), summaries=(), pac
                     " One colour per size ratio, dark to light in the legend's order.")]
         if drawn:       # the raster's resolution decides how far N_p(r) reaches in r/a
             extra.append("Pores on a P x P raster of pixel eps = 1/P (the study states P = "
-                         "16384 and a/eps 5 to 7, which its own N, R/a and phi do not allow "
-                         "at that P: docs/results.md section 7): " + "; ".join(
+                         "16384 and a/eps 5 to 7; packings of its N, R/a and phi have a "
+                         "smaller a/eps at that P: docs/results.md section 7): " + "; ".join(
                              f"{sid} P = {int(a['pixels'])}, a/eps = "
                              f"{float(a['a']) * int(a['pixels']):.2g}"
                              for sid, a in drawn.items() if "pixels" in a and "a" in a) + ".")
