@@ -181,20 +181,47 @@ def test_cells_have_the_statistics_of_brute_force_rsa(bc):
         assert stats.ks_2samp(np.concatenate(ref_wall), np.concatenate(got_wall)).pvalue > 1e-3
 
 
-def test_rect_meets_triangle_never_drops_a_touching_rectangle():
+def test_free_bbox_holds_every_admissible_point_and_proves_emptiness():
+    # random triangles, disks (the first three on its corners) and rectangles, against a
+    # lattice of the rectangle: every admissible lattice point lies in the box, "empty"
+    # only where none is admissible, and the box is no larger than the lattice points' box
+    # up to a cell
     rng = np.random.default_rng(3)
-    far = 0
-    for _ in range(3000):
+    k = cell_sampler.CIRCLES
+    cs, cand = np.empty((k, 3)), np.empty((19 + 18 * k + k * (k - 1), 2))
+    fine, rho = 300, 0.02
+    proven_empty = boxed = 0
+    tight = []
+    for _ in range(400):
         tri = rng.random((3, 2))
-        txy = tri.reshape(1, 6)
-        u, v = rng.random(2)
-        if u + v > 1:
-            u, v = 1 - u, 1 - v
-        p = tri[0] + u * (tri[1] - tri[0]) + v * (tri[2] - tri[0])
-        lo = p - rng.random(2) * 0.2
-        hi = p + rng.random(2) * 0.2
-        # a rectangle holding a point of the triangle is never reported as missing it
-        assert cell_sampler._rect_meets_triangle(lo[0], lo[1], hi[0], hi[1], txy, 0)
-        # one beyond an edge's far side, clear of the triangle's bounding box, is
-        far += not cell_sampler._rect_meets_triangle(2.0, 2.0, 2.1, 2.1, txy, 0)
-    assert far == 3000
+        m = rng.integers(3, 9)
+        nb = np.column_stack([rng.random((m, 2)), rng.random(m) * 0.25])
+        nb[:3, :2] = tri
+        x0, y0 = rng.random(2) * 0.6
+        x1, y1 = x0 + rng.random() * 0.5, y0 + rng.random() * 0.5
+        found, a0, b0, a1, b1 = cell_sampler._free_bbox(x0, y0, x1, y1, 0, tri.reshape(1, 6),
+                                                        nb, m, rho, 0.0, 1.0, cs, cand)
+        x, y = np.meshgrid(np.linspace(x0, x1, fine), np.linspace(y0, y1, fine), indexing="ij")
+        e1, e2 = tri[1] - tri[0], tri[2] - tri[0]
+        det = e1[0] * e2[1] - e1[1] * e2[0]
+        u = ((x - tri[0, 0]) * e2[1] - (y - tri[0, 1]) * e2[0]) / det
+        v = (e1[0] * (y - tri[0, 1]) - e1[1] * (x - tri[0, 0])) / det
+        ok = (u >= 0) & (v >= 0) & (u + v <= 1)
+        for cx, cy, r in nb:
+            ok &= (x - cx) ** 2 + (y - cy) ** 2 >= (r + rho) ** 2
+        if not found:
+            assert not ok.any()
+            proven_empty += 1
+            continue
+        if not ok.any():
+            continue
+        xs, ys = x[ok], y[ok]
+        assert a0 <= xs.min() and xs.max() <= a1 and b0 <= ys.min() and ys.max() <= b1
+        hx, hy = (x1 - x0) / (fine - 1), (y1 - y0) / (fine - 1)
+        # no larger than the lattice points' box widened by a lattice cell each way
+        tight.append((np.ptp(xs) + 2 * hx) * (np.ptp(ys) + 2 * hy) >= (a1 - a0) * (b1 - b0))
+        boxed += 1
+    assert proven_empty > 50 and boxed > 50
+    assert np.mean(tight) > 0.95
+
+

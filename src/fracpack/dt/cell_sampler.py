@@ -54,7 +54,7 @@ import numpy as np
 from numba import njit
 
 from .grid import _grid_insert, _overlaps, _separation, _span
-from .place import _free_boxes, _uniform_candidate
+from .place import _barycentric, _circle_crossings, _free_box, _free_boxes, _uniform_candidate
 
 #: batch status: the admissible region of the disk is empty (decided exactly)
 EMPTY = 3
@@ -68,8 +68,11 @@ BOX_DRAWS = 32
 #: failed box draws of a run, per root cell its cells would have, at which the run's cells
 #: are made (the cost of making a root cell, in box draws; benchmarks/results/dt.md)
 ROOT_COST = 1
-#: levels of splitting at once when a point of a cell is rejected (up to 4^EAGER pieces)
-EAGER = 2
+#: most circles of one cell's disks that cut it to its admissible box (:func:`_free_bbox`)
+CIRCLES = 48
+#: a triangle found empty for a run's smallest radius rho is tried at PROBE rho, with at
+#: most PROBE_DISKS disks near it; where empty there, no later run makes its cells above it
+PROBE, PROBE_DISKS = 0.8, 24
 #: most disks gathered to bound the pieces of one cell
 NEIGHBOURS = 256
 #: a disk's consecutive rejections at which the cells are first compacted (then 2x, 4x, ...)
@@ -83,37 +86,6 @@ MIN_RUN, MAX_RUNS = 64, 16
 
 # columns of the cell array
 _X0, _Y0, _W, _H, _U = 0, 1, 2, 3, 4
-
-
-@njit(cache=True)
-def _rect_meets_triangle(x0, y0, x1, y1, txy, t):
-    """False only if the rectangle [x0, x1] x [y0, y1] certainly misses triangle t."""
-    ax, ay, bx, by, cx, cy = txy[t, 0], txy[t, 1], txy[t, 2], txy[t, 3], txy[t, 4], txy[t, 5]
-    if (max(ax, max(bx, cx)) < x0 or min(ax, min(bx, cx)) > x1
-            or max(ay, max(by, cy)) < y0 or min(ay, min(by, cy)) > y1):
-        return False
-    det = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
-    if det == 0.0:
-        return False
-    sgn = 1.0 if det > 0.0 else -1.0
-    size = (x1 - x0) + (y1 - y0)
-    for e in range(3):
-        px, py = txy[t, 2 * e], txy[t, 2 * e + 1]
-        f = (e + 1) % 3
-        ex, ey = txy[t, 2 * f] - px, txy[t, 2 * f + 1] - py
-        elen = np.hypot(ex, ey)
-        tol = 1e-10 * elen * (elen + size)
-        # all four corners strictly outside this edge: separated
-        out = True
-        for corner in range(4):
-            qx = x0 if corner % 2 == 0 else x1
-            qy = y0 if corner < 2 else y1
-            if sgn * (ex * (qy - py) - ey * (qx - px)) >= -tol:
-                out = False
-                break
-        if out:
-            return False
-    return True
 
 
 @njit(cache=True)
@@ -173,51 +145,165 @@ def _rect_bound(x0, y0, x1, y1, nb, m, periodic):
 
 
 @njit(cache=True)
-def _refine(x0, y0, x1, y1, u0, t, txy, nb, m, rho, periodic, depth, out, info):
-    """Split the rectangle ``depth`` times (halves or quarters by its aspect), keeping
-    the pieces not proven empty for radius rho (a piece that misses triangle t or whose
-    bound is below rho); the kept leaves go to out (x0, y0, w, h, u). Returns how many."""
-    tx0 = min(txy[t, 0], min(txy[t, 2], txy[t, 4]))
-    tx1 = max(txy[t, 0], max(txy[t, 2], txy[t, 4]))
-    ty0 = min(txy[t, 1], min(txy[t, 3], txy[t, 5]))
-    ty1 = max(txy[t, 1], max(txy[t, 3], txy[t, 5]))
-    # explicit stack of (x0, y0, x1, y1, u, level)
-    stack = np.empty((4 * depth + 4, 6))
-    stack[0, 0], stack[0, 1], stack[0, 2], stack[0, 3] = x0, y0, x1, y1
-    stack[0, 4], stack[0, 5] = u0, 0.0
-    top = 1
+def _admissible(x, y, x0, y0, x1, y1, tol, t, txy, cs, mc):
+    """Is (x, y) in the rectangle and triangle t (both widened by rounding slack) and not
+    strictly inside any circle cs[:mc] (x, y, radius; each shrunk by rounding slack)?"""
+    if x < x0 - tol or x > x1 + tol or y < y0 - tol or y > y1 + tol:
+        return False
+    u, v = _barycentric(x, y, txy, t)
+    if u < -1e-9 or v < -1e-9 or u + v > 1.0 + 1e-9:
+        return False
+    for j in range(mc):
+        dx, dy = x - cs[j, 0], y - cs[j, 1]
+        s = cs[j, 2] * (1.0 - 1e-9)
+        if dx * dx + dy * dy < s * s:
+            return False
+    return True
+
+
+@njit(cache=True)
+def _free_bbox(x0, y0, x1, y1, t, txy, nb, m, rho, lo, hi, cs, cand):
+    """The bounding box of the admissible part of a rectangle, exactly: its points in
+    [lo, hi]^2 and in triangle t at distance >= r_j + rho from each disk j of nb[:m]
+    (x, y, r). Returns (found, x0, y0, x1, y1); not found: that part is empty.
+
+    The part's boundary is made of the rectangle's edges, the triangle's and the circles
+    |p - c_j| = r_j + rho that meet the rectangle. Where the part is not empty, its
+    lowest, highest, leftmost and rightmost points (lexicographic ties) lie at a corner or
+    a crossing of two of those curves or at a circle's axis extreme, so the box of those
+    candidate points that lie in the closed part is the part's box, and none lying there
+    proves it empty. At most ``cs``'s length circles are used (nb's first: the triangle's
+    vertex disks): any subset gives a box that holds the part. ``cs`` (k, 3) and ``cand``
+    (19 + 18 k + k (k - 1), 2) are scratch."""
+    x0, y0, x1, y1 = max(x0, lo), max(y0, lo), min(x1, hi), min(y1, hi)
+    if x1 <= x0 or y1 <= y0:
+        return False, x0, y0, x1, y1
+    mc = 0
+    for j in range(m):
+        cx, cy, s = nb[j, 0], nb[j, 1], nb[j, 2] + rho
+        dx = max(x0 - cx, max(0.0, cx - x1))
+        dy = max(y0 - cy, max(0.0, cy - y1))
+        if dx * dx + dy * dy >= s * s:
+            continue  # misses the rectangle's interior
+        fx = max(abs(x0 - cx), abs(x1 - cx))
+        fy = max(abs(y0 - cy), abs(y1 - cy))
+        sin = s * (1.0 - 1e-9)
+        if fx * fx + fy * fy < sin * sin:
+            return False, x0, y0, x1, y1  # the whole rectangle lies inside this circle
+        if mc < cs.shape[0]:
+            cs[mc, 0], cs[mc, 1], cs[mc, 2] = cx, cy, s
+            mc += 1
+    nc = 0
+    for i in range(4):
+        cand[nc, 0] = x0 if i % 2 == 0 else x1
+        cand[nc, 1] = y0 if i < 2 else y1
+        nc += 1
+    for e in range(3):
+        px, py = txy[t, 2 * e], txy[t, 2 * e + 1]
+        f = (e + 1) % 3
+        ex, ey = txy[t, 2 * f] - px, txy[t, 2 * f + 1] - py
+        cand[nc, 0], cand[nc, 1] = px, py
+        nc += 1
+        # the triangle's edges across the rectangle's edge lines
+        for side in range(4):
+            along = ex if side < 2 else ey
+            if along == 0.0:
+                continue
+            line = (x0, x1, y0, y1)[side]
+            lam = (line - (px if side < 2 else py)) / along
+            if 0.0 <= lam <= 1.0:
+                cand[nc, 0] = line if side < 2 else px + lam * ex
+                cand[nc, 1] = py + lam * ey if side < 2 else line
+                nc += 1
+        # ... and across the circles
+        qa = ex * ex + ey * ey
+        for j in range(mc):
+            fx, fy = px - cs[j, 0], py - cs[j, 1]
+            qb = 2.0 * (fx * ex + fy * ey)
+            disc = qb * qb - 4.0 * qa * (fx * fx + fy * fy - cs[j, 2] * cs[j, 2])
+            if qa > 0.0 and disc >= 0.0:
+                sq = np.sqrt(disc)
+                for sign in (-1.0, 1.0):
+                    lam = min(1.0, max(0.0, (-qb + sign * sq) / (2.0 * qa)))
+                    cand[nc, 0], cand[nc, 1] = px + lam * ex, py + lam * ey
+                    nc += 1
+    for j in range(mc):
+        cx, cy, s = cs[j, 0], cs[j, 1], cs[j, 2]
+        # axis extremes
+        cand[nc, 0], cand[nc, 1] = cx + s, cy
+        cand[nc + 1, 0], cand[nc + 1, 1] = cx - s, cy
+        cand[nc + 2, 0], cand[nc + 2, 1] = cx, cy + s
+        cand[nc + 3, 0], cand[nc + 3, 1] = cx, cy - s
+        nc += 4
+        # crossings with the rectangle's edge lines
+        for side in range(4):
+            line = (x0, x1, y0, y1)[side]
+            off = line - (cx if side < 2 else cy)
+            h2 = s * s - off * off
+            if h2 < 0.0:
+                continue
+            h = np.sqrt(h2)
+            for sign in (-1.0, 1.0):
+                cand[nc, 0] = line if side < 2 else cx + sign * h
+                cand[nc, 1] = cy + sign * h if side < 2 else line
+                nc += 1
+        # crossings with the other circles
+        for i in range(j + 1, mc):
+            found, ax, ay, bx, by = _circle_crossings(cx, cy, s, cs[i, 0], cs[i, 1], cs[i, 2])
+            if found:
+                cand[nc, 0], cand[nc, 1] = ax, ay
+                cand[nc + 1, 0], cand[nc + 1, 1] = bx, by
+                nc += 2
+    tol = 1e-12 * ((x1 - x0) + (y1 - y0)) + 1e-15
+    bx0, by0, bx1, by1 = np.inf, np.inf, -np.inf, -np.inf
+    for c in range(nc):
+        x, y = cand[c, 0], cand[c, 1]
+        if x >= bx0 and x <= bx1 and y >= by0 and y <= by1:
+            continue  # cannot widen the box
+        if _admissible(x, y, x0, y0, x1, y1, tol, t, txy, cs, mc):
+            bx0, bx1 = min(bx0, x), max(bx1, x)
+            by0, by1 = min(by0, y), max(by1, y)
+    if bx1 < bx0:
+        return False, x0, y0, x1, y1
+    pad = 1e-9 * max(bx1 - bx0, by1 - by0) + 1e-15
+    return (True, max(x0, bx0 - pad), max(y0, by0 - pad), min(x1, bx1 + pad),
+            min(y1, by1 + pad))
+
+
+@njit(cache=True)
+def _refine(x0, y0, x1, y1, u0, t, txy, nb, m, rho, periodic, out, cs, cand, info):
+    """The pieces of a rejected cell that may hold an admissible centre for radius rho,
+    into out (x0, y0, w, h, u); returns how many. The cell is cut to its admissible box
+    (:func:`_free_bbox`, exact for the disks nb[:m]); kept whole if that halved it, else
+    split in halves or quarters by its aspect, each cut to its own admissible box. A piece
+    with no admissible point, or whose clearance bound u is below rho, is dropped."""
+    lo, hi = (0.0, 1.0) if periodic else (rho, 1.0 - rho)
+    ok, a0, b0, a1, b1 = _free_bbox(x0, y0, x1, y1, t, txy, nb, m, rho, lo, hi, cs, cand)
+    if not ok:
+        info[4] += 1
+        return 0
+    w, hgt = a1 - a0, b1 - b0
+    whole = w * hgt <= 0.5 * (x1 - x0) * (y1 - y0) or max(w, hgt) < MIN_CELL
+    nx = 1 if whole or hgt > 2.0 * w else 2
+    ny = 1 if whole or w > 2.0 * hgt else 2
+    cw, ch = w / nx, hgt / ny
     nout = 0
-    while top > 0:
-        top -= 1
-        a0, b0, a1, b1 = stack[top, 0], stack[top, 1], stack[top, 2], stack[top, 3]
-        up, lev = stack[top, 4], stack[top, 5]
-        w, hgt = a1 - a0, b1 - b0
-        nx = 1 if hgt > 2.0 * w else 2
-        ny = 1 if w > 2.0 * hgt else 2
-        cw, ch = w / nx, hgt / ny
-        for a in range(nx):
-            for b in range(ny):
-                c0 = a0 + a * cw
-                d0 = b0 + b * ch
-                c1 = a1 if a == nx - 1 else c0 + cw
-                d1 = b1 if b == ny - 1 else d0 + ch
-                c0, c1 = max(c0, tx0), min(c1, tx1)
-                d0, d1 = max(d0, ty0), min(d1, ty1)
-                if c1 <= c0 or d1 <= d0 or not _rect_meets_triangle(c0, d0, c1, d1, txy, t):
-                    info[4] += 1
-                    continue
-                u = min(up, _rect_bound(c0, d0, c1, d1, nb, m, periodic))
-                if u < rho:
-                    info[4] += 1
-                    continue
-                if lev + 1.0 < depth and max(c1 - c0, d1 - d0) >= MIN_CELL:
-                    stack[top, 0], stack[top, 1], stack[top, 2], stack[top, 3] = c0, d0, c1, d1
-                    stack[top, 4], stack[top, 5] = u, lev + 1.0
-                    top += 1
-                else:
-                    out[nout, 0], out[nout, 1] = c0, d0
-                    out[nout, 2], out[nout, 3], out[nout, 4] = c1 - c0, d1 - d0, u
-                    nout += 1
+    for a in range(nx):
+        for b in range(ny):
+            c0 = a0 + a * cw
+            d0 = b0 + b * ch
+            c1 = a1 if a == nx - 1 else c0 + cw
+            d1 = b1 if b == ny - 1 else d0 + ch
+            if not whole:
+                ok, c0, d0, c1, d1 = _free_bbox(c0, d0, c1, d1, t, txy, nb, m, rho, lo, hi,
+                                                cs, cand)
+            u = min(u0, _rect_bound(c0, d0, c1, d1, nb, m, periodic)) if ok else -np.inf
+            if u < rho:
+                info[4] += 1
+                continue
+            out[nout, 0], out[nout, 1] = c0, d0
+            out[nout, 2], out[nout, 3], out[nout, 4] = c1 - c0, d1 - d0, u
+            nout += 1
     return nout
 
 
@@ -282,12 +368,14 @@ def _compact(cell, ctri, alive, nstat, ncells):
 
 
 @njit(cache=True)
-def _root_cells(txy, tr, neg_g, rho, periodic):
-    """The cells of a run: the free boxes for rho of the triangles with bound >= rho, in
-    the triangles' order (bound descending): (cell, ctri, alive, pcum, n, cum_area)."""
+def _root_cells(txy, tr, neg_g, rho, periodic, dead):
+    """The cells of a run: the free boxes for rho of the triangles with bound >= rho and
+    not proven empty for rho (dead[t] <= rho), in the triangles' order (bound
+    descending): (cell, ctri, alive, pcum, n, cum_area). A triangle whose free box is
+    empty is marked dead for rho."""
     count = np.searchsorted(neg_g, -rho, side="right")
-    box = _free_boxes(txy, tr, count, rho, not periodic)
     cap = max(16, 2 * count)
+    boxcand = np.empty((48, 2))
     cell = np.empty((cap, 5))
     ctri = np.empty(cap, dtype=np.int64)
     alive = np.zeros(cap, dtype=np.bool_)
@@ -296,22 +384,43 @@ def _root_cells(txy, tr, neg_g, rho, periodic):
     n = 0
     total = 0.0
     for t in range(count):
-        if box[t, 2] > 0.0 and box[t, 3] > 0.0:
-            cell[n, _X0], cell[n, _Y0] = box[t, 0], box[t, 1]
-            cell[n, _W], cell[n, _H] = box[t, 2], box[t, 3]
+        if dead[t] <= rho:
+            continue
+        x0, y0, w, h = _free_box(txy, tr, t, rho, not periodic, boxcand)
+        if w > 0.0 and h > 0.0:
+            cell[n, _X0], cell[n, _Y0], cell[n, _W], cell[n, _H] = x0, y0, w, h
             cell[n, _U] = -neg_g[t]
             ctri[n] = t
             alive[n] = True
-            total += box[t, 2] * box[t, 3]
+            total += w * h
             cum[n] = total
             n += 1
+        else:
+            dead[t] = rho
     return cell, ctri, alive, pcum, n, cum
 
 
 @njit(cache=True)
+def _proven_empty(t, txy, tr, rho, pos, rad, ncell, offset, head, nxt, level_r, top,
+                  periodic, nb, cs, cand, boxcand):
+    """True where triangle t holds no admissible centre for radius rho, proven by
+    :func:`_free_bbox` on its free box with the disks near it (False: not proven; also
+    where more than PROBE_DISKS disks are near, which would make the proof costly)."""
+    x0, y0, w, h = _free_box(txy, tr, t, rho, not periodic, boxcand)
+    if w <= 0.0 or h <= 0.0:
+        return True
+    m = _gather(x0, y0, x0 + w, y0 + h, t, txy, tr, pos, rad, ncell, offset, head, nxt,
+                level_r, top, rho, periodic, nb)
+    if m > PROBE_DISKS:
+        return False
+    lo, hi = (0.0, 1.0) if periodic else (rho, 1.0 - rho)
+    return not _free_bbox(x0, y0, x0 + w, y0 + h, t, txy, nb, m, rho, lo, hi, cs, cand)[0]
+
+
+@njit(cache=True)
 def place_cells(pos, rad, level_of, start, stop, txy, tr, neg_g, box_b, cum_b, ncell, offset,
-                head, nxt, level_r, periodic, max_failures, rng, per_disk, info, eager,
-                box_draws, root_cost):
+                head, nxt, level_r, periodic, max_failures, rng, per_disk, info, box_draws,
+                root_cost, dead):
     """Place disks start..stop-1 (a run); see the module docstring.
 
     ``txy, tr, neg_g``: the triangles sorted by bound (descending) and minus their bounds;
@@ -339,7 +448,11 @@ def place_cells(pos, rad, level_of, start, stop, txy, tr, neg_g, box_b, cum_b, n
     neg_u = np.empty(0)
     pcum_total = 0.0   # cumulative area of the cells made since the compaction
     nb = np.empty((NEIGHBOURS, 3))
-    leaves = np.empty((4 ** eager, 5))
+    leaves = np.empty((4, 5))
+    cs = np.empty((CIRCLES, 3))
+    cand = np.empty((19 + 18 * CIRCLES + CIRCLES * (CIRCLES - 1), 2))
+    boxcand = np.empty((48, 2))
+    nlive = np.zeros(1, np.int64)
     attempts = 0
     ndead = 0          # cells dead since the compaction
     nbox = cum_b.shape[0]
@@ -383,7 +496,11 @@ def place_cells(pos, rad, level_of, start, stop, txy, tr, neg_g, box_b, cum_b, n
             k += 1
             continue
         if not built:
-            cell, ctri, alive, pcum, nstat, cum = _root_cells(txy, tr, neg_g, rho_min, periodic)
+            cell, ctri, alive, pcum, nstat, cum = _root_cells(txy, tr, neg_g, rho_min, periodic,
+                                                              dead)
+            nlive = np.zeros(max(1, np.searchsorted(neg_g, -rho_min, side="right")), np.int64)
+            for c in range(nstat):
+                nlive[ctri[c]] = 1
             ncells = made = nstat
             neg_u = -cell[:nstat, _U].copy()
             built = True
@@ -457,7 +574,7 @@ def place_cells(pos, rad, level_of, start, stop, txy, tr, neg_g, box_b, cum_b, n
                         nxt, level_r, top, rho, periodic, nb)
             info[8] += m
             nout = _refine(x0, y0, x0 + w, y0 + hgt, cell[i, _U], t, txy, nb, m, rho_min,
-                           periodic, eager, leaves, info)
+                           periodic, leaves, cs, cand, info)
             cell, ctri, alive, pcum = _grow(cell, ctri, alive, pcum, ncells + nout)
             for c in range(nout):
                 cell[ncells] = leaves[c]
@@ -467,15 +584,25 @@ def place_cells(pos, rad, level_of, start, stop, txy, tr, neg_g, box_b, cum_b, n
                 pcum[ncells - nstat] = pcum_total
                 ncells += 1
             made += nout
+            nlive[t] += nout - 1
+            if nlive[t] == 0:
+                # every cell of t dropped: it is empty for rho_min; the proof for a smaller
+                # radius spares it the runs down to that radius
+                dead[t] = rho_min
+                if _proven_empty(t, txy, tr, PROBE * rho_min, pos, rad, ncell, offset, head,
+                                 nxt, level_r, top, periodic, nb, cs, cand, boxcand):
+                    dead[t] = PROBE * rho_min
         k += 1
     return _DONE, k, attempts, made
 
 
 def place_batch(pos, rad, level_of, start, stop, txy, tr, neg_g, ncell, offset, head, nxt,
-                level_r, periodic, max_failures, rng, per_disk, info):
+                level_r, periodic, max_failures, rng, per_disk, info, dead):
     """Place disks start..stop-1 on one triangulation, in runs of radii within a factor
     SUB_RATIO (each run gets its own cells, from the free boxes for its smallest radius):
-    (status, placed_until, candidates, cells made)."""
+    (status, placed_until, candidates, cells made). ``dead`` (one a triangle): the radius
+    at and above which each is proven to hold no admissible centre (inf: not proven),
+    updated; it stays true while the triangle is (disks are only added)."""
     count = int(np.searchsorted(neg_g, -rad[stop - 1], side="right"))
     box = _free_boxes(txy, tr, count, rad[stop - 1], not periodic)
     cum = np.cumsum(box[:, 2] * box[:, 3])
@@ -487,8 +614,8 @@ def place_batch(pos, rad, level_of, start, stop, txy, tr, neg_g, ncell, offset, 
         end = min(stop, max(end, k + max(MIN_RUN, (stop - start) // MAX_RUNS)))
         status, k, a, m = place_cells(pos, rad, level_of, k, end, txy, tr, neg_g, box, cum,
                                       ncell, offset, head, nxt, level_r, periodic,
-                                      max_failures, rng, per_disk, info, EAGER, BOX_DRAWS,
-                                      ROOT_COST)
+                                      max_failures, rng, per_disk, info, BOX_DRAWS,
+                                      ROOT_COST, dead)
         attempts += a
         made += m
         if status != _DONE:

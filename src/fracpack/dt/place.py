@@ -211,70 +211,78 @@ def _circle_crossings(cx, cy, s, ox, oy, so):
 
 
 @njit(cache=True)
-def _free_boxes(txy, tr, count, rho, zero_bc):
-    """Bounding boxes of the free regions for radius ``rho`` in triangles 0..count-1.
+def _free_box(txy, tr, t, rho, zero_bc, cand):
+    """Bounding box of the free region for radius ``rho`` in triangle t: (x0, y0, width,
+    height), width 0 where the region is empty; ``cand`` (48, 2) is scratch.
 
     The free region of a triangle is the part of it at distance >= r_i + rho
     from each vertex centre. Its extreme points are among the crossings of
     the enlarged vertex circles with the edges and with each other and the
     circles' own axis extremes, so the box of those candidates that lie in
     the region is exact. Boxes are clipped to where a centre may lie in the
-    square. Returns (x0, y0, width, height); empty regions get width 0.
+    square.
     """
-    box = np.zeros((count, 4))
     lo, hi = (rho, 1.0 - rho) if zero_bc else (0.0, 1.0)
+    nc = 0
+    for i in range(3):
+        cx, cy = txy[t, 2 * i], txy[t, 2 * i + 1]
+        s = tr[t, i] + rho
+        # axis extremes of circle i
+        cand[nc, 0], cand[nc, 1] = cx + s, cy
+        cand[nc + 1, 0], cand[nc + 1, 1] = cx - s, cy
+        cand[nc + 2, 0], cand[nc + 2, 1] = cx, cy + s
+        cand[nc + 3, 0], cand[nc + 3, 1] = cx, cy - s
+        nc += 4
+        # crossings with the three edges
+        for e in range(3):
+            px, py = txy[t, 2 * e], txy[t, 2 * e + 1]
+            f = (e + 1) % 3
+            dx, dy = txy[t, 2 * f] - px, txy[t, 2 * f + 1] - py
+            fx, fy = px - cx, py - cy
+            qa = dx * dx + dy * dy
+            qb = 2.0 * (fx * dx + fy * dy)
+            qc = fx * fx + fy * fy - s * s
+            disc = qb * qb - 4.0 * qa * qc
+            if qa > 0.0 and disc >= 0.0:
+                sq = np.sqrt(disc)
+                for sign in (-1.0, 1.0):
+                    lam = (-qb + sign * sq) / (2.0 * qa)
+                    lam = min(1.0, max(0.0, lam))
+                    cand[nc, 0] = px + lam * dx
+                    cand[nc, 1] = py + lam * dy
+                    nc += 1
+        # crossings with the other circles
+        for j in range(i + 1, 3):
+            found, x1, y1, x2, y2 = _circle_crossings(
+                cx, cy, s, txy[t, 2 * j], txy[t, 2 * j + 1], tr[t, j] + rho)
+            if not found:
+                continue
+            cand[nc, 0], cand[nc, 1] = x1, y1
+            cand[nc + 1, 0], cand[nc + 1, 1] = x2, y2
+            nc += 2
+    x0, x1, y0, y1 = np.inf, -np.inf, np.inf, -np.inf
+    for c in range(nc):
+        x, y = cand[c, 0], cand[c, 1]
+        if _in_free_region(x, y, txy, tr, t, rho):
+            x0, x1 = min(x0, x), max(x1, x)
+            y0, y1 = min(y0, y), max(y1, y)
+    if x1 < x0:
+        return 0.0, 0.0, 0.0, 0.0
+    pad = 1e-9 * max(x1 - x0, y1 - y0) + 1e-15
+    x0, x1 = max(lo, x0 - pad), min(hi, x1 + pad)
+    y0, y1 = max(lo, y0 - pad), min(hi, y1 + pad)
+    if x1 > x0 and y1 > y0:
+        return x0, y0, x1 - x0, y1 - y0
+    return 0.0, 0.0, 0.0, 0.0
+
+
+@njit(cache=True)
+def _free_boxes(txy, tr, count, rho, zero_bc):
+    """:func:`_free_box` of triangles 0..count-1: (count, 4)."""
+    box = np.zeros((count, 4))
     cand = np.empty((48, 2))
     for t in range(count):
-        nc = 0
-        for i in range(3):
-            cx, cy = txy[t, 2 * i], txy[t, 2 * i + 1]
-            s = tr[t, i] + rho
-            # axis extremes of circle i
-            cand[nc, 0], cand[nc, 1] = cx + s, cy
-            cand[nc + 1, 0], cand[nc + 1, 1] = cx - s, cy
-            cand[nc + 2, 0], cand[nc + 2, 1] = cx, cy + s
-            cand[nc + 3, 0], cand[nc + 3, 1] = cx, cy - s
-            nc += 4
-            # crossings with the three edges
-            for e in range(3):
-                px, py = txy[t, 2 * e], txy[t, 2 * e + 1]
-                f = (e + 1) % 3
-                dx, dy = txy[t, 2 * f] - px, txy[t, 2 * f + 1] - py
-                fx, fy = px - cx, py - cy
-                qa = dx * dx + dy * dy
-                qb = 2.0 * (fx * dx + fy * dy)
-                qc = fx * fx + fy * fy - s * s
-                disc = qb * qb - 4.0 * qa * qc
-                if qa > 0.0 and disc >= 0.0:
-                    sq = np.sqrt(disc)
-                    for sign in (-1.0, 1.0):
-                        lam = (-qb + sign * sq) / (2.0 * qa)
-                        lam = min(1.0, max(0.0, lam))
-                        cand[nc, 0] = px + lam * dx
-                        cand[nc, 1] = py + lam * dy
-                        nc += 1
-            # crossings with the other circles
-            for j in range(i + 1, 3):
-                found, x1, y1, x2, y2 = _circle_crossings(
-                    cx, cy, s, txy[t, 2 * j], txy[t, 2 * j + 1], tr[t, j] + rho)
-                if not found:
-                    continue
-                cand[nc, 0], cand[nc, 1] = x1, y1
-                cand[nc + 1, 0], cand[nc + 1, 1] = x2, y2
-                nc += 2
-        x0, x1, y0, y1 = np.inf, -np.inf, np.inf, -np.inf
-        for c in range(nc):
-            x, y = cand[c, 0], cand[c, 1]
-            if _in_free_region(x, y, txy, tr, t, rho):
-                x0, x1 = min(x0, x), max(x1, x)
-                y0, y1 = min(y0, y), max(y1, y)
-        if x1 < x0:
-            continue
-        pad = 1e-9 * max(x1 - x0, y1 - y0) + 1e-15
-        x0, x1 = max(lo, x0 - pad), min(hi, x1 + pad)
-        y0, y1 = max(lo, y0 - pad), min(hi, y1 + pad)
-        if x1 > x0 and y1 > y0:
-            box[t, 0], box[t, 1], box[t, 2], box[t, 3] = x0, y0, x1 - x0, y1 - y0
+        box[t, 0], box[t, 1], box[t, 2], box[t, 3] = _free_box(txy, tr, t, rho, zero_bc, cand)
     return box
 
 
@@ -524,6 +532,7 @@ def pack(radii, bc, rng, *, rebuild_fraction=0.5, max_failures=MAX_FAILURES,
         # half of a packing's time)
         mesh = DiskTriangulation(bc, triangulation, n_total + n_total // 4)
         bound = np.zeros(0)  # g of each triangle slot of the mesh
+        dead = np.zeros(0)  # the radius above which each slot is proven empty (inf: not)
     t_start = time.perf_counter()
     placed = 0
     if placed_positions is not None:
@@ -539,7 +548,9 @@ def pack(radii, bc, rng, *, rebuild_fraction=0.5, max_failures=MAX_FAILURES,
             # the bounds of the triangles that the batch's disks left as they were are kept
             if len(bound) < mesh.mesh.nt:
                 bound = np.resize(bound, 2 * mesh.mesh.nt)
+                dead = np.resize(dead, 2 * mesh.mesh.nt)
             bound[slots[new]] = _triangle_bounds(txy[new], tr[new], not periodic)
+            dead[slots[new]] = np.inf
             g = bound[slots]
             # the sampler never reads a triangle with g below the batch's smallest radius:
             # sorted are only the others (a stable sort: the same order as sorting them all)
@@ -556,9 +567,12 @@ def pack(radii, bc, rng, *, rebuild_fraction=0.5, max_failures=MAX_FAILURES,
         count = int(np.searchsorted(neg_g, -rad[stop - 1], side="right"))
         if cells:
             t1 = time.perf_counter()
+            dead_sorted = dead[slots[order]]
             status, new_placed, attempts, made = cell_sampler.place_batch(
                 pos, rad, level_of, placed, stop, txy, tr, neg_g, ncell, offset, head, nxt,
-                level_r, periodic, int(max_failures), rng, stats.per_disk, stats.cell_info)
+                level_r, periodic, int(max_failures), rng, stats.per_disk, stats.cell_info,
+                dead_sorted)
+            dead[slots[order]] = dead_sorted
             stats.cells += made
         else:
             box = _free_boxes(txy, tr, count, rad[stop - 1], not periodic)
