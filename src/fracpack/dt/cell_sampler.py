@@ -54,7 +54,8 @@ import numpy as np
 from numba import njit
 
 from .grid import _grid_insert, _overlaps, _separation, _span
-from .place import _barycentric, _circle_crossings, _free_box, _free_boxes, _uniform_candidate
+from .free_region import free_bbox, free_hulls, hull_candidate
+from .place import _free_box, _uniform_candidate
 
 #: batch status: the admissible region of the disk is empty (decided exactly)
 EMPTY = 3
@@ -68,7 +69,7 @@ BOX_DRAWS = 32
 #: failed box draws of a run, per root cell its cells would have, at which the run's cells
 #: are made (the cost of making a root cell, in box draws; benchmarks/results/dt.md)
 ROOT_COST = 1
-#: most circles of one cell's disks that cut it to its admissible box (:func:`_free_bbox`)
+#: most circles of one cell's disks that cut it to its admissible box (:func:`~fracpack.dt.free_region.free_bbox`)
 CIRCLES = 48
 #: a triangle found empty for a run's smallest radius rho is tried at PROBE rho, with at
 #: most PROBE_DISKS disks near it; where empty there, no later run makes its cells above it
@@ -145,140 +146,14 @@ def _rect_bound(x0, y0, x1, y1, nb, m, periodic):
 
 
 @njit(cache=True)
-def _admissible(x, y, x0, y0, x1, y1, tol, t, txy, cs, mc):
-    """Is (x, y) in the rectangle and triangle t (both widened by rounding slack) and not
-    strictly inside any circle cs[:mc] (x, y, radius; each shrunk by rounding slack)?"""
-    if x < x0 - tol or x > x1 + tol or y < y0 - tol or y > y1 + tol:
-        return False
-    u, v = _barycentric(x, y, txy, t)
-    if u < -1e-9 or v < -1e-9 or u + v > 1.0 + 1e-9:
-        return False
-    for j in range(mc):
-        dx, dy = x - cs[j, 0], y - cs[j, 1]
-        s = cs[j, 2] * (1.0 - 1e-9)
-        if dx * dx + dy * dy < s * s:
-            return False
-    return True
-
-
-@njit(cache=True)
-def _free_bbox(x0, y0, x1, y1, t, txy, nb, m, rho, lo, hi, cs, cand):
-    """The bounding box of the admissible part of a rectangle, exactly: its points in
-    [lo, hi]^2 and in triangle t at distance >= r_j + rho from each disk j of nb[:m]
-    (x, y, r). Returns (found, x0, y0, x1, y1); not found: that part is empty.
-
-    The part's boundary is made of the rectangle's edges, the triangle's and the circles
-    |p - c_j| = r_j + rho that meet the rectangle. Where the part is not empty, its
-    lowest, highest, leftmost and rightmost points (lexicographic ties) lie at a corner or
-    a crossing of two of those curves or at a circle's axis extreme, so the box of those
-    candidate points that lie in the closed part is the part's box, and none lying there
-    proves it empty. At most ``cs``'s length circles are used (nb's first: the triangle's
-    vertex disks): any subset gives a box that holds the part. ``cs`` (k, 3) and ``cand``
-    (19 + 18 k + k (k - 1), 2) are scratch."""
-    x0, y0, x1, y1 = max(x0, lo), max(y0, lo), min(x1, hi), min(y1, hi)
-    if x1 <= x0 or y1 <= y0:
-        return False, x0, y0, x1, y1
-    mc = 0
-    for j in range(m):
-        cx, cy, s = nb[j, 0], nb[j, 1], nb[j, 2] + rho
-        dx = max(x0 - cx, max(0.0, cx - x1))
-        dy = max(y0 - cy, max(0.0, cy - y1))
-        if dx * dx + dy * dy >= s * s:
-            continue  # misses the rectangle's interior
-        fx = max(abs(x0 - cx), abs(x1 - cx))
-        fy = max(abs(y0 - cy), abs(y1 - cy))
-        sin = s * (1.0 - 1e-9)
-        if fx * fx + fy * fy < sin * sin:
-            return False, x0, y0, x1, y1  # the whole rectangle lies inside this circle
-        if mc < cs.shape[0]:
-            cs[mc, 0], cs[mc, 1], cs[mc, 2] = cx, cy, s
-            mc += 1
-    nc = 0
-    for i in range(4):
-        cand[nc, 0] = x0 if i % 2 == 0 else x1
-        cand[nc, 1] = y0 if i < 2 else y1
-        nc += 1
-    for e in range(3):
-        px, py = txy[t, 2 * e], txy[t, 2 * e + 1]
-        f = (e + 1) % 3
-        ex, ey = txy[t, 2 * f] - px, txy[t, 2 * f + 1] - py
-        cand[nc, 0], cand[nc, 1] = px, py
-        nc += 1
-        # the triangle's edges across the rectangle's edge lines
-        for side in range(4):
-            along = ex if side < 2 else ey
-            if along == 0.0:
-                continue
-            line = (x0, x1, y0, y1)[side]
-            lam = (line - (px if side < 2 else py)) / along
-            if 0.0 <= lam <= 1.0:
-                cand[nc, 0] = line if side < 2 else px + lam * ex
-                cand[nc, 1] = py + lam * ey if side < 2 else line
-                nc += 1
-        # ... and across the circles
-        qa = ex * ex + ey * ey
-        for j in range(mc):
-            fx, fy = px - cs[j, 0], py - cs[j, 1]
-            qb = 2.0 * (fx * ex + fy * ey)
-            disc = qb * qb - 4.0 * qa * (fx * fx + fy * fy - cs[j, 2] * cs[j, 2])
-            if qa > 0.0 and disc >= 0.0:
-                sq = np.sqrt(disc)
-                for sign in (-1.0, 1.0):
-                    lam = min(1.0, max(0.0, (-qb + sign * sq) / (2.0 * qa)))
-                    cand[nc, 0], cand[nc, 1] = px + lam * ex, py + lam * ey
-                    nc += 1
-    for j in range(mc):
-        cx, cy, s = cs[j, 0], cs[j, 1], cs[j, 2]
-        # axis extremes
-        cand[nc, 0], cand[nc, 1] = cx + s, cy
-        cand[nc + 1, 0], cand[nc + 1, 1] = cx - s, cy
-        cand[nc + 2, 0], cand[nc + 2, 1] = cx, cy + s
-        cand[nc + 3, 0], cand[nc + 3, 1] = cx, cy - s
-        nc += 4
-        # crossings with the rectangle's edge lines
-        for side in range(4):
-            line = (x0, x1, y0, y1)[side]
-            off = line - (cx if side < 2 else cy)
-            h2 = s * s - off * off
-            if h2 < 0.0:
-                continue
-            h = np.sqrt(h2)
-            for sign in (-1.0, 1.0):
-                cand[nc, 0] = line if side < 2 else cx + sign * h
-                cand[nc, 1] = cy + sign * h if side < 2 else line
-                nc += 1
-        # crossings with the other circles
-        for i in range(j + 1, mc):
-            found, ax, ay, bx, by = _circle_crossings(cx, cy, s, cs[i, 0], cs[i, 1], cs[i, 2])
-            if found:
-                cand[nc, 0], cand[nc, 1] = ax, ay
-                cand[nc + 1, 0], cand[nc + 1, 1] = bx, by
-                nc += 2
-    tol = 1e-12 * ((x1 - x0) + (y1 - y0)) + 1e-15
-    bx0, by0, bx1, by1 = np.inf, np.inf, -np.inf, -np.inf
-    for c in range(nc):
-        x, y = cand[c, 0], cand[c, 1]
-        if x >= bx0 and x <= bx1 and y >= by0 and y <= by1:
-            continue  # cannot widen the box
-        if _admissible(x, y, x0, y0, x1, y1, tol, t, txy, cs, mc):
-            bx0, bx1 = min(bx0, x), max(bx1, x)
-            by0, by1 = min(by0, y), max(by1, y)
-    if bx1 < bx0:
-        return False, x0, y0, x1, y1
-    pad = 1e-9 * max(bx1 - bx0, by1 - by0) + 1e-15
-    return (True, max(x0, bx0 - pad), max(y0, by0 - pad), min(x1, bx1 + pad),
-            min(y1, by1 + pad))
-
-
-@njit(cache=True)
 def _refine(x0, y0, x1, y1, u0, t, txy, nb, m, rho, periodic, out, cs, cand, info):
     """The pieces of a rejected cell that may hold an admissible centre for radius rho,
     into out (x0, y0, w, h, u); returns how many. The cell is cut to its admissible box
-    (:func:`_free_bbox`, exact for the disks nb[:m]); kept whole if that halved it, else
+    (:func:`~fracpack.dt.free_region.free_bbox`, exact for the disks nb[:m]); kept whole if that halved it, else
     split in halves or quarters by its aspect, each cut to its own admissible box. A piece
     with no admissible point, or whose clearance bound u is below rho, is dropped."""
     lo, hi = (0.0, 1.0) if periodic else (rho, 1.0 - rho)
-    ok, a0, b0, a1, b1 = _free_bbox(x0, y0, x1, y1, t, txy, nb, m, rho, lo, hi, cs, cand)
+    ok, a0, b0, a1, b1 = free_bbox(x0, y0, x1, y1, t, txy, nb, m, rho, lo, hi, cs, cand)
     if not ok:
         info[4] += 1
         return 0
@@ -295,7 +170,7 @@ def _refine(x0, y0, x1, y1, u0, t, txy, nb, m, rho, periodic, out, cs, cand, inf
             c1 = a1 if a == nx - 1 else c0 + cw
             d1 = b1 if b == ny - 1 else d0 + ch
             if not whole:
-                ok, c0, d0, c1, d1 = _free_bbox(c0, d0, c1, d1, t, txy, nb, m, rho, lo, hi,
+                ok, c0, d0, c1, d1 = free_bbox(c0, d0, c1, d1, t, txy, nb, m, rho, lo, hi,
                                                 cs, cand)
             u = min(u0, _rect_bound(c0, d0, c1, d1, nb, m, periodic)) if ok else -np.inf
             if u < rho:
@@ -404,7 +279,7 @@ def _root_cells(txy, tr, neg_g, rho, periodic, dead):
 def _proven_empty(t, txy, tr, rho, pos, rad, ncell, offset, head, nxt, level_r, top,
                   periodic, nb, cs, cand, boxcand):
     """True where triangle t holds no admissible centre for radius rho, proven by
-    :func:`_free_bbox` on its free box with the disks near it (False: not proven; also
+    :func:`~fracpack.dt.free_region.free_bbox` on its free box with the disks near it (False: not proven; also
     where more than PROBE_DISKS disks are near, which would make the proof costly)."""
     x0, y0, w, h = _free_box(txy, tr, t, rho, not periodic, boxcand)
     if w <= 0.0 or h <= 0.0:
@@ -414,19 +289,20 @@ def _proven_empty(t, txy, tr, rho, pos, rad, ncell, offset, head, nxt, level_r, 
     if m > PROBE_DISKS:
         return False
     lo, hi = (0.0, 1.0) if periodic else (rho, 1.0 - rho)
-    return not _free_bbox(x0, y0, x0 + w, y0 + h, t, txy, nb, m, rho, lo, hi, cs, cand)[0]
+    return not free_bbox(x0, y0, x0 + w, y0 + h, t, txy, nb, m, rho, lo, hi, cs, cand)[0]
 
 
 @njit(cache=True)
-def place_cells(pos, rad, level_of, start, stop, txy, tr, neg_g, box_b, cum_b, ncell, offset,
-                head, nxt, level_r, periodic, max_failures, rng, per_disk, info, box_draws,
-                root_cost, dead):
+def place_cells(pos, rad, level_of, start, stop, txy, tr, neg_g, hull_v, hull_o, cum_b, ncell,
+                offset, head, nxt, level_r, periodic, max_failures, rng, per_disk, info,
+                box_draws, root_cost, dead):
     """Place disks start..stop-1 (a run); see the module docstring.
 
     ``txy, tr, neg_g``: the triangles sorted by bound (descending) and minus their bounds;
-    ``box_b, cum_b``: the free boxes of the batch (for a radius <= rad[stop - 1]) and
-    their cumulative area. Each disk first draws up to ``box_draws`` candidates from the
-    boxes as the box sampler does (cheap where the boxes are mostly free), then, if none
+    ``hull_v, hull_o, cum_b``: the free regions' polygons of the batch (for a radius <=
+    rad[stop - 1]; :func:`~fracpack.dt.free_region.free_hulls`) and their cumulative area.
+    Each disk first draws up to ``box_draws`` candidates from the polygons as the box
+    sampler does from its boxes (cheap where they are mostly free), then, if none
     was admissible, from the run's cells, made at the first such disk. Either way an
     accepted centre is uniform over the disk's admissible region. Returns (status,
     placed_until, candidates, cells made); ``per_disk[k]`` gets disk k's candidates,
@@ -481,7 +357,7 @@ def place_cells(pos, rad, level_of, start, stop, txy, tr, neg_g, box_b, cum_b, n
                 t = np.searchsorted(cum_b, rng.random() * cum_b[nt - 1], side="right")
                 if t >= nt:
                     t = nt - 1
-                ok, px, py = _uniform_candidate(box_b[t], t, txy, tr, rho, periodic, rng)
+                ok, px, py = hull_candidate(hull_v, hull_o, t, txy, tr, rho, periodic, rng)
                 if ok and not _overlaps(px, py, rho, pos, rad, ncell, offset, head, nxt,
                                         periodic):
                     pos[k, 0] = px
@@ -604,16 +480,16 @@ def place_batch(pos, rad, level_of, start, stop, txy, tr, neg_g, ncell, offset, 
     at and above which each is proven to hold no admissible centre (inf: not proven),
     updated; it stays true while the triangle is (disks are only added)."""
     count = int(np.searchsorted(neg_g, -rad[stop - 1], side="right"))
-    box = _free_boxes(txy, tr, count, rad[stop - 1], not periodic)
-    cum = np.cumsum(box[:, 2] * box[:, 3])
+    hull_v, hull_o, area = free_hulls(txy, tr, count, rad[stop - 1], not periodic)
+    cum = np.cumsum(area)
     attempts = made = 0
     k = start
     while k < stop:
         # the run: disks k..end-1 with radius >= rad[k] / SUB_RATIO
         end = int(np.searchsorted(-rad, -rad[k] / SUB_RATIO, side="right"))
         end = min(stop, max(end, k + max(MIN_RUN, (stop - start) // MAX_RUNS)))
-        status, k, a, m = place_cells(pos, rad, level_of, k, end, txy, tr, neg_g, box, cum,
-                                      ncell, offset, head, nxt, level_r, periodic,
+        status, k, a, m = place_cells(pos, rad, level_of, k, end, txy, tr, neg_g, hull_v,
+                                      hull_o, cum, ncell, offset, head, nxt, level_r, periodic,
                                       max_failures, rng, per_disk, info, BOX_DRAWS,
                                       ROOT_COST, dead)
         attempts += a
