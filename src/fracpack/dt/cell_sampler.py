@@ -53,7 +53,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .grid import _grid_insert, _overlaps, _separation, _span
+from .grid import _grid_insert, _overlaps, _separation, _span, _wrap
 from .free_region import free_bbox, free_hulls, hull_candidate
 from .place import _free_box, _uniform_candidate
 
@@ -118,9 +118,9 @@ def _gather(x0, y0, x1, y1, t, txy, tr, pos, rad, ncell, offset, head, nxt, leve
         lo_y, hi_y = _span(int(np.floor((qy - reach) * n)), int(np.floor((qy + reach) * n)) + 1,
                            n, periodic)
         for iy in range(lo_y, hi_y):
-            row = offset[level] + (iy % n) * n
+            row = offset[level] + _wrap(iy, n) * n
             for ix in range(lo_x, hi_x):
-                j = head[row + ix % n]
+                j = head[row + _wrap(ix, n)]
                 while j >= 0:
                     dx, dy = _separation(qx, qy, j, pos, periodic)
                     if m < cap and np.sqrt(dx * dx + dy * dy) - rad[j] < rho + h:

@@ -235,6 +235,12 @@ def free_hull(txy, tr, t, rho, lo, hi, poly, tmp):
         return 0, 0.0
     # within the walls (the polygon may gain one vertex a side)
     for side in range(4):
+        beyond = False
+        for i in range(k):
+            v = poly[i, side // 2]
+            beyond = beyond or (v < lo if side % 2 == 0 else v > hi)
+        if not beyond:
+            continue
         if side % 2 == 0:
             k = _clip(poly, k, tmp, side // 2, lo, True)
         else:

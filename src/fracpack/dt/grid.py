@@ -53,6 +53,17 @@ def _span(lo, hi, n, periodic):
 
 
 @njit(cache=True)
+def _wrap(i, n):
+    """Cell index i of a level of n cells a side, taken mod n for -n <= i < 2n (what
+    :func:`_span` gives): without an integer division, the cost of a grid scan."""
+    if i < 0:
+        return i + n
+    if i >= n:
+        return i - n
+    return i
+
+
+@njit(cache=True)
 def _separation(x, y, j, pos, periodic):
     """(dx, dy) from disk j's centre to (x, y); periodic: to its nearest image."""
     dx = x - pos[j, 0]
@@ -73,9 +84,9 @@ def _overlaps(x, y, rho, pos, rad, ncell, offset, head, nxt, periodic):
         lo_x, hi_x = _span(cx - 1, cx + 2, n, periodic)
         lo_y, hi_y = _span(cy - 1, cy + 2, n, periodic)
         for iy in range(lo_y, hi_y):
-            row = offset[level] + (iy % n) * n
+            row = offset[level] + _wrap(iy, n) * n
             for ix in range(lo_x, hi_x):
-                j = head[row + ix % n]
+                j = head[row + _wrap(ix, n)]
                 while j >= 0:
                     dx, dy = _separation(x, y, j, pos, periodic)
                     s = rho + rad[j]
