@@ -179,16 +179,17 @@ def sampler_table(rows):
 
 SAMPLER_HEAD = ("## Samplers after issue 28 step 1: a run makes its cells only once its box misses "
                 "pay for them")
-BEFORE_HEAD = ("## The cell sampler before and after the incremental triangulation (issue 28), "
-               "same run")
+#: what a before/after section compares, by default (``--change``)
+CHANGE = "the incremental triangulation"
 
 
-def before_head(before):
-    """The heading of a before/after section: one section per "before" tree."""
-    return f"{BEFORE_HEAD} (before: {before})"
+def before_head(before, change=CHANGE):
+    """The heading of a before/after section: one section per "before" tree and change."""
+    return (f"## The cell sampler before and after {change} (issue 28), same run "
+            f"(before: {before})")
 
 
-def sampler_section(cases, flags, before=None):
+def sampler_section(cases, flags, before=None, change=CHANGE):
     """The samplers' table; ``before``: a source tree whose cell sampler runs too, in a child
     of its own just before each case's (the rows marked "before"), and then the cell sampler
     only."""
@@ -202,7 +203,7 @@ def sampler_section(cases, flags, before=None):
         rows.append(run_child(spec, "--two"))
         print(sampler_table(rows[-1:]).splitlines()[-1], flush=True)
     return "\n".join([
-        before_head(before) if before else SAMPLER_HEAD, "",
+        before_head(before, change) if before else SAMPLER_HEAD, "",
         f"`python benchmarks/bench_dt.py{flags}`, {time.strftime('%Y-%m-%d %H:%M')}, "
         f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores shared with "
         f"other work (load average at the start and end of each row: the wall times are "
@@ -262,6 +263,8 @@ def main():
                         help="with --samplers: also N = 1e6, R/a = 100, zero BC, phi 0.95")
     parser.add_argument("--before", help="with --samplers: a source tree (its src/ folder) "
                         "whose cell sampler runs beside this one's")
+    parser.add_argument("--change", default=CHANGE, help="with --before: what the "
+                        "before/after section compares (its heading)")
     parser.add_argument("--quick", action="store_true", help="small sizes only")
     parser.add_argument("--out", default=str(HERE / "results" / "dt.md"))
     args = parser.parse_args()
@@ -275,11 +278,12 @@ def main():
         cases = SAMPLER_CASES + ([dict(D=1.5, N=1000000, ratio=100, bc="zero", phi=0.95,
                                        samplers=["cells"])] if args.big else [])
         flags = (f" --samplers{' --big' if args.big else ''}"
-                 f"{f' --before {args.before}' if args.before else ''}")
-        section = sampler_section(cases, flags, args.before)
+                 f"{f' --before {args.before}' if args.before else ''}"
+                 + (f" --change '{args.change}'" if args.change != CHANGE else ""))
+        section = sampler_section(cases, flags, args.before, args.change)
         out = Path(args.out)
         old = out.read_text() if out.exists() else "# DT benchmark\n"
-        old = old.split(before_head(args.before) if args.before else SAMPLER_HEAD)[0]
+        old = old.split(before_head(args.before, args.change) if args.before else SAMPLER_HEAD)[0]
         old = old.rstrip("\n")
         out.write_text(old + "\n\n" + section)
         print("wrote", out)

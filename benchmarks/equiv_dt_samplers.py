@@ -81,6 +81,10 @@ def main():
     ap.add_argument("--before", help="compare the cell sampler of this source tree (its src/ "
                     "folder, run in a child) with this tree's, instead of boxes with cells; "
                     "the result is a section appended to --out")
+    ap.add_argument("--heading", help="boxes against cells: a section with this heading "
+                    "appended to --out (without it, --out is rewritten)")
+    ap.add_argument("--change", default="the incremental triangulation",
+                    help="with --before: what the section compares (its heading)")
     ap.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
     ap.add_argument("--out", default=str(HERE / "results" / "dt-samplers-equiv.md"))
     args = ap.parse_args()
@@ -117,13 +121,21 @@ def main():
     x, y = names
     flags = " ".join(f"--{k} {getattr(args, k)}" for k in ("N", "bc", "phi", "trials", "seed"))
     if args.before:
-        head = [f"## The cell sampler before and after the incremental triangulation "
+        default = args.change == "the incremental triangulation"
+        head = [f"## The cell sampler before and after {args.change} "
                 f"({args.bc}, {args.trials} trials of trial_rng({args.seed}, t))", "",
-                f"`python benchmarks/equiv_dt_samplers.py {flags} --before {args.before}`, "
+                f"`python benchmarks/equiv_dt_samplers.py {flags} --before {args.before}"
+                + ("" if default else f" --change '{args.change}'") + "`, "
                 f"{time.strftime('%Y-%m-%d %H:%M')}: the cell sampler of the tree "
-                f"{args.before} (before: the triangulation rebuilt by qhull at every batch) "
-                f"against this tree's (grown incrementally): the same disk set and streams, "
-                f"other bits."]
+                f"{args.before}"
+                + (" (before: the triangulation rebuilt by qhull at every batch)" if default
+                   else "")
+                + " against this tree's" + (" (grown incrementally)" if default else "")
+                + ": the same disk set and streams, other bits."]
+    elif args.heading:
+        head = [f"## {args.heading}", "",
+                f"`python benchmarks/equiv_dt_samplers.py {flags} --heading '{args.heading}'`, "
+                f"{time.strftime('%Y-%m-%d %H:%M')}:"]
     else:
         head = ["# DT samplers, boxes against cells: the same distribution?", "",
                 f"`python benchmarks/equiv_dt_samplers.py`, {time.strftime('%Y-%m-%d %H:%M')}:"]
@@ -155,7 +167,7 @@ def main():
         lines.append(f"| {r[i] / a:.1f} | {mb[i]:.3f} ± {sb[i]:.3f} | {mc[i]:.3f} ± {sc[i]:.3f} "
                      f"| {'-' if np.isnan(z[i]) else f'{z[i]:+.2f}'} |")
     out = Path(args.out)
-    if args.before:
+    if args.before or args.heading:
         old = out.read_text().rstrip("\n") + "\n\n" if out.exists() else ""
         out.write_text(old + "\n".join(lines) + "\n")
     else:
