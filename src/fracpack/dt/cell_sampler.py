@@ -7,8 +7,11 @@ SUB_RATIO. A run of radii r >= rho starts from the triangles' free boxes for rho
 bound u of the clearance min_i (|p - c_i| - r_i) (and, zero BC, the wall distance)
 over the points p of the cell that lie in T.
 
-Disk k (radius r_k) first draws up to BOX_DRAWS candidates as the box sampler does
-(a box by area, a uniform point in it; cheap where the boxes are mostly free), and goes
+Disk k (radius r_k) first draws up to BOX_DRAWS candidates as the box sampler does, but
+from a convex polygon of each triangle's free region instead of its bounding box (a
+polygon by area, a uniform point in it: :func:`fracpack.dt.free_region.free_hulls`, for
+the batch's smallest radius; cheap where the polygons are mostly free; they are still
+called the boxes below), and goes
 on drawing from the boxes until the run's cells exist or are worth making: the run's
 failed box draws have reached ROOT_COST a root cell (at phi 0.955 a third as many cells
 are made as without the rule, at 0.97 nine tenths; the switch depends on counts of failures only,
@@ -19,11 +22,16 @@ u >= r_k with probability proportional to its
 area and a uniform point in it, and keeps the point if it lies in T, inside the walls
 and clear of every placed disk (the exact test of ``dt.grid._overlaps`` on the multi-level
 grid, with the disks placed since the triangulation). A rejected point *refines* its
-cell: the cell dies and its pieces (split EAGER times into halves or quarters by their
-aspect, clipped to T's bounding box) are kept unless proven empty for the whole run: a
-piece that misses T, or whose bound u (the smaller of its parent's and the farthest-
-corner distance to each vertex disk and each grid disk near it, minus that disk's
-radius) is below rho. Live cells only ever lose parts that are proven to hold no
+cell: the cell dies and is cut to the exact bounding box of its part admissible for rho
+(:func:`fracpack.dt.free_region.free_bbox`, with the vertex disks and the grid disks
+near it), kept whole if that halved it, else split into halves or quarters by its aspect,
+each cut likewise; a piece is dropped when that box is empty or its bound u (the
+smaller of its parent's and the farthest-corner distance to each of those disks, minus
+that disk's radius) is below rho. A triangle whose cells have all been dropped is
+marked empty for rho (its *dead* radius, kept by triangle slot across batches while the
+triangle stays: disks are only added) and, where a proof at PROBE rho succeeds, for that
+smaller radius: later runs make no cells in it down to there. Live cells only ever lose
+parts that are proven to hold no
 admissible centre for any disk of the run, and the cells of one triangle are disjoint,
 so every admissible centre lies in exactly one live cell with u >= r_k and every such
 cell is sampled with the same density: an accepted centre is uniform over the
@@ -35,7 +43,7 @@ Near saturation the cells shrink onto the admissible region, so a disk's candida
 not grow with its index, and emptiness is decided exactly: the admissible region of
 disk k is empty when no live cell has u >= r_k, which the refinement of every failing
 cell reaches (a cell wholly covered by the exclusion disks r_i + r_k of its neighbours
-is split until each piece lies in one of them). The batch then ends with
+has an empty admissible box as soon as they are gathered). The batch then ends with
 :data:`EMPTY`: a failure that no fresh triangulation could undo.
 
 The sampling structure, all flat arrays: the live cells of the last compaction sorted
