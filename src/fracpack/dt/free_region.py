@@ -16,19 +16,22 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .place import _barycentric, _circle_crossings, _in_free_region, _in_triangle_clear
+from .place import _circle_crossings, _in_free_region, _in_triangle_clear
 
 #: most vertices of a free region's polygon (18 corners, 4 more from the walls)
 HULL = 24
 
 
 @njit(cache=True)
-def _admissible(x, y, x0, y0, x1, y1, tol, t, txy, cs, mc):
-    """Is (x, y) in the rectangle and triangle t (both widened by rounding slack) and not
-    strictly inside any circle cs[:mc] (x, y, radius; each shrunk by rounding slack)?"""
+def _admissible(x, y, x0, y0, x1, y1, tol, frame, cs, mc):
+    """Is (x, y) in the rectangle and the triangle (both widened by rounding slack) and not
+    strictly inside any circle cs[:mc] (x, y, radius; each shrunk by rounding slack)?
+    ``frame``: the triangle's first corner and the inverse of its edge matrix (6 numbers)."""
     if x < x0 - tol or x > x1 + tol or y < y0 - tol or y > y1 + tol:
         return False
-    u, v = _barycentric(x, y, txy, t)
+    qx, qy = x - frame[0], y - frame[1]
+    u = qx * frame[2] + qy * frame[3]
+    v = qx * frame[4] + qy * frame[5]
     if u < -1e-9 or v < -1e-9 or u + v > 1.0 + 1e-9:
         return False
     for j in range(mc):
@@ -54,8 +57,13 @@ def free_bbox(x0, y0, x1, y1, t, txy, nb, m, rho, lo, hi, cs, cand):
     vertex disks): any subset gives a box that holds the part. ``cs`` (k, 3) and ``cand``
     (19 + 18 k + k (k - 1), 2) are scratch."""
     x0, y0, x1, y1 = max(x0, lo), max(y0, lo), min(x1, hi), min(y1, hi)
-    if x1 <= x0 or y1 <= y0:
+    ax, ay = txy[t, 2] - txy[t, 0], txy[t, 3] - txy[t, 1]
+    bx, by = txy[t, 4] - txy[t, 0], txy[t, 5] - txy[t, 1]
+    det = ax * by - ay * bx
+    if x1 <= x0 or y1 <= y0 or det == 0.0:
         return False, x0, y0, x1, y1
+    # barycentric coordinates (u, v) = frame[2:] applied to p - corner 0
+    frame = (txy[t, 0], txy[t, 1], by / det, -bx / det, -ay / det, ax / det)
     mc = 0
     for j in range(m):
         cx, cy, s = nb[j, 0], nb[j, 1], nb[j, 2] + rho
@@ -138,7 +146,7 @@ def free_bbox(x0, y0, x1, y1, t, txy, nb, m, rho, lo, hi, cs, cand):
         x, y = cand[c, 0], cand[c, 1]
         if x >= bx0 and x <= bx1 and y >= by0 and y <= by1:
             continue  # cannot widen the box
-        if _admissible(x, y, x0, y0, x1, y1, tol, t, txy, cs, mc):
+        if _admissible(x, y, x0, y0, x1, y1, tol, frame, cs, mc):
             bx0, bx1 = min(bx0, x), max(bx1, x)
             by0, by1 = min(by0, y), max(by1, y)
     if bx1 < bx0:
