@@ -104,7 +104,8 @@ def test_free_hull_of_three_touching_disks_is_the_triangle_of_their_contacts():
                                     -9.0, 9.0, poly, tmp)
     assert abs(area - np.sqrt(3.0) / 4) < 1e-6
     mids = (tri + np.roll(tri, -1, axis=0)) / 2
-    assert np.max(np.min(np.hypot(*(poly[:k, None] - mids[None]).transpose(2, 0, 1)), axis=1)) < 1e-5
+    gaps = np.hypot(*(poly[:k, None] - mids[None]).transpose(2, 0, 1))
+    assert np.max(np.min(gaps, axis=1)) < 1e-5
 
 
 def test_hull_candidate_is_uniform_over_the_polygon():

@@ -77,7 +77,8 @@ BOX_DRAWS = 32
 #: failed box draws of a run, per root cell its cells would have, at which the run's cells
 #: are made (the cost of making a root cell, in box draws; benchmarks/results/dt.md)
 ROOT_COST = 1
-#: most circles of one cell's disks that cut it to its admissible box (:func:`~fracpack.dt.free_region.free_bbox`)
+#: most circles of one cell's disks that cut it to its admissible box
+#: (:func:`~fracpack.dt.free_region.free_bbox`)
 CIRCLES = 48
 #: a triangle found empty for a run's smallest radius rho is tried at PROBE rho, with at
 #: most PROBE_DISKS disks near it; where empty there, no later run makes its cells above it
@@ -157,9 +158,10 @@ def _rect_bound(x0, y0, x1, y1, nb, m, periodic):
 def _refine(x0, y0, x1, y1, u0, t, txy, nb, m, rho, periodic, out, cs, cand, info):
     """The pieces of a rejected cell that may hold an admissible centre for radius rho,
     into out (x0, y0, w, h, u); returns how many. The cell is cut to its admissible box
-    (:func:`~fracpack.dt.free_region.free_bbox`, exact for the disks nb[:m]); kept whole if that halved it, else
-    split in halves or quarters by its aspect, each cut to its own admissible box. A piece
-    with no admissible point, or whose clearance bound u is below rho, is dropped."""
+    (:func:`~fracpack.dt.free_region.free_bbox`, exact for the disks nb[:m]); kept whole
+    if that halved it, else split in halves or quarters by its aspect, each cut to its own
+    admissible box. A piece with no admissible point, or whose clearance bound u is below
+    rho, is dropped."""
     lo, hi = (0.0, 1.0) if periodic else (rho, 1.0 - rho)
     ok, a0, b0, a1, b1 = free_bbox(x0, y0, x1, y1, t, txy, nb, m, rho, lo, hi, cs, cand)
     if not ok:
@@ -287,8 +289,9 @@ def _root_cells(txy, tr, neg_g, rho, periodic, dead):
 def _proven_empty(t, txy, tr, rho, pos, rad, ncell, offset, head, nxt, level_r, top,
                   periodic, nb, cs, cand, boxcand):
     """True where triangle t holds no admissible centre for radius rho, proven by
-    :func:`~fracpack.dt.free_region.free_bbox` on its free box with the disks near it (False: not proven; also
-    where more than PROBE_DISKS disks are near, which would make the proof costly)."""
+    :func:`~fracpack.dt.free_region.free_bbox` on its free box with the disks near it
+    (False: not proven; also where more than PROBE_DISKS disks are near, which would make
+    the proof costly)."""
     x0, y0, w, h = _free_box(txy, tr, t, rho, not periodic, boxcand)
     if w <= 0.0 or h <= 0.0:
         return True

@@ -232,9 +232,9 @@ def free_hull(txy, tr, t, rho, lo, hi, poly, tmp):
         base = k
         for c in range(m):
             i = c if rnd == 0 else m - 1 - c
-            while k >= base + 2 and ((poly[k - 1, 0] - poly[k - 2, 0]) * (tmp[i, 1] - poly[k - 2, 1])
-                                     - (poly[k - 1, 1] - poly[k - 2, 1])
-                                     * (tmp[i, 0] - poly[k - 2, 0])) <= 0.0:
+            while k >= base + 2 and (
+                    (poly[k - 1, 0] - poly[k - 2, 0]) * (tmp[i, 1] - poly[k - 2, 1])
+                    - (poly[k - 1, 1] - poly[k - 2, 1]) * (tmp[i, 0] - poly[k - 2, 0])) <= 0.0:
                 k -= 1
             poly[k, 0], poly[k, 1] = tmp[i, 0], tmp[i, 1]
             k += 1
