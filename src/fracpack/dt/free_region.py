@@ -16,7 +16,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .place import _circle_crossings, _in_free_region, _in_triangle_clear
+from .place import (_axis_extremes, _circle_crossings, _in_free_region, _in_triangle_clear,
+                    _line_circle)
 
 #: most vertices of a free region's polygon (18 corners, 4 more from the walls)
 HULL = 24
@@ -102,25 +103,16 @@ def free_bbox(x0, y0, x1, y1, t, txy, nb, m, rho, lo, hi, cs, cand):
                 cand[nc, 1] = py + lam * ey if side < 2 else line
                 nc += 1
         # ... and across the circles
-        qa = ex * ex + ey * ey
         for j in range(mc):
-            fx, fy = px - cs[j, 0], py - cs[j, 1]
-            qb = 2.0 * (fx * ex + fy * ey)
-            disc = qb * qb - 4.0 * qa * (fx * fx + fy * fy - cs[j, 2] * cs[j, 2])
-            if qa > 0.0 and disc >= 0.0:
-                sq = np.sqrt(disc)
-                for sign in (-1.0, 1.0):
-                    lam = min(1.0, max(0.0, (-qb + sign * sq) / (2.0 * qa)))
+            found, lam0, lam1 = _line_circle(px, py, ex, ey, cs[j, 0], cs[j, 1], cs[j, 2])
+            if found:
+                for lam in (lam0, lam1):
+                    lam = min(1.0, max(0.0, lam))
                     cand[nc, 0], cand[nc, 1] = px + lam * ex, py + lam * ey
                     nc += 1
     for j in range(mc):
         cx, cy, s = cs[j, 0], cs[j, 1], cs[j, 2]
-        # axis extremes
-        cand[nc, 0], cand[nc, 1] = cx + s, cy
-        cand[nc + 1, 0], cand[nc + 1, 1] = cx - s, cy
-        cand[nc + 2, 0], cand[nc + 2, 1] = cx, cy + s
-        cand[nc + 3, 0], cand[nc + 3, 1] = cx, cy - s
-        nc += 4
+        nc = _axis_extremes(cand, nc, cx, cy, s)
         # crossings with the rectangle's edge lines
         for side in range(4):
             line = (x0, x1, y0, y1)[side]
@@ -196,14 +188,9 @@ def free_hull(txy, tr, t, rho, lo, hi, poly, tmp):
             px, py = txy[t, 2 * e], txy[t, 2 * e + 1]
             f = (e + 1) % 3
             dx, dy = txy[t, 2 * f] - px, txy[t, 2 * f + 1] - py
-            fx, fy = px - cx, py - cy
-            qa = dx * dx + dy * dy
-            qb = 2.0 * (fx * dx + fy * dy)
-            disc = qb * qb - 4.0 * qa * (fx * fx + fy * fy - s * s)
-            if qa > 0.0 and disc >= 0.0:
-                sq = np.sqrt(disc)
-                for sign in (-1.0, 1.0):
-                    lam = (-qb + sign * sq) / (2.0 * qa)
+            found, lam0, lam1 = _line_circle(px, py, dx, dy, cx, cy, s)
+            if found:
+                for lam in (lam0, lam1):
                     if 0.0 <= lam <= 1.0 and m < HULL:
                         x, y = px + lam * dx, py + lam * dy
                         if _in_free_region(x, y, txy, tr, t, rho):

@@ -211,6 +211,31 @@ def _circle_crossings(cx, cy, s, ox, oy, so):
 
 
 @njit(cache=True)
+def _line_circle(px, py, dx, dy, cx, cy, s):
+    """Where the line p + lam d crosses the circle (c, s): (found, lam_minus, lam_plus)."""
+    fx, fy = px - cx, py - cy
+    qa = dx * dx + dy * dy
+    qb = 2.0 * (fx * dx + fy * dy)
+    qc = fx * fx + fy * fy - s * s
+    disc = qb * qb - 4.0 * qa * qc
+    if qa > 0.0 and disc >= 0.0:
+        sq = np.sqrt(disc)
+        return True, (-qb - sq) / (2.0 * qa), (-qb + sq) / (2.0 * qa)
+    return False, 0.0, 0.0
+
+
+@njit(cache=True)
+def _axis_extremes(cand, nc, cx, cy, s):
+    """The circle (c, s)'s leftmost, rightmost, lowest and highest points into cand[nc:];
+    returns nc + 4."""
+    cand[nc, 0], cand[nc, 1] = cx + s, cy
+    cand[nc + 1, 0], cand[nc + 1, 1] = cx - s, cy
+    cand[nc + 2, 0], cand[nc + 2, 1] = cx, cy + s
+    cand[nc + 3, 0], cand[nc + 3, 1] = cx, cy - s
+    return nc + 4
+
+
+@njit(cache=True)
 def _free_box(txy, tr, t, rho, zero_bc, cand):
     """Bounding box of the free region for radius ``rho`` in triangle t: (x0, y0, width,
     height), width 0 where the region is empty; ``cand`` (48, 2) is scratch.
@@ -227,26 +252,15 @@ def _free_box(txy, tr, t, rho, zero_bc, cand):
     for i in range(3):
         cx, cy = txy[t, 2 * i], txy[t, 2 * i + 1]
         s = tr[t, i] + rho
-        # axis extremes of circle i
-        cand[nc, 0], cand[nc, 1] = cx + s, cy
-        cand[nc + 1, 0], cand[nc + 1, 1] = cx - s, cy
-        cand[nc + 2, 0], cand[nc + 2, 1] = cx, cy + s
-        cand[nc + 3, 0], cand[nc + 3, 1] = cx, cy - s
-        nc += 4
+        nc = _axis_extremes(cand, nc, cx, cy, s)
         # crossings with the three edges
         for e in range(3):
             px, py = txy[t, 2 * e], txy[t, 2 * e + 1]
             f = (e + 1) % 3
             dx, dy = txy[t, 2 * f] - px, txy[t, 2 * f + 1] - py
-            fx, fy = px - cx, py - cy
-            qa = dx * dx + dy * dy
-            qb = 2.0 * (fx * dx + fy * dy)
-            qc = fx * fx + fy * fy - s * s
-            disc = qb * qb - 4.0 * qa * qc
-            if qa > 0.0 and disc >= 0.0:
-                sq = np.sqrt(disc)
-                for sign in (-1.0, 1.0):
-                    lam = (-qb + sign * sq) / (2.0 * qa)
+            found, lam0, lam1 = _line_circle(px, py, dx, dy, cx, cy, s)
+            if found:
+                for lam in (lam0, lam1):
                     lam = min(1.0, max(0.0, lam))
                     cand[nc, 0] = px + lam * dx
                     cand[nc, 1] = py + lam * dy
