@@ -179,22 +179,3 @@ def test_cells_have_the_statistics_of_brute_force_rsa(bc):
     assert stats.ks_2samp(np.concatenate(ref_gap), np.concatenate(got_gap)).pvalue > 1e-3
     if bc == "zero":
         assert stats.ks_2samp(np.concatenate(ref_wall), np.concatenate(got_wall)).pvalue > 1e-3
-
-
-def test_rect_meets_triangle_never_drops_a_touching_rectangle():
-    rng = np.random.default_rng(3)
-    far = 0
-    for _ in range(3000):
-        tri = rng.random((3, 2))
-        txy = tri.reshape(1, 6)
-        u, v = rng.random(2)
-        if u + v > 1:
-            u, v = 1 - u, 1 - v
-        p = tri[0] + u * (tri[1] - tri[0]) + v * (tri[2] - tri[0])
-        lo = p - rng.random(2) * 0.2
-        hi = p + rng.random(2) * 0.2
-        # a rectangle holding a point of the triangle is never reported as missing it
-        assert cell_sampler._rect_meets_triangle(lo[0], lo[1], hi[0], hi[1], txy, 0)
-        # one beyond an edge's far side, clear of the triangle's bounding box, is
-        far += not cell_sampler._rect_meets_triangle(2.0, 2.0, 2.1, 2.1, txy, 0)
-    assert far == 3000

@@ -7,8 +7,11 @@ SUB_RATIO. A run of radii r >= rho starts from the triangles' free boxes for rho
 bound u of the clearance min_i (|p - c_i| - r_i) (and, zero BC, the wall distance)
 over the points p of the cell that lie in T.
 
-Disk k (radius r_k) first draws up to BOX_DRAWS candidates as the box sampler does
-(a box by area, a uniform point in it; cheap where the boxes are mostly free), and goes
+Disk k (radius r_k) first draws up to BOX_DRAWS candidates as the box sampler does, but
+from a convex polygon of each triangle's free region instead of its bounding box (a
+polygon by area, a uniform point in it: :func:`fracpack.dt.free_region.free_hulls`, for
+the batch's smallest radius; cheap where the polygons are mostly free; they are still
+called the boxes below), and goes
 on drawing from the boxes until the run's cells exist or are worth making: the run's
 failed box draws have reached ROOT_COST a root cell (at phi 0.955 a third as many cells
 are made as without the rule, at 0.97 nine tenths; the switch depends on counts of failures only,
@@ -19,11 +22,16 @@ u >= r_k with probability proportional to its
 area and a uniform point in it, and keeps the point if it lies in T, inside the walls
 and clear of every placed disk (the exact test of ``dt.grid._overlaps`` on the multi-level
 grid, with the disks placed since the triangulation). A rejected point *refines* its
-cell: the cell dies and its pieces (split EAGER times into halves or quarters by their
-aspect, clipped to T's bounding box) are kept unless proven empty for the whole run: a
-piece that misses T, or whose bound u (the smaller of its parent's and the farthest-
-corner distance to each vertex disk and each grid disk near it, minus that disk's
-radius) is below rho. Live cells only ever lose parts that are proven to hold no
+cell: the cell dies and is cut to the exact bounding box of its part admissible for rho
+(:func:`fracpack.dt.free_region.free_bbox`, with the vertex disks and the grid disks
+near it), kept whole if that halved it, else split into halves or quarters by its aspect,
+each cut likewise; a piece is dropped when that box is empty or its bound u (the
+smaller of its parent's and the farthest-corner distance to each of those disks, minus
+that disk's radius) is below rho. A triangle whose cells have all been dropped is
+marked empty for rho (its *dead* radius, kept by triangle slot across batches while the
+triangle stays: disks are only added) and, where a proof at PROBE rho succeeds, for that
+smaller radius: later runs make no cells in it down to there. Live cells only ever lose
+parts that are proven to hold no
 admissible centre for any disk of the run, and the cells of one triangle are disjoint,
 so every admissible centre lies in exactly one live cell with u >= r_k and every such
 cell is sampled with the same density: an accepted centre is uniform over the
@@ -35,7 +43,7 @@ Near saturation the cells shrink onto the admissible region, so a disk's candida
 not grow with its index, and emptiness is decided exactly: the admissible region of
 disk k is empty when no live cell has u >= r_k, which the refinement of every failing
 cell reaches (a cell wholly covered by the exclusion disks r_i + r_k of its neighbours
-is split until each piece lies in one of them). The batch then ends with
+has an empty admissible box as soon as they are gathered). The batch then ends with
 :data:`EMPTY`: a failure that no fresh triangulation could undo.
 
 The sampling structure, all flat arrays: the live cells of the last compaction sorted
@@ -53,8 +61,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .grid import _grid_insert, _overlaps, _separation, _span
-from .place import _free_boxes, _uniform_candidate
+from .grid import _grid_insert, _overlaps, _separation, _span, _wrap
+from .free_region import free_bbox, free_hulls, hull_candidate
+from .place import _free_box, _uniform_candidate
 
 #: batch status: the admissible region of the disk is empty (decided exactly)
 EMPTY = 3
@@ -68,8 +77,12 @@ BOX_DRAWS = 32
 #: failed box draws of a run, per root cell its cells would have, at which the run's cells
 #: are made (the cost of making a root cell, in box draws; benchmarks/results/dt.md)
 ROOT_COST = 1
-#: levels of splitting at once when a point of a cell is rejected (up to 4^EAGER pieces)
-EAGER = 2
+#: most circles of one cell's disks that cut it to its admissible box
+#: (:func:`~fracpack.dt.free_region.free_bbox`)
+CIRCLES = 48
+#: a triangle found empty for a run's smallest radius rho is tried at PROBE rho, with at
+#: most PROBE_DISKS disks near it; where empty there, no later run makes its cells above it
+PROBE, PROBE_DISKS = 0.8, 24
 #: most disks gathered to bound the pieces of one cell
 NEIGHBOURS = 256
 #: a disk's consecutive rejections at which the cells are first compacted (then 2x, 4x, ...)
@@ -83,37 +96,6 @@ MIN_RUN, MAX_RUNS = 64, 16
 
 # columns of the cell array
 _X0, _Y0, _W, _H, _U = 0, 1, 2, 3, 4
-
-
-@njit(cache=True)
-def _rect_meets_triangle(x0, y0, x1, y1, txy, t):
-    """False only if the rectangle [x0, x1] x [y0, y1] certainly misses triangle t."""
-    ax, ay, bx, by, cx, cy = txy[t, 0], txy[t, 1], txy[t, 2], txy[t, 3], txy[t, 4], txy[t, 5]
-    if (max(ax, max(bx, cx)) < x0 or min(ax, min(bx, cx)) > x1
-            or max(ay, max(by, cy)) < y0 or min(ay, min(by, cy)) > y1):
-        return False
-    det = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
-    if det == 0.0:
-        return False
-    sgn = 1.0 if det > 0.0 else -1.0
-    size = (x1 - x0) + (y1 - y0)
-    for e in range(3):
-        px, py = txy[t, 2 * e], txy[t, 2 * e + 1]
-        f = (e + 1) % 3
-        ex, ey = txy[t, 2 * f] - px, txy[t, 2 * f + 1] - py
-        elen = np.hypot(ex, ey)
-        tol = 1e-10 * elen * (elen + size)
-        # all four corners strictly outside this edge: separated
-        out = True
-        for corner in range(4):
-            qx = x0 if corner % 2 == 0 else x1
-            qy = y0 if corner < 2 else y1
-            if sgn * (ex * (qy - py) - ey * (qx - px)) >= -tol:
-                out = False
-                break
-        if out:
-            return False
-    return True
 
 
 @njit(cache=True)
@@ -145,9 +127,9 @@ def _gather(x0, y0, x1, y1, t, txy, tr, pos, rad, ncell, offset, head, nxt, leve
         lo_y, hi_y = _span(int(np.floor((qy - reach) * n)), int(np.floor((qy + reach) * n)) + 1,
                            n, periodic)
         for iy in range(lo_y, hi_y):
-            row = offset[level] + (iy % n) * n
+            row = offset[level] + _wrap(iy, n) * n
             for ix in range(lo_x, hi_x):
-                j = head[row + ix % n]
+                j = head[row + _wrap(ix, n)]
                 while j >= 0:
                     dx, dy = _separation(qx, qy, j, pos, periodic)
                     if m < cap and np.sqrt(dx * dx + dy * dy) - rad[j] < rho + h:
@@ -173,51 +155,40 @@ def _rect_bound(x0, y0, x1, y1, nb, m, periodic):
 
 
 @njit(cache=True)
-def _refine(x0, y0, x1, y1, u0, t, txy, nb, m, rho, periodic, depth, out, info):
-    """Split the rectangle ``depth`` times (halves or quarters by its aspect), keeping
-    the pieces not proven empty for radius rho (a piece that misses triangle t or whose
-    bound is below rho); the kept leaves go to out (x0, y0, w, h, u). Returns how many."""
-    tx0 = min(txy[t, 0], min(txy[t, 2], txy[t, 4]))
-    tx1 = max(txy[t, 0], max(txy[t, 2], txy[t, 4]))
-    ty0 = min(txy[t, 1], min(txy[t, 3], txy[t, 5]))
-    ty1 = max(txy[t, 1], max(txy[t, 3], txy[t, 5]))
-    # explicit stack of (x0, y0, x1, y1, u, level)
-    stack = np.empty((4 * depth + 4, 6))
-    stack[0, 0], stack[0, 1], stack[0, 2], stack[0, 3] = x0, y0, x1, y1
-    stack[0, 4], stack[0, 5] = u0, 0.0
-    top = 1
+def _refine(x0, y0, x1, y1, u0, t, txy, nb, m, rho, periodic, out, cs, cand, info):
+    """The pieces of a rejected cell that may hold an admissible centre for radius rho,
+    into out (x0, y0, w, h, u); returns how many. The cell is cut to its admissible box
+    (:func:`~fracpack.dt.free_region.free_bbox`, exact for the disks nb[:m]); kept whole
+    if that halved it, else split in halves or quarters by its aspect, each cut to its own
+    admissible box. A piece with no admissible point, or whose clearance bound u is below
+    rho, is dropped."""
+    lo, hi = (0.0, 1.0) if periodic else (rho, 1.0 - rho)
+    ok, a0, b0, a1, b1 = free_bbox(x0, y0, x1, y1, t, txy, nb, m, rho, lo, hi, cs, cand)
+    if not ok:
+        info[4] += 1
+        return 0
+    w, hgt = a1 - a0, b1 - b0
+    whole = w * hgt <= 0.5 * (x1 - x0) * (y1 - y0) or max(w, hgt) < MIN_CELL
+    nx = 1 if whole or hgt > 2.0 * w else 2
+    ny = 1 if whole or w > 2.0 * hgt else 2
+    cw, ch = w / nx, hgt / ny
     nout = 0
-    while top > 0:
-        top -= 1
-        a0, b0, a1, b1 = stack[top, 0], stack[top, 1], stack[top, 2], stack[top, 3]
-        up, lev = stack[top, 4], stack[top, 5]
-        w, hgt = a1 - a0, b1 - b0
-        nx = 1 if hgt > 2.0 * w else 2
-        ny = 1 if w > 2.0 * hgt else 2
-        cw, ch = w / nx, hgt / ny
-        for a in range(nx):
-            for b in range(ny):
-                c0 = a0 + a * cw
-                d0 = b0 + b * ch
-                c1 = a1 if a == nx - 1 else c0 + cw
-                d1 = b1 if b == ny - 1 else d0 + ch
-                c0, c1 = max(c0, tx0), min(c1, tx1)
-                d0, d1 = max(d0, ty0), min(d1, ty1)
-                if c1 <= c0 or d1 <= d0 or not _rect_meets_triangle(c0, d0, c1, d1, txy, t):
-                    info[4] += 1
-                    continue
-                u = min(up, _rect_bound(c0, d0, c1, d1, nb, m, periodic))
-                if u < rho:
-                    info[4] += 1
-                    continue
-                if lev + 1.0 < depth and max(c1 - c0, d1 - d0) >= MIN_CELL:
-                    stack[top, 0], stack[top, 1], stack[top, 2], stack[top, 3] = c0, d0, c1, d1
-                    stack[top, 4], stack[top, 5] = u, lev + 1.0
-                    top += 1
-                else:
-                    out[nout, 0], out[nout, 1] = c0, d0
-                    out[nout, 2], out[nout, 3], out[nout, 4] = c1 - c0, d1 - d0, u
-                    nout += 1
+    for a in range(nx):
+        for b in range(ny):
+            c0 = a0 + a * cw
+            d0 = b0 + b * ch
+            c1 = a1 if a == nx - 1 else c0 + cw
+            d1 = b1 if b == ny - 1 else d0 + ch
+            if not whole:
+                ok, c0, d0, c1, d1 = free_bbox(c0, d0, c1, d1, t, txy, nb, m, rho, lo, hi,
+                                                cs, cand)
+            u = min(u0, _rect_bound(c0, d0, c1, d1, nb, m, periodic)) if ok else -np.inf
+            if u < rho:
+                info[4] += 1
+                continue
+            out[nout, 0], out[nout, 1] = c0, d0
+            out[nout, 2], out[nout, 3], out[nout, 4] = c1 - c0, d1 - d0, u
+            nout += 1
     return nout
 
 
@@ -282,12 +253,14 @@ def _compact(cell, ctri, alive, nstat, ncells):
 
 
 @njit(cache=True)
-def _root_cells(txy, tr, neg_g, rho, periodic):
-    """The cells of a run: the free boxes for rho of the triangles with bound >= rho, in
-    the triangles' order (bound descending): (cell, ctri, alive, pcum, n, cum_area)."""
+def _root_cells(txy, tr, neg_g, rho, periodic, dead):
+    """The cells of a run: the free boxes for rho of the triangles with bound >= rho and
+    not proven empty for rho (dead[t] <= rho), in the triangles' order (bound
+    descending): (cell, ctri, alive, pcum, n, cum_area). A triangle whose free box is
+    empty is marked dead for rho."""
     count = np.searchsorted(neg_g, -rho, side="right")
-    box = _free_boxes(txy, tr, count, rho, not periodic)
     cap = max(16, 2 * count)
+    boxcand = np.empty((48, 2))
     cell = np.empty((cap, 5))
     ctri = np.empty(cap, dtype=np.int64)
     alive = np.zeros(cap, dtype=np.bool_)
@@ -296,28 +269,51 @@ def _root_cells(txy, tr, neg_g, rho, periodic):
     n = 0
     total = 0.0
     for t in range(count):
-        if box[t, 2] > 0.0 and box[t, 3] > 0.0:
-            cell[n, _X0], cell[n, _Y0] = box[t, 0], box[t, 1]
-            cell[n, _W], cell[n, _H] = box[t, 2], box[t, 3]
+        if dead[t] <= rho:
+            continue
+        x0, y0, w, h = _free_box(txy, tr, t, rho, not periodic, boxcand)
+        if w > 0.0 and h > 0.0:
+            cell[n, _X0], cell[n, _Y0], cell[n, _W], cell[n, _H] = x0, y0, w, h
             cell[n, _U] = -neg_g[t]
             ctri[n] = t
             alive[n] = True
-            total += box[t, 2] * box[t, 3]
+            total += w * h
             cum[n] = total
             n += 1
+        else:
+            dead[t] = rho
     return cell, ctri, alive, pcum, n, cum
 
 
 @njit(cache=True)
-def place_cells(pos, rad, level_of, start, stop, txy, tr, neg_g, box_b, cum_b, ncell, offset,
-                head, nxt, level_r, periodic, max_failures, rng, per_disk, info, eager,
-                box_draws, root_cost):
+def _proven_empty(t, txy, tr, rho, pos, rad, ncell, offset, head, nxt, level_r, top,
+                  periodic, nb, cs, cand, boxcand):
+    """True where triangle t holds no admissible centre for radius rho, proven by
+    :func:`~fracpack.dt.free_region.free_bbox` on its free box with the disks near it
+    (False: not proven; also where more than PROBE_DISKS disks are near, which would make
+    the proof costly)."""
+    x0, y0, w, h = _free_box(txy, tr, t, rho, not periodic, boxcand)
+    if w <= 0.0 or h <= 0.0:
+        return True
+    m = _gather(x0, y0, x0 + w, y0 + h, t, txy, tr, pos, rad, ncell, offset, head, nxt,
+                level_r, top, rho, periodic, nb)
+    if m > PROBE_DISKS:
+        return False
+    lo, hi = (0.0, 1.0) if periodic else (rho, 1.0 - rho)
+    return not free_bbox(x0, y0, x0 + w, y0 + h, t, txy, nb, m, rho, lo, hi, cs, cand)[0]
+
+
+@njit(cache=True)
+def place_cells(pos, rad, level_of, start, stop, txy, tr, neg_g, hull_v, hull_o, cum_b, ncell,
+                offset, head, nxt, level_r, periodic, max_failures, rng, per_disk, info,
+                box_draws, root_cost, dead):
     """Place disks start..stop-1 (a run); see the module docstring.
 
     ``txy, tr, neg_g``: the triangles sorted by bound (descending) and minus their bounds;
-    ``box_b, cum_b``: the free boxes of the batch (for a radius <= rad[stop - 1]) and
-    their cumulative area. Each disk first draws up to ``box_draws`` candidates from the
-    boxes as the box sampler does (cheap where the boxes are mostly free), then, if none
+    ``hull_v, hull_o, cum_b``: the free regions' polygons of the batch (for a radius <=
+    rad[stop - 1]; :func:`~fracpack.dt.free_region.free_hulls`) and their cumulative area.
+    Each disk first draws up to ``box_draws`` candidates from the polygons as the box
+    sampler does from its boxes (cheap where they are mostly free), then, if none
     was admissible, from the run's cells, made at the first such disk. Either way an
     accepted centre is uniform over the disk's admissible region. Returns (status,
     placed_until, candidates, cells made); ``per_disk[k]`` gets disk k's candidates,
@@ -339,7 +335,11 @@ def place_cells(pos, rad, level_of, start, stop, txy, tr, neg_g, box_b, cum_b, n
     neg_u = np.empty(0)
     pcum_total = 0.0   # cumulative area of the cells made since the compaction
     nb = np.empty((NEIGHBOURS, 3))
-    leaves = np.empty((4 ** eager, 5))
+    leaves = np.empty((4, 5))
+    cs = np.empty((CIRCLES, 3))
+    cand = np.empty((19 + 18 * CIRCLES + CIRCLES * (CIRCLES - 1), 2))
+    boxcand = np.empty((48, 2))
+    nlive = np.zeros(1, np.int64)
     attempts = 0
     ndead = 0          # cells dead since the compaction
     nbox = cum_b.shape[0]
@@ -368,7 +368,7 @@ def place_cells(pos, rad, level_of, start, stop, txy, tr, neg_g, box_b, cum_b, n
                 t = np.searchsorted(cum_b, rng.random() * cum_b[nt - 1], side="right")
                 if t >= nt:
                     t = nt - 1
-                ok, px, py = _uniform_candidate(box_b[t], t, txy, tr, rho, periodic, rng)
+                ok, px, py = hull_candidate(hull_v, hull_o, t, txy, tr, rho, periodic, rng)
                 if ok and not _overlaps(px, py, rho, pos, rad, ncell, offset, head, nxt,
                                         periodic):
                     pos[k, 0] = px
@@ -383,7 +383,11 @@ def place_cells(pos, rad, level_of, start, stop, txy, tr, neg_g, box_b, cum_b, n
             k += 1
             continue
         if not built:
-            cell, ctri, alive, pcum, nstat, cum = _root_cells(txy, tr, neg_g, rho_min, periodic)
+            cell, ctri, alive, pcum, nstat, cum = _root_cells(txy, tr, neg_g, rho_min, periodic,
+                                                              dead)
+            nlive = np.zeros(max(1, np.searchsorted(neg_g, -rho_min, side="right")), np.int64)
+            for c in range(nstat):
+                nlive[ctri[c]] = 1
             ncells = made = nstat
             neg_u = -cell[:nstat, _U].copy()
             built = True
@@ -457,7 +461,7 @@ def place_cells(pos, rad, level_of, start, stop, txy, tr, neg_g, box_b, cum_b, n
                         nxt, level_r, top, rho, periodic, nb)
             info[8] += m
             nout = _refine(x0, y0, x0 + w, y0 + hgt, cell[i, _U], t, txy, nb, m, rho_min,
-                           periodic, eager, leaves, info)
+                           periodic, leaves, cs, cand, info)
             cell, ctri, alive, pcum = _grow(cell, ctri, alive, pcum, ncells + nout)
             for c in range(nout):
                 cell[ncells] = leaves[c]
@@ -467,28 +471,38 @@ def place_cells(pos, rad, level_of, start, stop, txy, tr, neg_g, box_b, cum_b, n
                 pcum[ncells - nstat] = pcum_total
                 ncells += 1
             made += nout
+            nlive[t] += nout - 1
+            if nlive[t] == 0:
+                # every cell of t dropped: it is empty for rho_min; the proof for a smaller
+                # radius spares it the runs down to that radius
+                dead[t] = rho_min
+                if _proven_empty(t, txy, tr, PROBE * rho_min, pos, rad, ncell, offset, head,
+                                 nxt, level_r, top, periodic, nb, cs, cand, boxcand):
+                    dead[t] = PROBE * rho_min
         k += 1
     return _DONE, k, attempts, made
 
 
 def place_batch(pos, rad, level_of, start, stop, txy, tr, neg_g, ncell, offset, head, nxt,
-                level_r, periodic, max_failures, rng, per_disk, info):
+                level_r, periodic, max_failures, rng, per_disk, info, dead):
     """Place disks start..stop-1 on one triangulation, in runs of radii within a factor
     SUB_RATIO (each run gets its own cells, from the free boxes for its smallest radius):
-    (status, placed_until, candidates, cells made)."""
+    (status, placed_until, candidates, cells made). ``dead`` (one a triangle): the radius
+    at and above which each is proven to hold no admissible centre (inf: not proven),
+    updated; it stays true while the triangle is (disks are only added)."""
     count = int(np.searchsorted(neg_g, -rad[stop - 1], side="right"))
-    box = _free_boxes(txy, tr, count, rad[stop - 1], not periodic)
-    cum = np.cumsum(box[:, 2] * box[:, 3])
+    hull_v, hull_o, area = free_hulls(txy, tr, count, rad[stop - 1], not periodic)
+    cum = np.cumsum(area)
     attempts = made = 0
     k = start
     while k < stop:
         # the run: disks k..end-1 with radius >= rad[k] / SUB_RATIO
         end = int(np.searchsorted(-rad, -rad[k] / SUB_RATIO, side="right"))
         end = min(stop, max(end, k + max(MIN_RUN, (stop - start) // MAX_RUNS)))
-        status, k, a, m = place_cells(pos, rad, level_of, k, end, txy, tr, neg_g, box, cum,
-                                      ncell, offset, head, nxt, level_r, periodic,
-                                      max_failures, rng, per_disk, info, EAGER, BOX_DRAWS,
-                                      ROOT_COST)
+        status, k, a, m = place_cells(pos, rad, level_of, k, end, txy, tr, neg_g, hull_v,
+                                      hull_o, cum, ncell, offset, head, nxt, level_r, periodic,
+                                      max_failures, rng, per_disk, info, BOX_DRAWS,
+                                      ROOT_COST, dead)
         attempts += a
         made += m
         if status != _DONE:
