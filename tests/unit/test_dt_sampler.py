@@ -53,18 +53,29 @@ def test_one_disk_is_uniform_over_the_admissible_region(bc, box_draws, root_cost
     radii = np.array([0.2, 0.18, rho])
     bins, trials = 8, 3000
     got = np.zeros((bins, bins))
-    from_cells = 0
+    got_from_cells = np.zeros((bins, bins))
     for s in range(trials):
         p, st = _cells(radii, bc, np.random.default_rng(1000 + s), placed_positions=fixed)
         ix, iy = np.minimum((p.positions[2] * bins).astype(int), bins - 1)
         got[ix, iy] += 1
-        from_cells += st.cell_info[7] == 0
+        got_from_cells[ix, iy] += st.cell_info[7] == 0
+    from_cells = got_from_cells.sum()
+    area = _admissible_fraction(fixed, rfix, rho, bc, bins)
+    _assert_uniform(got, area)
     if box_draws == 0:
         assert from_cells == trials
-    elif box_draws == 1:  # a real mixture of the two
-        assert 0.1 * trials < from_cells < 0.9 * trials
-    area = _admissible_fraction(fixed, rfix, rho, bc, bins)
-    expect = trials * area / area.sum()
+    elif box_draws == 1:
+        # a real mixture: the free-region boxes land one draw in about 90% of streams
+        # (periodic), so some hundreds come from the cells. Given that the box draw missed,
+        # the cells' point is uniform on its own, which tests the switch more sharply
+        # than the mixture does
+        assert 100 < from_cells < trials - 100
+        _assert_uniform(got_from_cells, area)
+
+
+def _assert_uniform(got, area):
+    """Chi-square of a histogram of centres against the admissible area of each bin."""
+    expect = got.sum() * area / area.sum()
     use = expect > 5  # bins too thin for the chi-square approximation are pooled
     obs = np.r_[got[use], got[~use].sum()]
     exp = np.r_[expect[use], expect[~use].sum()]
