@@ -70,6 +70,9 @@ CASES = {"R292": (9980, 2, 2921), "R100": (10000, 10, 2921),
          "R292N125k": (125000, 25, 1001),
          "T21": (500, 5, 7)}       # T21: a seconds-long check of the machinery, not in QUEUE
 STARTS = (0, 1, 2)
+#: further starts for the second reading (the bias over starts), on the reference and t_c/8
+#: only: three starts leave a bias of one 20-trial standard error unresolved
+BIAS_STARTS = (3, 4, 5)
 #: run id -> CPParams overrides; the reference is dt50
 RUNS = {
     "dt50": {"dt_fraction": 1 / 50},
@@ -94,7 +97,8 @@ QUEUE = ([(c, k, "dt8") for k in STARTS for c in _BOTH]
          + [(c, k, r) for r in ("dt8-pm20", "dt8-pm1.25", "dt8-skin0.2") for k in STARTS
             for c in _BOTH]
          # the reference checked once against a timestep half its size, on the cheaper case
-         + [("R100", 0, "dt100")])
+         + [("R100", 0, "dt100")]
+         + [(c, k, r) for c in _BOTH for k in BIAS_STARTS for r in ("dt8", "dt50")])
 #: the choice: phi within this of the reference; the other errors below half the spread
 PHI_TOL = 1e-3
 
@@ -433,7 +437,7 @@ def verdict(rs, ref, spread) -> str:
     if any(not r["met"] for r in rs):
         return "fail: stop not met"
     needed = {(c, k) for c in _BOTH for k in STARTS}
-    if {(r["case"], r["start"]) for r in rs} != needed or not needed <= set(ref) \
+    if not needed <= {(r["case"], r["start"]) for r in rs} or not needed <= set(ref) \
             or len(spread) < len(_BOTH):
         return "incomplete"
     bad = sorted({key for r in rs for key in KEYS if abs(r[key] - ref[r["case"], r["start"]][key])
@@ -515,7 +519,7 @@ def bias_lines(rows, ref, spread) -> list[str]:
             ds = {key: [r[key] - ref[case, r["start"]][key] for r in rs
                         if r["case"] == case and (case, r["start"]) in ref] for key in KEYS}
             n = len(ds["phi"])
-            complete &= n == len(STARTS) and case in spread
+            complete &= n >= len(STARTS) and case in spread
             if n < 2:
                 continue
             row = []
