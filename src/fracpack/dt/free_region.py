@@ -16,8 +16,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .place import (_axis_extremes, _circle_crossings, _in_free_region, _in_triangle_clear,
-                    _line_circle)
+from .place import (_axis_extremes, _circle_crossings, _corner_crossings, _in_free_region,
+                    _in_triangle_clear, _line_circle)
 
 #: most vertices of a free region's polygon (18 corners, 4 more from the walls)
 HULL = 24
@@ -181,29 +181,10 @@ def free_hull(txy, tr, t, rho, lo, hi, poly, tmp):
     the circles with the edges and with each other that lie in it. The hull is widened
     about its centroid by rounding slack. ``tmp`` (2 HULL, 2) is scratch."""
     m = 0
-    for i in range(3):
-        cx, cy = txy[t, 2 * i], txy[t, 2 * i + 1]
-        s = tr[t, i] + rho
-        for e in range(3):
-            px, py = txy[t, 2 * e], txy[t, 2 * e + 1]
-            f = (e + 1) % 3
-            dx, dy = txy[t, 2 * f] - px, txy[t, 2 * f + 1] - py
-            found, lam0, lam1 = _line_circle(px, py, dx, dy, cx, cy, s)
-            if found:
-                for lam in (lam0, lam1):
-                    if 0.0 <= lam <= 1.0 and m < HULL:
-                        x, y = px + lam * dx, py + lam * dy
-                        if _in_free_region(x, y, txy, tr, t, rho):
-                            tmp[m, 0], tmp[m, 1] = x, y
-                            m += 1
-        for j in range(i + 1, 3):
-            found, x1, y1, x2, y2 = _circle_crossings(
-                cx, cy, s, txy[t, 2 * j], txy[t, 2 * j + 1], tr[t, j] + rho)
-            if found:
-                for x, y in ((x1, y1), (x2, y2)):
-                    if _in_free_region(x, y, txy, tr, t, rho) and m < HULL:
-                        tmp[m, 0], tmp[m, 1] = x, y
-                        m += 1
+    for c in range(_corner_crossings(txy, tr, t, rho, tmp)):
+        if m < HULL and _in_free_region(tmp[c, 0], tmp[c, 1], txy, tr, t, rho):
+            tmp[m, 0], tmp[m, 1] = tmp[c, 0], tmp[c, 1]
+            m += 1
     if m < 3:
         return 0, 0.0
     # convex hull (monotone chain) of tmp[:m], sorted by x then y

@@ -236,6 +236,36 @@ def _axis_extremes(cand, nc, cx, cy, s):
 
 
 @njit(cache=True)
+def _corner_crossings(txy, tr, t, rho, out):
+    """The crossings of triangle t's enlarged corner circles (radius r_i + rho about each
+    vertex centre) with t's edges and with each other, into out[:n] (at most 24 points,
+    in a fixed order); returns n. The free region's corners are among them (the ones
+    :func:`_in_free_region` accepts)."""
+    n = 0
+    for i in range(3):
+        cx, cy = txy[t, 2 * i], txy[t, 2 * i + 1]
+        s = tr[t, i] + rho
+        for e in range(3):
+            px, py = txy[t, 2 * e], txy[t, 2 * e + 1]
+            f = (e + 1) % 3
+            dx, dy = txy[t, 2 * f] - px, txy[t, 2 * f + 1] - py
+            found, lam0, lam1 = _line_circle(px, py, dx, dy, cx, cy, s)
+            if found:
+                for lam in (lam0, lam1):
+                    if 0.0 <= lam <= 1.0:
+                        out[n, 0], out[n, 1] = px + lam * dx, py + lam * dy
+                        n += 1
+        for j in range(i + 1, 3):
+            found, x1, y1, x2, y2 = _circle_crossings(
+                cx, cy, s, txy[t, 2 * j], txy[t, 2 * j + 1], tr[t, j] + rho)
+            if found:
+                out[n, 0], out[n, 1] = x1, y1
+                out[n + 1, 0], out[n + 1, 1] = x2, y2
+                n += 2
+    return n
+
+
+@njit(cache=True)
 def _free_box(txy, tr, t, rho, zero_bc, cand):
     """Bounding box of the free region for radius ``rho`` in triangle t: (x0, y0, width,
     height), width 0 where the region is empty; ``cand`` (48, 2) is scratch.
@@ -248,32 +278,9 @@ def _free_box(txy, tr, t, rho, zero_bc, cand):
     square.
     """
     lo, hi = (rho, 1.0 - rho) if zero_bc else (0.0, 1.0)
-    nc = 0
+    nc = _corner_crossings(txy, tr, t, rho, cand)
     for i in range(3):
-        cx, cy = txy[t, 2 * i], txy[t, 2 * i + 1]
-        s = tr[t, i] + rho
-        nc = _axis_extremes(cand, nc, cx, cy, s)
-        # crossings with the three edges
-        for e in range(3):
-            px, py = txy[t, 2 * e], txy[t, 2 * e + 1]
-            f = (e + 1) % 3
-            dx, dy = txy[t, 2 * f] - px, txy[t, 2 * f + 1] - py
-            found, lam0, lam1 = _line_circle(px, py, dx, dy, cx, cy, s)
-            if found:
-                for lam in (lam0, lam1):
-                    lam = min(1.0, max(0.0, lam))
-                    cand[nc, 0] = px + lam * dx
-                    cand[nc, 1] = py + lam * dy
-                    nc += 1
-        # crossings with the other circles
-        for j in range(i + 1, 3):
-            found, x1, y1, x2, y2 = _circle_crossings(
-                cx, cy, s, txy[t, 2 * j], txy[t, 2 * j + 1], tr[t, j] + rho)
-            if not found:
-                continue
-            cand[nc, 0], cand[nc, 1] = x1, y1
-            cand[nc + 1, 0], cand[nc + 1, 1] = x2, y2
-            nc += 2
+        nc = _axis_extremes(cand, nc, txy[t, 2 * i], txy[t, 2 * i + 1], tr[t, i] + rho)
     x0, x1, y0, y1 = np.inf, -np.inf, np.inf, -np.inf
     for c in range(nc):
         x, y = cand[c, 0], cand[c, 1]
