@@ -101,6 +101,8 @@ QUEUE = ([(c, k, "dt8") for k in STARTS for c in _BOTH]
          + [(c, k, r) for c in _BOTH for k in BIAS_STARTS for r in ("dt8", "dt50")])
 #: the choice: phi within this of the reference; the other errors below half the spread
 PHI_TOL = 1e-3
+#: the second reading's scale: the standard error of a mean over the study's 20 trials
+TRIAL_MEAN = 20
 
 
 def fit_ranges(ratio: float):
@@ -505,16 +507,19 @@ def bias_lines(rows, ref, spread) -> list[str]:
     lines = ["**Second reading: the bias on a trial mean.** Per setting and case, the mean "
              "of (setting - reference) over the starts ± its standard error; `bound` is "
              "|mean| + 2 SE, the largest bias the starts leave possible, to be read against "
-             "the standard error of a 20-trial mean, spread / sqrt(20). A setting passes this "
-             f"reading when no mean is beyond 2 SE of zero and |mean d phi| <= {PHI_TOL:g}, on "
-             "both cases; unlike the first reading it does not ask each start's final state "
-             "to repeat the reference's.", "",
+             f"the standard error of a {TRIAL_MEAN}-trial mean, spread / sqrt({TRIAL_MEAN}). "
+             "Verdict: *fail* where a mean lies beyond 2 SE of zero (a bias the starts "
+             f"detect) or |mean d phi| > {PHI_TOL:g}; *pass* where every bound is below that "
+             f"standard error (phi's below {PHI_TOL:g}), on both cases; *unresolved* where "
+             "neither: no bias is detected, but the starts leave one possible that a trial mean "
+             "would feel. Unlike the first reading it does not ask each start's final state to "
+             "repeat the reference's.", "",
              "| run | KE < | case | starts | " + " | ".join(f"mean d {k} (bound)" for k in KEYS)
              + " | verdict |", "|---|---|---|---|" + "---|" * len(KEYS) + "---|"]
     for (run, t), rs in by_setting(rows).items():
         if (run, t) == REFERENCE:
             continue
-        cells, ok, complete = [], True, True
+        cells, bounded, detected, complete = [], True, False, True
         for case in _BOTH:
             ds = {key: [r[key] - ref[case, r["start"]][key] for r in rs
                         if r["case"] == case and (case, r["start"]) in ref] for key in KEYS}
@@ -525,16 +530,19 @@ def bias_lines(rows, ref, spread) -> list[str]:
             row = []
             for key in KEYS:
                 m, se = float(np.mean(ds[key])), float(np.std(ds[key], ddof=1) / math.sqrt(n))
-                ok &= abs(m) <= 2 * se and (key != "phi" or abs(m) <= PHI_TOL)
+                scale = (PHI_TOL if key == "phi" else spread[case][key] / math.sqrt(TRIAL_MEAN)
+                         if case in spread else math.nan)
+                bounded &= abs(m) + 2 * se <= scale
+                detected |= abs(m) > 2 * se or (key == "phi" and abs(m) > PHI_TOL)
                 row.append(f"{m:+.2g} ± {se:.2g} ({abs(m) + 2 * se:.2g})")
             cells.append(f"| {run} | {t:.0e} | {case} | {n} | " + " | ".join(row))
         word = ("incomplete" if not complete else verdict(rs, ref, spread).split(":")[0]
                 if any(r["error"] or r["refused"] or not r["met"] for r in rs)
-                else "pass" if ok else "fail")
+                else "fail" if detected else "pass" if bounded else "unresolved")
         lines += [c + f" | {word} |" for c in cells]
     for case, sp in spread.items():
-        lines.append(f"\n{case}: spread / sqrt(20) = " + ", ".join(
-            f"{key} {v / math.sqrt(20):.2g}" for key, v in sp.items()))
+        lines.append(f"\n{case}: spread / sqrt({TRIAL_MEAN}) = " + ", ".join(
+            f"{key} {v / math.sqrt(TRIAL_MEAN):.2g}" for key, v in sp.items()))
     return lines
 
 
