@@ -70,6 +70,18 @@ def trial_rows(ds, sampler, args, r, fit):
     return rows, from_cells, time.process_time() - c0
 
 
+def by_chance(Ms, zmax, nbig, draws=20000):
+    """How often |z| > 2 turns up at the radii with no difference: z drawn normal with the
+    trials' correlation between radii (Ms: per sampler, trials x radii, radii of nonzero
+    spread). Returns the mean count of |z| > 2, the fraction of draws with at least nbig,
+    the fraction whose largest |z| reaches zmax."""
+    resid = np.vstack([m - m.mean(axis=0) for m in Ms])
+    z = np.random.default_rng(0).multivariate_normal(
+        np.zeros(resid.shape[1]), np.corrcoef(resid, rowvar=False), size=draws)
+    count = np.sum(np.abs(z) > 2, axis=1)
+    return count.mean(), np.mean(count >= nbig), np.mean(np.abs(z).max(axis=1) >= zmax)
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--N", type=int, default=5000)
@@ -157,11 +169,23 @@ def main():
     (mb, sb), (mc, sc) = stat(x, 0), stat(y, 0)
     with np.errstate(invalid="ignore"):  # M(2 a) = 1 exactly in both: 0 / 0, no z
         z = (mc - mb) / np.hypot(sb, sc)
+        big = np.abs(z) > 2
+    spread = ~np.isnan(z)
+    mean_big, p_big, p_max = by_chance(
+        [np.array([row[0] for row in res[n]])[:, spread] for n in names],
+        np.nanmax(np.abs(z)), int(np.sum(big)))
     lines += ["", f"M(r) at {len(r)} radii from 2 a to 0.2 box: largest |z| = "
               f"{np.nanmax(np.abs(z)):.2f} (at r/a = {r[np.nanargmax(np.abs(z))] / a:.1f}; "
               f"M(2 a) = 1 exactly in both, no z); "
-              f"|z| > 2 at {int(np.sum(np.abs(z) > 2))} of {len(r)} radii (neighbouring radii "
-              f"are correlated).", "",
+              f"|z| > 2 at {int(np.sum(big))} of {len(r)} radii"
+              + (f" (r/a {', '.join(f'{v / a:.1f}' for v in r[big])})" if big.any() else "")
+              + " (neighbouring radii are correlated).",
+              "By chance (no difference; normal z with the trials' correlation between radii, "
+              f"20000 draws): |z| > 2 at {mean_big:.2f} radii on average"
+              + (f", at {int(np.sum(big))} or more in {p_big:.0%} of draws" if big.any() else "")
+              + f"; largest |z| >= {np.nanmax(np.abs(z)):.2f} in {p_max:.0%}; with the 3 "
+              f"observables above (each P(|z| > 2) = 0.046) {mean_big + 3 * 0.0455:.2f} "
+              "|z| > 2 a section on average.", "",
               f"| r/a | M {x} | M {y} | z |", "|---|---|---|---|"]
     for i in range(0, len(r), 3):
         lines.append(f"| {r[i] / a:.1f} | {mb[i]:.3f} ± {sb[i]:.3f} | {mc[i]:.3f} ± {sc[i]:.3f} "
