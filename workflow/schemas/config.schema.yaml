@@ -367,11 +367,10 @@ properties:
               enum:
               - boxes
               - cells
-              default: cells
-              description: 'how placement uniform draws a disk''s candidates: cells (uniform points of
-                the gaps'' free regions until misses pile up, then refined cells of the admissible region,
-                whose emptiness is decided exactly) or boxes (uniform points of the gaps'' free boxes
-                until one fits; the default before issue 28)'
+              default: boxes
+              description: 'how placement uniform draws a disk''s candidates: boxes (uniform points of
+                the gaps'' free boxes until one fits) or cells (the same until misses pile up, then refined
+                cells of the admissible region, whose emptiness is decided exactly)'
             rebuild_fraction:
               type: number
               exclusiveMinimum: 0.0
