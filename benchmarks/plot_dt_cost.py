@@ -44,7 +44,7 @@ def main():
                                        f"on average")
         ax.set_yscale("log")
         ax.set_xlabel("disk index (placed largest first)")
-        ax.set_ylabel("candidates drawn a disk (mean over 1/50 of the disks)")
+        ax.set_ylabel("candidates a disk (mean over 1/50 of them)")
         ax.set_title(label, fontsize=10)
         ax.legend(fontsize=8)
     fig.tight_layout()
