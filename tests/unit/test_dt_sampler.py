@@ -68,17 +68,19 @@ def test_one_disk_is_uniform_over_the_admissible_region(bc, box_draws, root_cost
         # a real mixture: the free-region boxes land one draw in about 90% of streams
         # (periodic), so some hundreds come from the cells. Given that the box draw missed,
         # the cells' point is uniform on its own, which tests the switch more sharply
-        # than the mixture does
+        # than the mixture does; on 2 x 2 bins, so that a few hundred draws fill them
         assert 100 < from_cells < trials - 100
-        _assert_uniform(got_from_cells, area)
+        _assert_uniform(*(h.reshape(2, bins // 2, 2, bins // 2).sum(axis=(1, 3))
+                          for h in (got_from_cells, area)))
 
 
 def _assert_uniform(got, area):
     """Chi-square of a histogram of centres against the admissible area of each bin."""
     expect = got.sum() * area / area.sum()
     use = expect > 5  # bins too thin for the chi-square approximation are pooled
-    obs = np.r_[got[use], got[~use].sum()]
-    exp = np.r_[expect[use], expect[~use].sum()]
+    pooled = [got[~use].sum()] if (~use).any() else []
+    obs = np.r_[got[use], pooled]
+    exp = np.r_[expect[use], [expect[~use].sum()] if pooled else []]
     assert got[area == 0].sum() == 0
     assert stats.chisquare(obs, exp).pvalue > 1e-3
 
