@@ -11,7 +11,10 @@ Variants of the cell sampler, to find which part of it moves A: ``cells`` (as pa
 ``polygons`` (its box phase alone, on the grown triangulation: its cells never made) and
 ``cellsonly`` (every disk from its cells); and ``brute``, the reference: RSA by uniform
 darts over the whole box (or, zero BC, over [rho, 1 - rho]^2), each tested against every
-placed disk through DT's own grid, which is exact and needs no triangulation at all.
+placed disk through DT's own grid, which is exact and needs no triangulation at all; and
+``pixeldarts``, the same RSA with its darts restricted to the pixels that no placed disk's
+exclusion circle (radius r_j + a) wholly covers, which holds every later admissible
+centre: exact as well, and cheap near saturation.
 
     python benchmarks/equiv_dt_available_area.py --bc periodic --phi 0.945 --trials 40 \\
         --seed 41 --samplers brute,boxes,cells   # the table printed (dt-samplers-equiv.md)
@@ -63,6 +66,83 @@ def brute_rsa(rad, periodic, seed):
     return pos, darts
 
 
+@njit(cache=True)
+def _pixel_darts(rad, periodic, seed, P, max_darts, pos, level_of, ncell, offset, head, nxt):
+    np.random.seed(seed)
+    h = 1.0 / P
+    a = rad[-1]
+    ids = np.arange(P * P).astype(np.int32)   # the uncovered pixels first, ...
+    where = np.arange(P * P).astype(np.int32)  # ... and where each pixel is in ids
+    live = P * P
+    darts = 0
+    for k in range(len(rad)):
+        rho = rad[k]
+        lo = 0.0 if periodic else rho
+        tries = 0
+        while True:
+            if live == 0 or tries >= max_darts:
+                return -1
+            darts += 1
+            tries += 1
+            p = ids[min(int(np.random.random() * live), live - 1)]
+            x = (p % P + np.random.random()) * h
+            y = (p // P + np.random.random()) * h
+            if x < lo or x > 1.0 - lo or y < lo or y > 1.0 - lo:
+                continue
+            if not _overlaps(x, y, rho, pos, rad, ncell, offset, head, nxt, periodic):
+                break
+        pos[k, 0], pos[k, 1] = x, y
+        _grid_insert(k, x, y, level_of[k], ncell, offset, head, nxt)
+        # drop the pixels wholly inside |p - c_k| < r_k + a: no later centre (radius >= a)
+        # can lie there
+        s = rad[k] + a
+        s2 = s * s * (1.0 - 1e-12)
+        for jy in range(int(np.floor((y - s) * P)), int(np.floor((y + s) * P)) + 1):
+            dy = max(abs(jy * h - y), abs((jy + 1) * h - y))
+            if (not periodic and (jy < 0 or jy >= P)) or dy * dy >= s2:
+                continue
+            for jx in range(int(np.floor((x - s) * P)), int(np.floor((x + s) * P)) + 1):
+                dx = max(abs(jx * h - x), abs((jx + 1) * h - x))
+                if (not periodic and (jx < 0 or jx >= P)) or dx * dx + dy * dy >= s2:
+                    continue
+                q = (jy % P) * P + jx % P
+                i = where[q]
+                if i < live:
+                    last = ids[live - 1]
+                    ids[i], where[last] = last, i
+                    ids[live - 1], where[q] = q, live - 1
+                    live -= 1
+    return darts
+
+
+def pixel_darts_rsa(rad, periodic, seed, pixels=4096, max_darts=10**9):
+    """Exact RSA by uniform darts over the pixels (``pixels`` x ``pixels``) that no disk's
+    exclusion circle r_j + a wholly covers: the same distribution as :func:`brute_rsa`
+    (those pixels hold every admissible centre of every later disk, and a dart is uniform
+    over them), at a fraction of its darts near saturation. (positions (N, 2), darts);
+    raises where a disk finds no place in ``max_darts`` darts."""
+    pos = np.full((len(rad), 2), np.nan)
+    level_of, ncell, offset, head, nxt = _grid(rad)
+    darts = _pixel_darts(rad, periodic, seed, pixels, max_darts, pos, level_of, ncell,
+                         offset, head, nxt)
+    if darts < 0:
+        raise RuntimeError(f"pixel darts: a disk found no place in {max_darts} darts")
+    return pos, darts
+
+
+def pack_positions(name, rad, bc, seed, trial):
+    """Trial ``trial`` of seed ``seed`` packed by sampler ``name``: ``boxes``, ``cells``
+    (with its module constants as they stand), ``brute`` or ``pixeldarts`` (the exact RSA
+    references, seeded seed * 100003 + trial). (centres (N, 2), dt.pack's DTStats or None)."""
+    if name == "brute":
+        return brute_rsa(rad, bc == "periodic", seed * 100_003 + trial)[0], None
+    if name == "pixeldarts":
+        return pixel_darts_rsa(rad, bc == "periodic", seed * 100_003 + trial)[0], None
+    packing, stats = dt.pack(rad, bc, trial_rng(seed, trial),
+                             sampler="boxes" if name == "boxes" else "cells")
+    return packing.positions, stats
+
+
 def clearance(pos, rad, x, reach, periodic):
     """min_j (|x - c_j| - r_j) (and the wall distance, zero BC) at the points x (n, 2),
     exact where below ``reach``: one tree per factor 2 of radii, each queried within reach
@@ -97,7 +177,7 @@ def main():
     ap.add_argument("--seed", type=int, default=41)
     ap.add_argument("--points", type=int, default=1_000_000)
     ap.add_argument("--samplers", default="boxes,cells",
-                    help="comma-separated, the first the reference of the z: boxes, brute, "
+                    help="comma-separated, the first the reference of the z: boxes, brute, pixeldarts, "
                          + ", ".join(VARIANTS))
     args = ap.parse_args()
     ds = power_law_disks(1.5, args.N, args.phi, ratio=args.ratio)
@@ -111,11 +191,7 @@ def main():
         c0 = time.process_time()
         rows = []
         for t in range(args.trials):
-            if name == "brute":
-                positions, _ = brute_rsa(ds.radii, periodic, args.seed * 100_003 + t)
-            else:
-                positions = dt.pack(ds.radii, args.bc, trial_rng(args.seed, t),
-                                    sampler="boxes" if name == "boxes" else "cells")[0].positions
+            positions = pack_positions(name, ds.radii, args.bc, args.seed, t)[0]
             x = np.random.default_rng(t).random((args.points, 2))
             c = clearance(positions, ds.radii, x, RHOS.max() * a, periodic)
             rows.append([np.mean(c >= rho * a) for rho in RHOS])
