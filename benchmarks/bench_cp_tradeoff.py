@@ -368,6 +368,10 @@ def cpu_to(state: dict, step: int) -> float:
 
 
 KEYS = ("phi", "alpha", "D_f", "S_pcov", "D_c")
+#: the quantities the second reading decides on. The exact-pore S_pcov and D_c of one
+#: start scatter between final states by more than a 20-trial mean's standard error
+#: (about 250 starts would bound their bias below it), so they are reported, not decisive
+DECIDING = ("phi", "alpha", "D_f")
 
 
 def tolerance(key: str, spread: dict, case: str) -> float:
@@ -391,9 +395,11 @@ def table(runs: Path, out: Path) -> None:
         "seconds are the cost; wall time is inflated by the load).", "",
         "Reference: dt_fraction 1/50, KE < 1e-9 (stop on all disks) on the same start. "
         "Differences are setting minus reference; `spread` is the standard deviation of the "
-        "reference over the starts. A setting passes when on every start of both cases "
-        f"|d phi| <= {PHI_TOL:g} and |d alpha|, |d D_f|, |d S_pcov|, |d D_c| are below half "
-        "the spread of its case, and the CP stage would accept its final state.", "",
+        "reference over the starts. First reading (this table): a setting passes when on "
+        f"every start of both cases |d phi| <= {PHI_TOL:g} and |d alpha|, |d D_f|, "
+        "|d S_pcov|, |d D_c| are below half the spread of its case, and the CP stage would "
+        "accept its final state. The choice rests on the second reading (below), because "
+        "the reference misses the first against half its own timestep.", "",
         *summary(rows, ref, spread), "",
         "Spread between starts (reference setting):", ""]
     for case, sp in spread.items():
@@ -471,18 +477,24 @@ def summary(rows, ref, spread) -> list[str]:
 
 
 def choice(rows, ref, spread) -> list[str]:
-    """The cheapest setting that passes on every start of both cases."""
+    """The cheapest setting that passes the second reading (:func:`bias_verdict`) on both
+    cases. The first reading (every start's final state within half the spread of the
+    reference's) is not what decides: the reference itself misses it against half its
+    timestep (:func:`floor_lines`), so it asks for a repeatability the dynamics lacks."""
     settings = by_setting(rows)
-    ok = sorted((sum(r["cpu_s"] for r in rs), setting) for setting, rs in settings.items()
-                if verdict(rs, ref, spread) == "pass")
+    words = {setting: bias_verdict(rs, ref, spread)[0] for setting, rs in settings.items()
+             if setting != REFERENCE}
+    ok = sorted((np.mean([r["cpu_s"] for r in settings[setting]]), setting)
+                for setting, word in words.items() if word == "pass")
     if not ok:
-        done = sum(verdict(rs, ref, spread) != "incomplete" for rs in settings.values())
-        return [f"**Choice:** not yet: {done} of {len(settings)} settings are complete on "
-                "every start of both cases (with the reference) and none of them passes."]
+        count = {w: sum(v == w for v in words.values()) for w in ("fail", "unresolved")}
+        return [f"**Choice:** not yet: of {len(words)} settings none passes the second "
+                f"reading on both cases ({count['fail']} fail, {count['unresolved']} "
+                "unresolved, the others incomplete)."]
     cpu, (run, t) = ok[0]
     return [f"**Choice:** {run} with KE < {t:.0e} ({RUNS[run]}): the cheapest setting that "
-            f"passes on every start ({cpu:.0f} CPU s over the {len(STARTS) * len(_BOTH)} "
-            "starts)."]
+            f"passes the second reading on both cases ({cpu:.0f} CPU s a trial, mean over "
+            "its runs)."]
 
 
 def floor_lines(rows, ref) -> list[str]:
@@ -501,44 +513,63 @@ def floor_lines(rows, ref) -> list[str]:
     return lines
 
 
+def bias_verdict(rs, ref, spread) -> tuple[str, list[str]]:
+    """The second reading of one setting's rows: its verdict and one table row a case.
+
+    Per case and quantity, the mean m of (setting - reference) over the starts and its
+    standard error; against the scale (phi: PHI_TOL; the others: the standard error of a
+    TRIAL_MEAN-trial mean, spread / sqrt(TRIAL_MEAN)): *fail* where a bias at least the
+    scale is detected (|m| - 2 SE above it) or |m d phi| > PHI_TOL, *pass* where every
+    bound |m| + 2 SE is below it on both cases, *unresolved* otherwise, each on the
+    DECIDING quantities (a bias a trial
+    mean would feel is neither shown nor ruled out); a run that did not end in an
+    accepted state fails as in :func:`verdict`."""
+    cells, bounded, detected, complete = [], True, False, True
+    for case in _BOTH:
+        ds = {key: [r[key] - ref[case, r["start"]][key] for r in rs
+                    if r["case"] == case and (case, r["start"]) in ref] for key in KEYS}
+        n = len(ds["phi"])
+        complete &= n >= len(STARTS) and case in spread
+        if n < 2:
+            continue
+        row = []
+        for key in KEYS:
+            m, se = float(np.mean(ds[key])), float(np.std(ds[key], ddof=1) / math.sqrt(n))
+            scale = (PHI_TOL if key == "phi" else spread[case][key] / math.sqrt(TRIAL_MEAN)
+                     if case in spread else math.nan)
+            if key in DECIDING:
+                bounded &= abs(m) + 2 * se <= scale
+                detected |= abs(m) - 2 * se > scale or (key == "phi" and abs(m) > PHI_TOL)
+            row.append(f"{m:+.2g} ± {se:.2g} ({abs(m) + 2 * se:.2g})")
+        cells.append(f"| {rs[0]['run']} | {rs[0]['threshold']:.0e} | {case} | {n} | "
+                     + " | ".join(row))
+    word = ("incomplete" if not complete else verdict(rs, ref, spread).split(":")[0]
+            if any(r["error"] or r["refused"] or not r["met"] for r in rs)
+            else "fail" if detected else "pass" if bounded else "unresolved")
+    return word, cells
+
+
 def bias_lines(rows, ref, spread) -> list[str]:
-    """The second reading: the mean difference over the starts and its standard error, a
-    setting's bias on a trial mean, beside the standard error of a 20-trial mean."""
+    """The second reading's table (:func:`bias_verdict`), one row a setting and case."""
     lines = ["**Second reading: the bias on a trial mean.** Per setting and case, the mean "
              "of (setting - reference) over the starts ± its standard error; `bound` is "
              "|mean| + 2 SE, the largest bias the starts leave possible, to be read against "
              f"the standard error of a {TRIAL_MEAN}-trial mean, spread / sqrt({TRIAL_MEAN}). "
-             "Verdict: *fail* where a mean lies beyond 2 SE of zero (a bias the starts "
-             f"detect) or |mean d phi| > {PHI_TOL:g}; *pass* where every bound is below that "
-             f"standard error (phi's below {PHI_TOL:g}), on both cases; *unresolved* where "
-             "neither: no bias is detected, but the starts leave one possible that a trial mean "
-             "would feel. Unlike the first reading it does not ask each start's final state to "
-             "repeat the reference's.", "",
+             "Verdict: *fail* where the starts show a bias at least that standard error "
+             f"(|mean| - 2 SE above it) or |mean d phi| > {PHI_TOL:g}; *pass* where every "
+             f"bound is below it (phi's below {PHI_TOL:g}), on both cases; *unresolved* "
+             "where neither; on phi, alpha and D_f (S_pcov and D_c are reported: the final states "
+             "of one start scatter in them by more than a trial mean's standard error, so "
+             "no affordable number of starts bounds their bias that tightly). A bias the starts detect but that stays below a trial mean's "
+             "standard error passes: the study's 20-trial means could not feel it. Unlike "
+             "the first reading it does not ask each start's final state to repeat the "
+             "reference's, which the reference itself does not do at half its timestep.", "",
              "| run | KE < | case | starts | " + " | ".join(f"mean d {k} (bound)" for k in KEYS)
              + " | verdict |", "|---|---|---|---|" + "---|" * len(KEYS) + "---|"]
-    for (run, t), rs in by_setting(rows).items():
-        if (run, t) == REFERENCE:
+    for setting, rs in by_setting(rows).items():
+        if setting == REFERENCE:
             continue
-        cells, bounded, detected, complete = [], True, False, True
-        for case in _BOTH:
-            ds = {key: [r[key] - ref[case, r["start"]][key] for r in rs
-                        if r["case"] == case and (case, r["start"]) in ref] for key in KEYS}
-            n = len(ds["phi"])
-            complete &= n >= len(STARTS) and case in spread
-            if n < 2:
-                continue
-            row = []
-            for key in KEYS:
-                m, se = float(np.mean(ds[key])), float(np.std(ds[key], ddof=1) / math.sqrt(n))
-                scale = (PHI_TOL if key == "phi" else spread[case][key] / math.sqrt(TRIAL_MEAN)
-                         if case in spread else math.nan)
-                bounded &= abs(m) + 2 * se <= scale
-                detected |= abs(m) > 2 * se or (key == "phi" and abs(m) > PHI_TOL)
-                row.append(f"{m:+.2g} ± {se:.2g} ({abs(m) + 2 * se:.2g})")
-            cells.append(f"| {run} | {t:.0e} | {case} | {n} | " + " | ".join(row))
-        word = ("incomplete" if not complete else verdict(rs, ref, spread).split(":")[0]
-                if any(r["error"] or r["refused"] or not r["met"] for r in rs)
-                else "fail" if detected else "pass" if bounded else "unresolved")
+        word, cells = bias_verdict(rs, ref, spread)
         lines += [c + f" | {word} |" for c in cells]
     for case, sp in spread.items():
         lines.append(f"\n{case}: spread / sqrt({TRIAL_MEAN}) = " + ", ".join(
