@@ -67,7 +67,8 @@ def brute_rsa(rad, periodic, seed):
 
 
 @njit(cache=True)
-def _pixel_darts(rad, periodic, seed, P, max_darts, pos, level_of, ncell, offset, head, nxt):
+def _pixel_darts(rad, periodic, seed, P, max_darts, first, pos, level_of, ncell, offset, head,
+                 nxt):
     np.random.seed(seed)
     h = 1.0 / P
     a = rad[-1]
@@ -79,7 +80,8 @@ def _pixel_darts(rad, periodic, seed, P, max_darts, pos, level_of, ncell, offset
         rho = rad[k]
         lo = 0.0 if periodic else rho
         tries = 0
-        while True:
+        x, y = pos[k, 0], pos[k, 1]  # disks below ``first`` are given
+        while k >= first:
             if live == 0 or tries >= max_darts:
                 return -1
             darts += 1
@@ -115,30 +117,37 @@ def _pixel_darts(rad, periodic, seed, P, max_darts, pos, level_of, ncell, offset
     return darts
 
 
-def pixel_darts_rsa(rad, periodic, seed, pixels=4096, max_darts=10**9):
+def pixel_darts_rsa(rad, periodic, seed, pixels=4096, max_darts=10**9, placed=None):
     """Exact RSA by uniform darts over the pixels (``pixels`` x ``pixels``) that no disk's
     exclusion circle r_j + a wholly covers: the same distribution as :func:`brute_rsa`
     (those pixels hold every admissible centre of every later disk, and a dart is uniform
-    over them), at a fraction of its darts near saturation. (positions (N, 2), darts);
-    raises where a disk finds no place in ``max_darts`` darts."""
+    over them), at a fraction of its darts near saturation. ``placed`` (j, 2): the centres
+    of the first j disks, given. (positions (N, 2), darts); raises where a disk finds no
+    place in ``max_darts`` darts."""
     pos = np.full((len(rad), 2), np.nan)
+    first = 0 if placed is None else len(placed)
+    if first:
+        pos[:first] = placed
     level_of, ncell, offset, head, nxt = _grid(rad)
-    darts = _pixel_darts(rad, periodic, seed, pixels, max_darts, pos, level_of, ncell,
+    darts = _pixel_darts(rad, periodic, seed, pixels, max_darts, first, pos, level_of, ncell,
                          offset, head, nxt)
     if darts < 0:
         raise RuntimeError(f"pixel darts: a disk found no place in {max_darts} darts")
     return pos, darts
 
 
-def pack_positions(name, rad, bc, seed, trial):
+def pack_positions(name, rad, bc, seed, trial, placed=None):
     """Trial ``trial`` of seed ``seed`` packed by sampler ``name``: ``boxes``, ``cells``
     (with its module constants as they stand), ``brute`` or ``pixeldarts`` (the exact RSA
-    references, seeded seed * 100003 + trial). (centres (N, 2), dt.pack's DTStats or None)."""
+    references, seeded seed * 100003 + trial); ``placed`` (j, 2): the first j centres,
+    given (not with brute). (centres (N, 2), dt.pack's DTStats or None)."""
     if name == "brute":
+        assert placed is None
         return brute_rsa(rad, bc == "periodic", seed * 100_003 + trial)[0], None
     if name == "pixeldarts":
-        return pixel_darts_rsa(rad, bc == "periodic", seed * 100_003 + trial)[0], None
-    packing, stats = dt.pack(rad, bc, trial_rng(seed, trial),
+        return pixel_darts_rsa(rad, bc == "periodic", seed * 100_003 + trial,
+                               placed=placed)[0], None
+    packing, stats = dt.pack(rad, bc, trial_rng(seed, trial), placed_positions=placed,
                              sampler="boxes" if name == "boxes" else "cells")
     return packing.positions, stats
 

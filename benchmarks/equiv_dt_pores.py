@@ -10,6 +10,12 @@ equiv_dt_available_area.py: ``pixeldarts``, ``brute``), and the Table II quantit
 lines file as it is made, so a run resumes where it stopped; the summary prints the
 sampler means, their standard errors and the z of each difference from the first.
 
+``--keep K`` places only the tail: the first K disks are fixed (exact RSA by
+``pixeldarts`` from ``--head-seed``) and each trial places disks K..N-1 into them. The
+pores' spread between trials then comes from the tail alone, so a difference in how the
+samplers place the late, small disks (where the cell sampler uses its cells) shows with
+far fewer trials.
+
     python benchmarks/equiv_dt_pores.py --seed 51 --trials 60 --samplers boxes,cells \\
         --rows /tmp/pores-51.jsonl
 """
@@ -31,11 +37,12 @@ from fracpack.pores import find_pores, pore_parameters
 QUANTITIES = ("S_pcov", "Np_d", "mean_rp_over_d", "S_d")
 
 
-def measure(radii, bc, seed, trial, sampler, pixels):
-    """One trial: its pore quantities, the CPU s of packing and of the pores, and how many
-    disks the cell sampler placed from its cells (after a missed box phase)."""
+def measure(radii, bc, seed, trial, sampler, pixels, head=None):
+    """One trial (after the fixed centres ``head``, if given): its pore quantities, the CPU s
+    of packing and of the pores, and how many disks the cell sampler placed from its
+    cells (after a missed box phase)."""
     c0 = time.process_time()
-    positions, stats = pack_positions(sampler, radii, bc, seed, trial)
+    positions, stats = pack_positions(sampler, radii, bc, seed, trial, placed=head)
     c1 = time.process_time()
     pores = find_pores(positions, radii, bc, pixels, 8, "pixels")
     par = pore_parameters(pores, radii, p_range=(1, None), c_range=(1, None))
@@ -43,7 +50,8 @@ def measure(radii, bc, seed, trial, sampler, pixels):
     row.update(seed=seed, trial=trial, sampler=sampler, pack_cpu_s=c1 - c0,
                pores_cpu_s=time.process_time() - c1)
     if stats is not None and stats.cell_info is not None:
-        row["from_cells"] = int(len(radii) - stats.cell_info[7])
+        row["from_cells"] = int(len(radii) - (0 if head is None else len(head))
+                                - stats.cell_info[7])
     return row
 
 
@@ -57,25 +65,35 @@ def main():
     ap.add_argument("--seed", type=int, default=51)
     ap.add_argument("--trials", type=int, default=60)
     ap.add_argument("--samplers", default="boxes,cells")
+    ap.add_argument("--keep", type=int, default=0, help="disks fixed before each trial")
+    ap.add_argument("--head-seed", type=int, default=50)
     ap.add_argument("--rows", type=Path, required=True, help="JSON lines, appended (resumes)")
     args = ap.parse_args()
     radii = power_law_disks(1.5, args.N, args.phi, ratio=args.ratio).radii
+    head = (pack_positions("pixeldarts", radii, args.bc, args.head_seed, 0)[0][:args.keep]
+            if args.keep else None)
     names = args.samplers.split(",")
     rows = [json.loads(s) for s in args.rows.read_text().splitlines()] if args.rows.exists() else []
-    done = {(r["seed"], r["trial"], r["sampler"]) for r in rows}
+    done = {(r["seed"], r["trial"], r["sampler"]) for r in rows if r.get("keep", 0) == args.keep
+            and (not args.keep or r["head_seed"] == args.head_seed)}
     with args.rows.open("a") as out:
         for t in range(args.trials):
             for name in names:
                 if (args.seed, t, name) in done:
                     continue
-                row = measure(radii, args.bc, args.seed, t, name, args.pixels)
+                row = measure(radii, args.bc, args.seed, t, name, args.pixels, head)
+                row.update(keep=args.keep, head_seed=args.head_seed)
                 out.write(json.dumps(row) + "\n")
                 out.flush()
                 rows.append(row)
-    rows = [r for r in rows if r["seed"] == args.seed and r["trial"] < args.trials]
+    rows = [r for r in rows if r["seed"] == args.seed and r["trial"] < args.trials
+            and r.get("keep", 0) == args.keep
+            and (not args.keep or r["head_seed"] == args.head_seed)]
     by = {n: [r for r in rows if r["sampler"] == n] for n in names}
     print(f"D = 1.5, N = {args.N}, R/a = {args.ratio:.0f}, {args.bc}, phi = {args.phi}, "
-          f"{args.pixels} pixels, trial_rng({args.seed}, t), t < {args.trials}; CPU s a trial "
+          f"{args.pixels} pixels, trial_rng({args.seed}, t), t < {args.trials}"
+          + (f", disks 0-{args.keep - 1} fixed (pixeldarts, seed {args.head_seed})"
+             if args.keep else "") + "; CPU s a trial "
           "(pack + pores): " + ", ".join(
               f"{n} {np.mean([r['pack_cpu_s'] for r in by[n]]):.1f} + "
               f"{np.mean([r['pores_cpu_s'] for r in by[n]]):.1f}" for n in names), "",
@@ -91,8 +109,8 @@ def main():
                            for n in names[1:]) + " |")
     cells = [r["from_cells"] for r in rows if "from_cells" in r]
     if cells:
-        print(f"\ndisks placed from the cells (cell sampler): {np.mean(cells):.0f} of {args.N} "
-              "a packing (mean)")
+        print(f"\ndisks placed from the cells (cell sampler): {np.mean(cells):.0f} of "
+              f"{args.N - args.keep} a trial (mean)")
 
 
 if __name__ == "__main__":
