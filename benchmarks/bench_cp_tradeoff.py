@@ -125,7 +125,7 @@ def start_file(runs: Path, case: str, k: int) -> Path:
         path.parent.mkdir(parents=True, exist_ok=True)
         sh("fracpack", "pack", "dt", "--D", D, "--N", n, "--m", m, "--bc", "periodic",
            "--phi", PHI_START, "--seed", seed, "--trial", k, "--out", path, "--no-gsd",
-           "--no-progress")
+           "--no-progress", "--sampler", "boxes")  # the sampler of the first starts' bits
     return path
 
 
