@@ -143,12 +143,13 @@ def _observables(pos, radii, bc):
 @pytest.mark.slow
 @pytest.mark.parametrize("bc", ["zero", "periodic"])
 def test_dt_has_the_statistics_of_brute_force_rsa(bc):
+    # the box sampler's (the cell sampler's, the default: test_dt_sampler.py)
     ds = power_law_disks(1.5, 200, 0.6, m=1)
     ref_gap, ref_wall, dt_gap, dt_wall = [], [], [], []
     for trial in range(150):
         rng = trial_rng(11, trial)
         p_ref = brute_force_rsa(ds.radii, bc, rng)
-        p_dt = place.pack(ds.radii, bc, rng, rebuild_fraction=0.5)[0].positions
+        p_dt = place.pack(ds.radii, bc, rng, rebuild_fraction=0.5, sampler="boxes")[0].positions
         for p, gaps, walls in ((p_ref, ref_gap, ref_wall), (p_dt, dt_gap, dt_wall)):
             g, w = _observables(p, ds.radii, bc)
             gaps.append(g)

@@ -367,10 +367,11 @@ properties:
               enum:
               - boxes
               - cells
-              default: boxes
-              description: 'how placement uniform draws a disk''s candidates: boxes (uniform points of
-                the gaps'' free boxes until one fits) or cells (the same until misses pile up, then refined
-                cells of the admissible region, whose emptiness is decided exactly)'
+              default: cells
+              description: 'how placement uniform draws a disk''s candidates: cells (uniform points of
+                the gaps'' free regions until misses pile up, then refined cells of the admissible region,
+                whose emptiness is decided exactly) or boxes (uniform points of the gaps'' free boxes
+                until one fits; the default before issue 28)'
             rebuild_fraction:
               type: number
               exclusiveMinimum: 0.0

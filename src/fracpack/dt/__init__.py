@@ -31,9 +31,12 @@ Because g_T and the boxes bound the admissible region from outside and every
 box is sampled with the same density, accepted points are uniform over the
 admissible region: the statistics are those of RSA. The triangulation is
 rebuilt when the number of disks has grown by a fixed fraction (O(log N)
-rebuilds, O(N log N) in all) or when the sampler keeps failing; with
-``sampler="cells"`` it is grown instead, by each batch's disks and their images
-(:mod:`~fracpack.dt.triangulation`).
+rebuilds, O(N log N) in all) or when the sampler keeps failing. That is
+``sampler="boxes"``; the default, ``sampler="cells"``
+(:mod:`~fracpack.dt.cell_sampler`), draws from the triangles' free-region polygons
+and then from refined cells of the admissible region, whose emptiness it decides
+exactly, and grows the triangulation by each batch's disks and their images
+(:mod:`~fracpack.dt.triangulation`) instead of rebuilding it.
 
 That is ``placement="uniform"``, the default. The study's own rule is
 unpublished; ``placement="contact"`` is the other common reading of "put the

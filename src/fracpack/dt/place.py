@@ -471,7 +471,7 @@ def check_memory(N, R=None, a=None) -> None:
 
 def pack(radii, bc, rng, *, rebuild_fraction=0.5, max_failures=MAX_FAILURES,
          triangulation="power", placement="uniform", progress=False, attrs=None,
-         placed_positions=None, sampler="boxes"):
+         placed_positions=None, sampler="cells"):
     """Pack disks one at a time, largest first: RSA, or contact addition.
 
     Parameters
@@ -506,12 +506,12 @@ def pack(radii, bc, rng, *, rebuild_fraction=0.5, max_failures=MAX_FAILURES,
         Centres of disks 0..j-1, already placed (they must not overlap with these
         radii: e.g. a failed packing's :attr:`PackingFailed.positions` with the radii
         shrunk); the packing goes on from disk j.
-    sampler : {"boxes", "cells"}
-        How ``placement="uniform"`` draws its candidates: ``boxes``, uniform points of
-        the triangles' free boxes (a disk fails after ``max_failures`` rejections in a
-        row on a fresh triangulation); ``cells``, the refined cells of
-        :mod:`fracpack.dt.cell_sampler` (the same statistics, other bits; a disk fails when
-        its admissible region is empty, decided exactly).
+    sampler : {"cells", "boxes"}
+        How ``placement="uniform"`` draws its candidates: ``cells`` (the default), the
+        refined cells of :mod:`fracpack.dt.cell_sampler` (a disk fails when its admissible
+        region is empty, decided exactly); ``boxes``, uniform points of the triangles'
+        free boxes (the same statistics, other bits; a disk fails after ``max_failures``
+        rejections in a row on a fresh triangulation).
 
     Returns
     -------

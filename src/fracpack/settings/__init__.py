@@ -67,11 +67,12 @@ class DTSettings(Settings):
     placement: str = setting("uniform", "where a disk goes in a drawn gap: uniform (a uniform "
                                         "admissible point: RSA) or contact (touching two disks "
                                         "of the gap's triangle)", choices=PLACEMENTS)
-    sampler: str = setting("boxes", "how placement uniform draws a disk's candidates: boxes "
-                                    "(uniform points of the gaps' free boxes until one fits) or "
-                                    "cells (the same until misses pile up, then refined cells of "
-                                    "the admissible region, whose emptiness is decided exactly)",
-                           choices=SAMPLERS)
+    sampler: str = setting("cells", "how placement uniform draws a disk's candidates: cells "
+                                    "(uniform points of the gaps' free regions until misses pile "
+                                    "up, then refined cells of the admissible region, whose "
+                                    "emptiness is decided exactly) or boxes (uniform points of "
+                                    "the gaps' free boxes until one fits; the default before "
+                                    "issue 28)", choices=SAMPLERS)
     rebuild_fraction: float = setting(0.5, "re-triangulate when the placed count grew by this "
                                            "fraction", low=0.0, high=10.0)
     max_failures: int = setting(200_000, "consecutive rejected candidates for one disk before "
