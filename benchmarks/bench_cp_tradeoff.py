@@ -558,10 +558,11 @@ def bias_lines(rows, ref, spread) -> list[str]:
              "Verdict: *fail* where the starts show a bias at least that standard error "
              f"(|mean| - 2 SE above it) or |mean d phi| > {PHI_TOL:g}; *pass* where every "
              f"bound is below it (phi's below {PHI_TOL:g}), on both cases; *unresolved* "
-             "where neither; on phi, alpha and D_f (S_pcov and D_c are reported: the final states "
-             "of one start scatter in them by more than a trial mean's standard error, so "
-             "no affordable number of starts bounds their bias that tightly). A bias the starts detect but that stays below a trial mean's "
-             "standard error passes: the study's 20-trial means could not feel it. Unlike "
+             "where neither; on phi, alpha and D_f (S_pcov and D_c are reported: the final "
+             "states of one start scatter in them by more than a trial mean's standard "
+             "error, so no affordable number of starts bounds their bias that tightly). A "
+             "bias the starts detect but that stays below a trial mean's standard error "
+             "passes: the study's 20-trial means could not feel it. Unlike "
              "the first reading it does not ask each start's final state to repeat the "
              "reference's, which the reference itself does not do at half its timestep.", "",
              "| run | KE < | case | starts | " + " | ".join(f"mean d {k} (bound)" for k in KEYS)

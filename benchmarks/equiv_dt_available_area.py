@@ -186,7 +186,8 @@ def main():
     ap.add_argument("--seed", type=int, default=41)
     ap.add_argument("--points", type=int, default=1_000_000)
     ap.add_argument("--samplers", default="boxes,cells",
-                    help="comma-separated, the first the reference of the z: boxes, brute, pixeldarts, "
+                    help="comma-separated, the first the reference of the z: boxes, brute, "
+                         "pixeldarts, "
                          + ", ".join(VARIANTS))
     args = ap.parse_args()
     ds = power_law_disks(1.5, args.N, args.phi, ratio=args.ratio)

@@ -5,8 +5,8 @@ below the box sampler's (benchmarks/results/dt-samplers-equiv.md). This repeats 
 on fresh streams with many trials: the disks of ``config.yaml``'s dt-100-periodic (D 1.5,
 N 20000, R/a 100, periodic, phi 0.95, quantile radii), trial t of seed S packed from
 ``trial_rng(S, t)`` by each sampler (or by an exact RSA reference of
-equiv_dt_available_area.py: ``pixeldarts``, ``brute``), and the Table II quantities of its 8192-pixel pores
-(``pore_parameters``, fit ranges as the scene's). Each trial's row is appended to a JSON
+equiv_dt_available_area.py: ``pixeldarts``, ``brute``), and the Table II quantities of
+its 8192-pixel pores (``pore_parameters``, fit ranges as the scene's). Each trial's row is appended to a JSON
 lines file as it is made, so a run resumes where it stopped; the summary prints the
 sampler means, their standard errors and the z of each difference from the first.
 
@@ -73,22 +73,24 @@ def main():
     head = (pack_positions("pixeldarts", radii, args.bc, args.head_seed, 0)[0][:args.keep]
             if args.keep else None)
     names = args.samplers.split(",")
+    # a row counts for this run where it was made on the same disks, box and head
+    setup = {"N": args.N, "ratio": args.ratio, "bc": args.bc, "phi": args.phi,
+             "pixels": args.pixels, "keep": args.keep,
+             "head_seed": args.head_seed if args.keep else None, "seed": args.seed}
     rows = [json.loads(s) for s in args.rows.read_text().splitlines()] if args.rows.exists() else []
-    done = {(r["seed"], r["trial"], r["sampler"]) for r in rows if r.get("keep", 0) == args.keep
-            and (not args.keep or r["head_seed"] == args.head_seed)}
+    rows = [r for r in rows if all(r.get(k) == v for k, v in setup.items())]
+    done = {(r["trial"], r["sampler"]) for r in rows}
     with args.rows.open("a") as out:
         for t in range(args.trials):
             for name in names:
-                if (args.seed, t, name) in done:
+                if (t, name) in done:
                     continue
                 row = measure(radii, args.bc, args.seed, t, name, args.pixels, head)
-                row.update(keep=args.keep, head_seed=args.head_seed)
+                row.update(setup)
                 out.write(json.dumps(row) + "\n")
                 out.flush()
                 rows.append(row)
-    rows = [r for r in rows if r["seed"] == args.seed and r["trial"] < args.trials
-            and r.get("keep", 0) == args.keep
-            and (not args.keep or r["head_seed"] == args.head_seed)]
+    rows = [r for r in rows if r["trial"] < args.trials]
     by = {n: [r for r in rows if r["sampler"] == n] for n in names}
     print(f"D = 1.5, N = {args.N}, R/a = {args.ratio:.0f}, {args.bc}, phi = {args.phi}, "
           f"{args.pixels} pixels, trial_rng({args.seed}, t), t < {args.trials}"
