@@ -448,7 +448,9 @@ def verdict(rs, ref, spread) -> str:
     if not needed <= {(r["case"], r["start"]) for r in rs} or not needed <= set(ref) \
             or len(spread) < len(_BOTH):
         return "incomplete"
-    bad = sorted({key for r in rs for key in KEYS if abs(r[key] - ref[r["case"], r["start"]][key])
+    # every start with a reference counts (the bias starts too, once theirs has run)
+    bad = sorted({key for r in rs if (r["case"], r["start"]) in ref for key in KEYS
+                  if abs(r[key] - ref[r["case"], r["start"]][key])
                   > tolerance(key, spread, r["case"])}, key=KEYS.index)
     return "fail: " + ", ".join(bad) if bad else "pass"
 
@@ -492,9 +494,13 @@ def choice(rows, ref, spread) -> list[str]:
                 f"reading on both cases ({count['fail']} fail, {count['unresolved']} "
                 "unresolved, the others incomplete)."]
     cpu, (run, t) = ok[0]
+    open_ = [f"{r} KE < {k:.0e} ({words[r, k]})" for (r, k), rs in settings.items()
+             if (r, k) in words and words[r, k] in ("unresolved", "incomplete")
+             and np.mean([x["cpu_s"] for x in rs]) < cpu]
     return [f"**Choice:** {run} with KE < {t:.0e} ({RUNS[run]}): the cheapest setting that "
             f"passes the second reading on both cases ({cpu:.0f} CPU s a trial, mean over "
-            "its runs)."]
+            "its runs)." + (" Not final: cheaper settings are still open, "
+                            + ", ".join(open_) + "." if open_ else "")]
 
 
 def floor_lines(rows, ref) -> list[str]:
