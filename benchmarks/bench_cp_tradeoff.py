@@ -526,10 +526,9 @@ def bias_verdict(rs, ref, spread) -> tuple[str, list[str]]:
     standard error; against the scale (phi: PHI_TOL; the others: the standard error of a
     TRIAL_MEAN-trial mean, spread / sqrt(TRIAL_MEAN)): *fail* where a bias at least the
     scale is detected (|m| - 2 SE above it) or |m d phi| > PHI_TOL, *pass* where every
-    bound |m| + 2 SE is below it on both cases, *unresolved* otherwise, each on the
-    DECIDING quantities (a bias a trial
-    mean would feel is neither shown nor ruled out); a run that did not end in an
-    accepted state fails as in :func:`verdict`."""
+    bound |m| + 2 SE is below it on both cases, *unresolved* otherwise (a bias a trial mean
+    would feel is neither shown nor ruled out), each on the DECIDING quantities; a run
+    that did not end in an accepted state fails as in :func:`verdict`."""
     cells, bounded, detected, complete = [], True, False, True
     for case in _BOTH:
         ds = {key: [r[key] - ref[case, r["start"]][key] for r in rs
