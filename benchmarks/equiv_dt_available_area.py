@@ -185,6 +185,8 @@ def main():
     ap.add_argument("--trials", type=int, default=40)
     ap.add_argument("--seed", type=int, default=41)
     ap.add_argument("--points", type=int, default=1_000_000)
+    ap.add_argument("--keep", type=int, default=0,
+                    help="disks fixed before each trial (exact RSA by pixeldarts, seed 50)")
     ap.add_argument("--samplers", default="boxes,cells",
                     help="comma-separated, the first the reference of the z: boxes, brute, "
                          "pixeldarts, "
@@ -193,6 +195,8 @@ def main():
     ds = power_law_disks(1.5, args.N, args.phi, ratio=args.ratio)
     a = ds.radii[-1]
     periodic = args.bc == "periodic"
+    head = (pack_positions("pixeldarts", ds.radii, args.bc, 50, 0)[0][:args.keep]
+            if args.keep else None)
     names = args.samplers.split(",")
     res, cost = {}, {}
     for name in names:
@@ -201,7 +205,7 @@ def main():
         c0 = time.process_time()
         rows = []
         for t in range(args.trials):
-            positions = pack_positions(name, ds.radii, args.bc, args.seed, t)[0]
+            positions = pack_positions(name, ds.radii, args.bc, args.seed, t, placed=head)[0]
             x = np.random.default_rng(t).random((args.points, 2))
             c = clearance(positions, ds.radii, x, RHOS.max() * a, periodic)
             rows.append([np.mean(c >= rho * a) for rho in RHOS])
@@ -209,7 +213,9 @@ def main():
     ref, others = names[0], names[1:]
     print(f"D = 1.5, N = {args.N}, R/a = {ds.ratio:.0f}, {args.bc}, phi = {args.phi}, "
           f"{args.trials} trials each (trial_rng({args.seed}, t)), {args.points} points a "
-          "trial; CPU s: " + ", ".join(f"{n} {cost[n]:.1f}" for n in names), "",
+          + (f"trial, disks 0-{args.keep - 1} fixed (pixeldarts, seed 50)"
+             if args.keep else "trial")
+          + "; CPU s: " + ", ".join(f"{n} {cost[n]:.1f}" for n in names), "",
           "| rho/a | " + " | ".join(f"A {n}" for n in names) + " | "
           + " | ".join(f"z {n} - {ref}" for n in others) + " |",
           "|---|" + "---|" * (2 * len(names) - 1), sep="\n")
