@@ -186,7 +186,8 @@ def main():
     ap.add_argument("--seed", type=int, default=41)
     ap.add_argument("--points", type=int, default=1_000_000)
     ap.add_argument("--keep", type=int, default=0,
-                    help="disks fixed before each trial (exact RSA by pixeldarts, seed 50)")
+                    help="disks fixed before each trial (exact RSA by pixeldarts)")
+    ap.add_argument("--head-seed", type=int, default=50)
     ap.add_argument("--samplers", default="boxes,cells",
                     help="comma-separated, the first the reference of the z: boxes, brute, "
                          "pixeldarts, "
@@ -195,7 +196,7 @@ def main():
     ds = power_law_disks(1.5, args.N, args.phi, ratio=args.ratio)
     a = ds.radii[-1]
     periodic = args.bc == "periodic"
-    head = (pack_positions("pixeldarts", ds.radii, args.bc, 50, 0)[0][:args.keep]
+    head = (pack_positions("pixeldarts", ds.radii, args.bc, args.head_seed, 0)[0][:args.keep]
             if args.keep else None)
     names = args.samplers.split(",")
     res, cost = {}, {}
@@ -213,7 +214,7 @@ def main():
     ref, others = names[0], names[1:]
     print(f"D = 1.5, N = {args.N}, R/a = {ds.ratio:.0f}, {args.bc}, phi = {args.phi}, "
           f"{args.trials} trials each (trial_rng({args.seed}, t)), {args.points} points a "
-          + (f"trial, disks 0-{args.keep - 1} fixed (pixeldarts, seed 50)"
+          + (f"trial, disks 0-{args.keep - 1} fixed (pixeldarts, seed {args.head_seed})"
              if args.keep else "trial")
           + "; CPU s: " + ", ".join(f"{n} {cost[n]:.1f}" for n in names), "",
           "| rho/a | " + " | ".join(f"A {n}" for n in names) + " | "
