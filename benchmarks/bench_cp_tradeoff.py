@@ -17,11 +17,18 @@ exact-pore S_pcov and D_c, each as the difference from the reference setting on 
 start (dt_fraction 1/50, KE < 1e-9), against the spread between starts of the reference.
 
     python benchmarks/bench_cp_tradeoff.py --runs DIR --run          # run what is left, resumably
-    python benchmarks/bench_cp_tradeoff.py --runs DIR --table benchmarks/results/cp-tradeoff.md
+    python benchmarks/bench_cp_tradeoff.py --table benchmarks/results/cp-tradeoff.md  # from the ledger
 
 Runs are resumable: LAMMPS writes restart files every RESTART_EVERY steps and an interrupted
 run resumes from the newest complete one when ``--run`` is given again; finished snapshots
 are kept. One LAMMPS process at a time (one core).
+
+What outlives the runs directory is the ledger (``--ledger``, by default
+benchmarks/results/cp-tradeoff-runs.jsonl, committed): a finished trajectory's four settings
+are measured at once and appended there, one JSON line each, with one line that closes the
+trajectory. ``--run`` skips what the ledger holds and ``--table`` reads it, so a fresh clone
+continues the measurement where the last committed ledger ends (the development machine's
+disk does not outlive a session; a trajectory cut off mid-way starts again).
 """
 
 from __future__ import annotations
@@ -99,6 +106,7 @@ QUEUE = ([(c, k, "dt8") for k in STARTS for c in _BOTH]
          # the reference checked once against a timestep half its size, on the cheaper case
          + [("R100", 0, "dt100")]
          + [(c, k, r) for c in _BOTH for k in BIAS_STARTS for r in ("dt8", "dt50")])
+LEDGER = Path(__file__).resolve().parent / "results" / "cp-tradeoff-runs.jsonl"
 #: the choice: phi within this of the reference; the other errors below half the spread
 PHI_TOL = 1e-3
 #: the second reading's scale: the standard error of a mean over the study's 20 trials
@@ -163,9 +171,33 @@ def loop_times(log: Path) -> list[tuple[float, int]]:
             re.findall(r"Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps", text)]
 
 
-def run_one(runs: Path, case: str, k: int, run: str) -> None:
-    """Make (or resume) the trajectory of ``run`` on start ``k`` of ``case``, unless another
-    worker holds it (two workers may share a queue: each trajectory is locked while it runs)."""
+def read_ledger(ledger: Path) -> list[dict]:
+    """The ledger's lines: settings' results (with a ``threshold``) and closed trajectories."""
+    if not ledger.exists():
+        return []
+    return [json.loads(line) for line in ledger.read_text().splitlines() if line.strip()]
+
+
+def append_ledger(ledger: Path, entries: list[dict]) -> None:
+    """Add ``entries`` to the ledger (the whole file rewritten under a temporary name)."""
+    lines = [json.dumps(e, sort_keys=True) for e in read_ledger(ledger) + entries]
+    tmp = ledger.with_name(ledger.name + ".tmp")
+    tmp.write_text("\n".join(lines) + "\n")
+    tmp.replace(ledger)
+
+
+def closed(ledger: Path) -> set[tuple[str, int, str]]:
+    """The trajectories the ledger holds to their end."""
+    return {(e["case"], e["start"], e["run"]) for e in read_ledger(ledger)
+            if e.get("closed")}
+
+
+def run_one(runs: Path, case: str, k: int, run: str, ledger: Path) -> None:
+    """Make (or resume) the trajectory of ``run`` on start ``k`` of ``case`` and measure its
+    settings into the ledger, unless the ledger holds it or another worker does (two
+    workers may share a queue: each trajectory is locked while it runs)."""
+    if (case, k, run) in closed(ledger):
+        return
     wd = runs / case / f"start-{k}" / run
     wd.mkdir(parents=True, exist_ok=True)
     with open(wd / "worker.lock", "w") as lock:
@@ -175,6 +207,13 @@ def run_one(runs: Path, case: str, k: int, run: str) -> None:
             print(f"{case} start {k} {run}: another worker has it; skipped", flush=True)
             return
         _run_locked(runs, case, k, run, wd)
+        if (case, k, run) not in closed(ledger):
+            results = [r for t in THRESHOLDS if (r := analyse(runs, case, k, run, t))]
+            state = json.loads((wd / "state.json").read_text())
+            append_ledger(ledger, results + [{
+                "case": case, "start": k, "run": run, "closed": True,
+                "error": state.get("error"), "settings": RUNS[run],
+                "segments": state["segments"]}])
 
 
 def _run_locked(runs: Path, case: str, k: int, run: str, wd: Path) -> None:
@@ -379,9 +418,8 @@ def tolerance(key: str, spread: dict, case: str) -> float:
     return PHI_TOL if key == "phi" else 0.5 * spread[case][key]
 
 
-def table(runs: Path, out: Path) -> None:
-    rows = [r for c, k, run in sorted({(c, k, run) for c, k, run in QUEUE})
-            for t in THRESHOLDS if (r := analyse(runs, c, k, run, t)) is not None]
+def table(ledger: Path, out: Path) -> None:
+    rows = [e for e in read_ledger(ledger) if "threshold" in e]
     ref = {(r["case"], r["start"]): r for r in rows if (r["run"], r["threshold"]) == REFERENCE}
     spread = {}
     for case in _BOTH:
@@ -614,19 +652,23 @@ def figure(rows, ref, spread, path: Path) -> None:
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
-    p.add_argument("--runs", type=Path, required=True)
+    p.add_argument("--runs", type=Path, help="where the trajectories run (needed with --run)")
+    p.add_argument("--ledger", type=Path, default=LEDGER,
+                   help="the measured settings, appended as runs finish (default: %(default)s)")
     p.add_argument("--run", action="store_true", help="make or resume the runs of the queue")
     p.add_argument("--only", nargs="*", help="queue entries CASE:START:RUN to make, in order")
     p.add_argument("--table", type=Path, metavar="OUT.md")
     args = p.parse_args(argv)
-    args.runs.mkdir(parents=True, exist_ok=True)
     if args.run:
+        if args.runs is None:
+            p.error("--run needs --runs DIR")
+        args.runs.mkdir(parents=True, exist_ok=True)
         queue = ([(c, int(k), r) for c, k, r in (s.split(":") for s in args.only)]
                  if args.only else QUEUE)
         for case, k, run in queue:
-            run_one(args.runs, case, k, run)
+            run_one(args.runs, case, k, run, args.ledger)
     if args.table:
-        table(args.runs, args.table)
+        table(args.ledger, args.table)
         print(args.table.read_text())
     return 0
 

@@ -253,7 +253,7 @@ def test_final_state_overlap_bound_is_relative_for_giants(tmp_path):
     with pytest.raises(CPError, match="radii 1 a and 1 a.*1 pairs beyond it"):
         checks.read_final_state(tmp_path / "d", r, CPParams(), log)
     # giants beyond their relative bound (100 p_a R / kn = 2.92 a) are refused: 6.4 a is
-    # what a stop at KE < 1e-6 left between them at R/a 292 (benchmarks/results/cp-tradeoff.md)
+    # what a stop at KE < 1e-6 left between them at R/a 292 (benchmarks/results/cp-tradeoff-first-runs.md)
     _fake_dump(tmp_path / "d", r, m, state(6.4, 0.0), box=2000.0)
     with pytest.raises(CPError, match="6.4 a between disks of radii 292 a and 292 a"):
         checks.read_final_state(tmp_path / "d", r, CPParams(), log)
