@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Run a long scene (a sweep of hundreds of packings) so that a stopped run continues on a
+# fresh clone: its finished trials' curves go to a committed store (scripts/trial_store.py)
+# after every batch, and its sweep tables and figures are made from the stored curves alone.
+#
+#   bash scripts/long-scene.sh CONFIG STORE [CORES] [BATCH]
+#
+# e.g. bash scripts/long-scene.sh configs/sweep-phi.yaml docs/data/sweep-phi 2 20
+# Run from the repository root, as snakemake is. Commit STORE to keep what was made; the
+# packings themselves are not kept (a trial's packing is remade only if its curves are lost).
+set -euo pipefail
+config=$1
+store=$2
+cores=${3:-2}
+batch=${4:-20}
+store_cmd() { python scripts/trial_store.py "$1" --config "$config" --store "$store"; }
+
+store_cmd restore
+while :; do
+    mapfile -t todo < <(store_cmd missing | head -n "$batch")
+    [ "${#todo[@]}" -eq 0 ] && break
+    echo "long-scene: $(store_cmd missing | wc -l) trials to make; this batch: ${#todo[@]}"
+    snakemake "${todo[@]}" --cores "$cores" --configfile "$config" --rerun-incomplete
+    store_cmd save
+done
+mapfile -t outputs < <(store_cmd sweep-outputs)
+if [ "${#outputs[@]}" -gt 0 ]; then
+    # targets first: --allowed-rules takes every word after it
+    snakemake "${outputs[@]}" --cores "$cores" --configfile "$config" \
+        --allowed-rules structure_case sweep_table sweep_figure
+fi
+echo "long-scene: done; the store $store holds every trial of $config"
