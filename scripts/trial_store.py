@@ -34,9 +34,14 @@ BENCHMARK_RULES = ("dt", "cp_start", "cp", "gap", "structure")
 
 
 def read(config: Path) -> fscene.Scene:
-    """The scene of one config file, checked as the workflow checks it."""
+    """The scene of one config file, checked as the workflow checks it; one with pores is
+    refused (the store keeps curves, so the pore tables could not be made from it)."""
     cfg = configfile.numbers_from_yaml(configfile.check_config_file(config))
-    return fscene.read_scene(cfg, default_results=fscene.default_results([str(config)]))
+    scene = fscene.read_scene(cfg, default_results=fscene.default_results([str(config)]))
+    if scene.pore_case_ids():
+        raise SystemExit(f"{config}: cases {', '.join(scene.pore_case_ids()[:3])} have pores; "
+                         "the trial store keeps curves only (run this scene with snakemake)")
+    return scene
 
 
 def trials(scene: fscene.Scene):
