@@ -28,7 +28,16 @@ benchmarks/results/cp-tradeoff-runs.jsonl, committed): a finished trajectory's f
 are measured at once and appended there, one JSON line each, with one line that closes the
 trajectory. ``--run`` skips what the ledger holds and ``--table`` reads it, so a fresh clone
 continues the measurement where the last committed ledger ends (the development machine's
-disk does not outlive a session; a trajectory cut off mid-way starts again).
+disk does not outlive a session).
+
+A trajectory longer than a session (N = 125000: several CPU-hours) is carried over:
+stop the worker (SIGTERM: it records its CPU time) and ``--carry`` packs each unfinished
+trajectory's newest restart file, thermo, log and state into
+benchmarks/results/cp-tradeoff-carry/<case>-<start>-<run>.tar.xz (3.6 MB at N = 125000);
+commit it, and ``--run`` on a fresh clone unpacks it and resumes from that restart file.
+The carry file is removed once its trajectory is in the ledger.
+
+    python benchmarks/bench_cp_tradeoff.py --runs DIR --carry   # after stopping the worker
 """
 
 from __future__ import annotations
@@ -43,6 +52,7 @@ import re
 import resource
 import subprocess
 import sys
+import tarfile
 import time
 from pathlib import Path
 
@@ -107,6 +117,9 @@ QUEUE = ([(c, k, "dt8") for k in STARTS for c in _BOTH]
          + [("R100", 0, "dt100")]
          + [(c, k, r) for c in _BOTH for k in BIAS_STARTS for r in ("dt8", "dt50")])
 LEDGER = Path(__file__).resolve().parent / "results" / "cp-tradeoff-runs.jsonl"
+CARRY = Path(__file__).resolve().parent / "results" / "cp-tradeoff-carry"
+#: what a carried trajectory keeps besides its newest restart file (and that file's hash)
+CARRIED = ("state.json", THERMO_NAME, LOG_NAME)
 #: the choice: phi within this of the reference; the other errors below half the spread
 PHI_TOL = 1e-3
 #: the second reading's scale: the standard error of a mean over the study's 20 trials
@@ -192,13 +205,21 @@ def closed(ledger: Path) -> set[tuple[str, int, str]]:
             if e.get("closed")}
 
 
-def run_one(runs: Path, case: str, k: int, run: str, ledger: Path) -> None:
+def run_one(runs: Path, case: str, k: int, run: str, ledger: Path,
+            carry_dir: Path = CARRY) -> None:
     """Make (or resume) the trajectory of ``run`` on start ``k`` of ``case`` and measure its
     settings into the ledger, unless the ledger holds it or another worker does (two
     workers may share a queue: each trajectory is locked while it runs)."""
+    carried = carry_dir / f"{case}-{k}-{run}.tar.xz"
     if (case, k, run) in closed(ledger):
+        carried.unlink(missing_ok=True)
         return
     wd = runs / case / f"start-{k}" / run
+    if carried.exists() and not (wd / "state.json").exists():
+        wd.mkdir(parents=True, exist_ok=True)
+        with tarfile.open(carried) as tar:
+            tar.extractall(wd, filter="data")
+        print(f"{case} start {k} {run}: carried over from {carried.name}", flush=True)
     wd.mkdir(parents=True, exist_ok=True)
     with open(wd / "worker.lock", "w") as lock:
         try:
@@ -214,6 +235,31 @@ def run_one(runs: Path, case: str, k: int, run: str, ledger: Path) -> None:
                 "case": case, "start": k, "run": run, "closed": True,
                 "error": state.get("error"), "settings": RUNS[run],
                 "segments": state["segments"]}])
+            carried.unlink(missing_ok=True)
+
+
+def carry(runs: Path, carry_dir: Path = CARRY) -> None:
+    """Pack every unfinished trajectory's newest restart file, with its hash, thermo, log
+    and state, into ``carry_dir`` (under a temporary name, then renamed)."""
+    carry_dir.mkdir(parents=True, exist_ok=True)
+    for state_path in sorted(runs.glob("*/start-*/*/state.json")):
+        wd = state_path.parent
+        state = json.loads(state_path.read_text())
+        restarts = restart_files(wd)
+        if state.get("finished") or not restarts:
+            continue
+        step, restart = restarts[0]
+        case, k, run = wd.parent.parent.name, wd.parent.name.removeprefix("start-"), wd.name
+        out = carry_dir / f"{case}-{k}-{run}.tar.xz"
+        tmp = out.with_name(out.name + ".tmp")
+        with tarfile.open(tmp, "w:xz") as tar:
+            for path in [wd / n for n in CARRIED] + [restart, restart.with_name(
+                    restart.name + ".sha256")]:
+                if path.exists():
+                    tar.add(path, arcname=path.name)
+        tmp.replace(out)
+        print(f"carried {case} start {k} {run} at step {step}: {out} "
+              f"({out.stat().st_size / 1e6:.1f} MB)", flush=True)
 
 
 def _run_locked(runs: Path, case: str, k: int, run: str, wd: Path) -> None:
@@ -656,17 +702,24 @@ def main(argv=None) -> int:
     p.add_argument("--ledger", type=Path, default=LEDGER,
                    help="the measured settings, appended as runs finish (default: %(default)s)")
     p.add_argument("--run", action="store_true", help="make or resume the runs of the queue")
+    p.add_argument("--carry", action="store_true",
+                   help="pack the unfinished trajectories for the next machine (stop the "
+                        "worker first)")
+    p.add_argument("--carry-dir", type=Path, default=CARRY,
+                   help="where carried trajectories go and come from (default: %(default)s)")
     p.add_argument("--only", nargs="*", help="queue entries CASE:START:RUN to make, in order")
     p.add_argument("--table", type=Path, metavar="OUT.md")
     args = p.parse_args(argv)
+    if (args.run or args.carry) and args.runs is None:
+        p.error("--run and --carry need --runs DIR")
+    if args.carry:
+        carry(args.runs, args.carry_dir)
     if args.run:
-        if args.runs is None:
-            p.error("--run needs --runs DIR")
         args.runs.mkdir(parents=True, exist_ok=True)
         queue = ([(c, int(k), r) for c, k, r in (s.split(":") for s in args.only)]
                  if args.only else QUEUE)
         for case, k, run in queue:
-            run_one(args.runs, case, k, run, args.ledger)
+            run_one(args.runs, case, k, run, args.ledger, args.carry_dir)
     if args.table:
         table(args.ledger, args.table)
         print(args.table.read_text())
