@@ -45,8 +45,10 @@ def read(config: Path) -> fscene.Scene:
 
 
 def trials(scene: fscene.Scene):
-    """(case id, trial) of every trial of the scene's cases."""
-    return [(cid, k) for cid in scene.cases for k in range(scene.n_trials(cid))]
+    """(case id, trial) of every trial of the scene's cases, trial by trial (trial 0 of every
+    case first), so that a run cut short has the first trials of every point."""
+    return sorted(((cid, k) for cid in scene.cases for k in range(scene.n_trials(cid))),
+                  key=lambda ck: (ck[1], list(scene.cases).index(ck[0])))
 
 
 def files(results: Path, cid: str, k: int) -> dict[Path, Path]:
