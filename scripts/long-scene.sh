@@ -17,9 +17,10 @@ store_cmd() { python scripts/trial_store.py "$1" --config "$config" --store "$st
 
 store_cmd restore
 while :; do
-    mapfile -t todo < <(store_cmd missing | head -n "$batch")
-    [ "${#todo[@]}" -eq 0 ] && break
-    echo "long-scene: $(store_cmd missing | wc -l) trials to make; this batch: ${#todo[@]}"
+    mapfile -t left < <(store_cmd missing)
+    [ "${#left[@]}" -eq 0 ] && break
+    todo=("${left[@]:0:batch}")
+    echo "long-scene: ${#left[@]} trials to make; this batch: ${#todo[@]}"
     snakemake "${todo[@]}" --cores "$cores" --configfile "$config" --rerun-incomplete
     store_cmd save
 done
