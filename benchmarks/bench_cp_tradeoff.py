@@ -101,14 +101,20 @@ RUNS = {
     "dt8-pm20": {"dt_fraction": 1 / 8, "pdamp": 20.0},
     "dt8-pm1.25": {"dt_fraction": 1 / 8, "pdamp": 1.25},
     "dt8-skin0.2": {"dt_fraction": 1 / 8, "skin": 0.2},
+    # the skin changes the forces at rounding level only; at N = 124750 the neighbour builds
+    # are 71% of a compression step at skin 0.5 (benchmarks/results/cp-skin.md)
+    "dt8-skin2": {"dt_fraction": 1 / 8, "skin": 2.0},
     "dt100": {"dt_fraction": 1 / 100},
 }
 REFERENCE = ("dt50", 1e-9)
-#: the order runs are made in: the cheapest candidate on every start first, then the
-#: default and the reference start by start, so that every finished block already answers
-#: something; then the other axes
+
+#: the order runs are made in: the cheapest candidate on every start first, and the same
+#: with the larger skin (its cost against dt8's on the same start needs no reference), then
+#: the default and the reference start by start, so that every finished block already
+#: answers something; then the other axes
 _BOTH = ("R100", "R292")
 QUEUE = ([(c, k, "dt8") for k in STARTS for c in _BOTH]
+         + [(c, k, "dt8-skin2") for k in STARTS for c in _BOTH]
          + [(c, k, r) for k in STARTS for r in ("dt25", "dt50") for c in _BOTH]
          + [(c, k, r) for r in ("dt12", "dt6", "dt8-contacts") for k in STARTS for c in _BOTH]
          + [(c, k, r) for r in ("dt8-pm20", "dt8-pm1.25", "dt8-skin0.2") for k in STARTS
