@@ -609,6 +609,19 @@ def floor_lines(rows, ref) -> list[str]:
     return lines
 
 
+def bias_stats(rs, ref, spread, case) -> dict:
+    """key -> (mean m of setting - reference over the starts of ``case``, its standard error,
+    the scale it is read against, the number of starts); empty below two starts."""
+    ds = {key: [r[key] - ref[case, r["start"]][key] for r in rs
+                if r["case"] == case and (case, r["start"]) in ref] for key in KEYS}
+    n = len(ds["phi"])
+    if n < 2:
+        return {}
+    return {key: (float(np.mean(ds[key])), float(np.std(ds[key], ddof=1) / math.sqrt(n)),
+                  PHI_TOL if key == "phi" else spread[case][key] / math.sqrt(TRIAL_MEAN)
+                  if case in spread else math.nan, n) for key in KEYS}
+
+
 def bias_verdict(rs, ref, spread) -> tuple[str, list[str]]:
     """The second reading of one setting's rows: its verdict and one table row a case.
 
@@ -621,17 +634,13 @@ def bias_verdict(rs, ref, spread) -> tuple[str, list[str]]:
     that did not end in an accepted state fails as in :func:`verdict`."""
     cells, bounded, detected, complete = [], True, False, True
     for case in _BOTH:
-        ds = {key: [r[key] - ref[case, r["start"]][key] for r in rs
-                    if r["case"] == case and (case, r["start"]) in ref] for key in KEYS}
-        n = len(ds["phi"])
+        stats = bias_stats(rs, ref, spread, case)
+        n = next(iter(stats.values()))[3] if stats else 0
         complete &= n >= len(STARTS) and case in spread
-        if n < 2:
+        if not stats:
             continue
         row = []
-        for key in KEYS:
-            m, se = float(np.mean(ds[key])), float(np.std(ds[key], ddof=1) / math.sqrt(n))
-            scale = (PHI_TOL if key == "phi" else spread[case][key] / math.sqrt(TRIAL_MEAN)
-                     if case in spread else math.nan)
+        for key, (m, se, scale, _) in stats.items():
             if key in DECIDING:
                 bounded &= abs(m) + 2 * se <= scale
                 detected |= abs(m) - 2 * se > scale or (key == "phi" and abs(m) > PHI_TOL)
@@ -674,8 +683,10 @@ def bias_lines(rows, ref, spread) -> list[str]:
 
 
 def figure(rows, ref, spread, path: Path) -> None:
-    """|setting - reference| against the mean CPU time a trial, one point a setting and case;
-    the shaded band is the choice's bound (half the spread between starts; 1e-3 for phi)."""
+    """The second reading against cost: per setting and case, |mean difference| from the
+    reference over the starts with its 2 SE bar, against the mean CPU time a trial; the
+    shaded band is the scale it is read against (a 20-trial mean's standard error; 1e-3
+    for phi). A bar wholly inside the band passes, wholly above fails."""
     from fracpack.plots import STYLE, pyplot, save
 
     plt = pyplot()
@@ -685,20 +696,22 @@ def figure(rows, ref, spread, path: Path) -> None:
             for case, marker, colour in zip(_BOTH, "os", ("tab:blue", "tab:orange")):
                 points = []
                 for (run, t), rs in by_setting(rows).items():
-                    cs = [r for r in rs if r["case"] == case and (case, r["start"]) in ref]
-                    if cs and (run, t) != REFERENCE:
-                        points.append((np.mean([r["cpu_s"] for r in cs]),
-                                       max(abs(r[key] - ref[case, r["start"]][key]) for r in cs)))
+                    stats = bias_stats(rs, ref, spread, case)
+                    if stats and (run, t) != REFERENCE:
+                        m, se, scale, _ = stats[key]
+                        cpu = np.mean([r["cpu_s"] for r in rs if r["case"] == case])
+                        points.append((cpu, abs(m), 2 * se, scale))
                 if points:
-                    x, y = zip(*points)
-                    ax.scatter(x, y, marker=marker, s=14, color=colour, label=f"{case}")
-                if key == "phi" or case in spread:
-                    ax.axhspan(0.0, tolerance(key, spread, case), color=colour, alpha=0.15, lw=0)
+                    x, y, bar, _ = map(np.array, zip(*points))
+                    ax.errorbar(x, y, yerr=[np.minimum(bar, y), bar], fmt=marker, ms=4,
+                                color=colour, label=case, lw=0.8, capsize=2)
+                    ax.axhspan(0.0, points[0][3], color=colour, alpha=0.15, lw=0)
             ax.set_xscale("log")
             ax.set_yscale("symlog", linthresh=1e-4 if key == "phi" else 1e-3)
+            ax.set_ylim(bottom=0.0)
             ax.set_xlabel("CPU s a trial (mean over starts)")
-            ax.set_title(f"largest |d {key}| over starts")
-        axes[0].legend(title="band: the bound", fontsize="small")
+            ax.set_title(f"|mean d {key}| ± 2 SE")
+        axes[0].legend(title="band: the scale", fontsize="small")
         save(fig, [path])
 
 
