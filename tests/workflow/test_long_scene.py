@@ -2,8 +2,10 @@
 trial store alone, and makes the same sweep table without making a packing."""
 
 import json
+import os
 import shutil
 import subprocess
+import sys
 from pathlib import Path
 
 import yaml
@@ -19,8 +21,10 @@ SCENE = {"results": "results/tiny",
 
 
 def long_scene(workdir, *args):
+    # the script calls python, snakemake and (through the rules) fracpack: this interpreter's
+    env = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}"}
     return subprocess.run(["bash", "scripts/long-scene.sh", "tiny.yaml", "store", "2", *args],
-                          cwd=workdir, capture_output=True, text=True)
+                          cwd=workdir, capture_output=True, text=True, env=env)
 
 
 def test_a_lost_run_continues_from_the_store(tmp_path):
