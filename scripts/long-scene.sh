@@ -15,6 +15,19 @@ cores=${3:-2}
 batch=${4:-20}
 store_cmd() { python scripts/trial_store.py "$1" --config "$config" --store "$store"; }
 
+# One long-scene at a time in a directory. Holding that, a Snakemake lock found here is one
+# that a stopped run left (a session's end kills Snakemake before it can remove its lock), so
+# it is removed; a plain snakemake started by hand in the same directory is not looked for.
+mkdir -p .snakemake
+exec 9> .snakemake/long-scene.lock
+if ! flock -n 9; then
+    echo "long-scene: another long-scene.sh runs in $PWD; wait for it to end or stop it" >&2
+    exit 1
+fi
+if [ -n "$(ls -A .snakemake/locks 2>/dev/null)" ]; then
+    echo "long-scene: removing the Snakemake lock a stopped run left (snakemake --unlock)"
+    snakemake --unlock --configfile "$config" > /dev/null
+fi
 store_cmd restore
 while :; do
     mapfile -t left < <(store_cmd missing)

@@ -1,11 +1,14 @@
 """scripts/long-scene.sh on a tiny sweep: a run whose results are lost continues from the
 trial store alone, and makes the same sweep table without making a packing."""
 
+import fcntl
 import json
 import os
 import shutil
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import yaml
@@ -20,19 +23,26 @@ SCENE = {"results": "results/tiny",
          "structure": {"nq": 60, "nr": 60}}
 
 
+# the script calls python, snakemake and (through the rules) fracpack: this interpreter's
+ENV = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}"}
+
+
 def long_scene(workdir, *args):
-    # the script calls python, snakemake and (through the rules) fracpack: this interpreter's
-    env = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}"}
     return subprocess.run(["bash", "scripts/long-scene.sh", "tiny.yaml", "store", "2", *args],
-                          cwd=workdir, capture_output=True, text=True, env=env)
+                          cwd=workdir, capture_output=True, text=True, env=ENV)
 
 
-def test_a_lost_run_continues_from_the_store(tmp_path):
+def scene_dir(tmp_path):
     work = tmp_path / "repo"
     work.mkdir()
     for name in ("Snakefile", "config.yaml", "workflow", "scripts"):
         (work / name).symlink_to(REPO / name)
     (work / "tiny.yaml").write_text(yaml.safe_dump(SCENE))
+    return work
+
+
+def test_a_lost_run_continues_from_the_store(tmp_path):
+    work = scene_dir(tmp_path)
     first = long_scene(work, "3")           # batches of 3 of the 4 trials: two batches
     assert first.returncode == 0, first.stderr[-3000:]
     assert first.stdout.count("this batch") == 2
@@ -53,3 +63,31 @@ def test_a_lost_run_continues_from_the_store(tmp_path):
     assert "this batch" not in second.stdout
     assert not list(results.rglob("packing.h5"))
     assert (results / "tables/sweep-tiny.csv").read_bytes() == table
+
+
+def test_a_killed_run_leaves_a_lock_that_the_next_run_removes(tmp_path):
+    work = scene_dir(tmp_path)
+    # a run killed as a session's end kills it: Snakemake has no time to remove its lock
+    run = subprocess.Popen(["snakemake", "results/tiny/tiny-R10/trial-0/curves.h5", "--cores",
+                            "1", "--configfile", "tiny.yaml"], cwd=work, env=ENV,
+                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                           start_new_session=True)
+    locks = work / ".snakemake/locks"
+    deadline = time.monotonic() + 120
+    while not (locks.is_dir() and any(locks.iterdir())):
+        assert run.poll() is None and time.monotonic() < deadline, "Snakemake took no lock"
+        time.sleep(0.05)
+    os.killpg(run.pid, signal.SIGKILL)
+    run.wait()
+    assert any(locks.iterdir())
+    # while another long-scene holds the directory, a second one is refused at once
+    with open(work / ".snakemake/long-scene.lock", "w") as held:
+        fcntl.flock(held, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        refused = long_scene(work)
+    assert refused.returncode != 0
+    assert "another long-scene.sh runs" in refused.stderr
+    assert not (work / "store").exists()
+    resumed = long_scene(work)
+    assert resumed.returncode == 0, resumed.stderr[-3000:]
+    assert "removing the Snakemake lock" in resumed.stdout
+    assert (work / "results/tiny/tables/sweep-tiny.csv").is_file()
