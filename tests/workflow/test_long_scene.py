@@ -1,5 +1,6 @@
 """scripts/long-scene.sh on a tiny sweep: a run whose results are lost continues from the
-trial store alone, and makes the same sweep table without making a packing."""
+trial store alone, and makes the same sweep table without making a packing; a run killed
+with its Snakemake lock in place is resumed, and a second long-scene beside one is refused."""
 
 import fcntl
 import json
