@@ -13,6 +13,10 @@ times and their ratio (new / old).
                                                       # sampler: its section of the results
     python benchmarks/bench_phi_highest.py --sweep-shapes  # the cell sampler's search on
                                                       # sweep-dt's shapes: its section
+    python benchmarks/bench_phi_highest.py --guesses  # sweep-dt's shapes: the extrapolated
+                                                      # guess against the gallop: its section
+    python benchmarks/bench_phi_highest.py --failure-curve  # sweep-dt's shapes: how far a
+                                                      # packing from scratch gets, each step
 """
 
 from __future__ import annotations
@@ -155,18 +159,14 @@ def run_samplers(case, samplers=("boxes", "cells"), options=None):
             wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         finally:
             highest.pack = pack
-        c0 = time.process_time()
-        try:  # the issue's yardstick; not every shape reaches 0.955
-            place.pack(disks.radii * np.sqrt(0.955 / phi), bc, make(), sampler=sampler,
-                       **options)
-            one_955 = time.process_time() - c0
-            one_955_text = f"{one_955:.2f}"
-        except PackingFailed:
-            one_955 = time.process_time() - c0
-            one_955_text = f"fails ({one_955:.2f})"
-        c0 = time.process_time()
-        place.pack(disks.radii * np.sqrt(got.phi / phi), bc, make(), sampler=sampler, **options)
-        one_found = time.process_time() - c0
+        # the issue's yardstick (not every shape reaches 0.955) and one packing at the phi
+        # found: the median of YARDSTICK_RUNS each (the CPU time of one packing varies by
+        # a third between runs on this shared machine)
+        one_955, reached = _median_cpu(disks.radii * np.sqrt(0.955 / phi), bc, make,
+                                       dict(options, sampler=sampler))
+        one_955_text = f"{one_955:.2f}" if reached else f"fails ({one_955:.2f})"
+        one_found, _ = _median_cpu(disks.radii * np.sqrt(got.phi / phi), bc, make,
+                                   dict(options, sampler=sampler))
         rows.append((label, f"{D:g}", N, f"{disks.ratio:.0f}", bc, f"{phi:g}", sampler,
                      f"{got.phi:.4f}", f"{sum(fresh)} + {len(fresh) - sum(fresh)}",
                      f"{wall:.1f}", f"{cpu:.1f}", one_955_text, f"{one_found:.2f}",
@@ -174,6 +174,24 @@ def run_samplers(case, samplers=("boxes", "cells"), options=None):
                      f"{one_found / one_955:.2f}", f"{os.getloadavg()[0]:.1f}"))
         print(" | ".join(map(str, rows[-1])), flush=True)
     return rows
+
+
+#: packings timed for each yardstick of run_samplers (their median CPU time)
+YARDSTICK_RUNS = 3
+
+
+def _median_cpu(radii, bc, make_rng, options):
+    """(median CPU s, reached): YARDSTICK_RUNS packings of ``radii`` from ``make_rng()``."""
+    times = []
+    for _ in range(YARDSTICK_RUNS):
+        c0 = time.process_time()
+        try:
+            place.pack(radii, bc, make_rng(), **options)
+            reached = True
+        except PackingFailed:
+            reached = False
+        times.append(time.process_time() - c0)
+    return float(np.median(times)), reached
 
 
 def samplers_section(out, cases=SAMPLER_CASES, samplers=("boxes", "cells"),
@@ -191,15 +209,141 @@ def samplers_section(out, cases=SAMPLER_CASES, samplers=("boxes", "cells"),
     print("wrote", out)
 
 
-def _write_section(out, section, flag, head, rows):
+GUESS_HEAD = ("## The guess of the search: extrapolated from the failures against the gallop, "
+              "on sweep-dt's shapes (issue 28)")
+
+
+def gallop_continued_step(disks, bc, steps, failure, rng, options):
+    """The guess as it was before the extrapolation (main at 8ef96c6): continuations galloped 1, 3,
+    7, 15, ... steps below step 0 to one that places every disk, then bisected between it
+    and the last failure, each continuing from the latest failure."""
+    positions = failure.positions
+    options = dict(options, max_failures=max(1, int(options.get(
+        "max_failures", place.MAX_FAILURES) * highest.CONTINUED_FAILURES)))
+
+    def places_all(k):
+        nonlocal positions
+        try:
+            highest.pack(disks.radii * np.sqrt(steps[k] / disks.phi), bc, rng,
+                         placed_positions=positions, **options)
+            return True
+        except PackingFailed as err:
+            positions = err.positions
+            return None
+
+    failed, k, placed = highest._gallop(places_all, 0, 1, len(steps), d=2)
+    return k if placed is None else highest._bisect(places_all, failed, k, True)[0]
+
+
+def guesses_section(out, cases, repeats=3, flag="--guesses"):
+    """Each case's search with fracpack's guess (the line or parabola through the failures),
+    with the line alone (``_next_step`` given the last two failures only) and with the
+    gallop (the guess before), in turn, ``repeats`` times each; the medians against the
+    yardsticks."""
+    next_step = highest._next_step
+    guesses = {"extrapolated": (highest._continued_step, next_step),
+               "line only": (highest._continued_step,
+                             lambda failed, jump, n: next_step(failed[-2:], jump, n)),
+               "gallop": (gallop_continued_step, next_step)}
+    kept = highest._continued_step
+    head = ("case", "D", "N", "R/a", "bc", "guess", "phi found",
+            "packings (from scratch + continued)", "search CPU s (median)",
+            f"search CPU s ({repeats} runs)", "one packing at 0.955, CPU s",
+            "one packing at the phi found, CPU s", "search CPU / one at the phi found",
+            "search CPU / one at 0.955 (goal <= 10)", "load")
+    rows = []
+    for label, D, N, m, bc, phi, step, seed in cases:
+        disks = power_law_disks(D, N, phi, m=m)
+        make = (lambda: trial_rng(seed, 0))
+        runs = {name: [] for name in guesses}
+        for _ in range(repeats):
+            for name, guess in guesses.items():
+                fresh = []
+                pack = highest.pack
+
+                def counting(*a, **k):
+                    fresh.append(k.get("placed_positions") is None)
+                    return pack(*a, **k)
+
+                highest.pack = counting
+                highest._continued_step, highest._next_step = guess
+                try:
+                    c0 = time.process_time()
+                    got = highest.pack_power_law(disks, bc, make, policy="highest",
+                                                 phi_step=step)
+                    runs[name].append((time.process_time() - c0, got.phi, fresh))
+                finally:
+                    highest.pack, highest._continued_step = pack, kept
+                    highest._next_step = next_step
+        one_955, reached = _median_cpu(disks.radii * np.sqrt(0.955 / phi), bc, make, {})
+        found = runs["extrapolated"][0][1]
+        assert all(r[1] == found for name in runs for r in runs[name]), "the phi differs"
+        one_found, _ = _median_cpu(disks.radii * np.sqrt(found / phi), bc, make, {})
+        for name, got in runs.items():
+            cpu = float(np.median([r[0] for r in got]))
+            fresh = got[0][2]
+            rows.append((label, f"{D:g}", N, f"{disks.ratio:.0f}", bc, name, f"{found:.4f}",
+                         f"{sum(fresh)} + {len(fresh) - sum(fresh)}", f"{cpu:.1f}",
+                         ", ".join(f"{r[0]:.1f}" for r in got),
+                         f"{one_955:.2f}" if reached else f"fails ({one_955:.2f})",
+                         f"{one_found:.2f}", f"{cpu / one_found:.1f}", f"{cpu / one_955:.1f}",
+                         f"{os.getloadavg()[0]:.1f}"))
+            print(" | ".join(map(str, rows[-1])), flush=True)
+        _write_section(out, GUESS_HEAD, flag, head, rows,
+                       f"Trial 0 of each case, trial_rng({seed}, 0), from {phi:g} in steps "
+                       f"of {step:g}, the cell sampler. The two searches alternate, "
+                       f"{repeats} runs each (CPU s varies by a third between runs on this "
+                       f"shared machine); each yardstick is the median of {YARDSTICK_RUNS} "
+                       f"packings. Both searches find the same phi (checked).")
+    print("wrote", out)
+
+
+CURVE_HEAD = ("## How far a failed packing gets: g against phi from scratch, on sweep-dt's "
+              "shapes (issue 28)")
+
+
+def failure_curve_section(out, cases, flag="--failure-curve"):
+    """Packings from scratch at every step from each case's start down to the first that
+    places every disk: g, the log radius ratio of the failed disk to the smallest, and the
+    fall of g from the step before (what the guess extrapolates)."""
+    head = ("case", "phi", "placed", "g", "g fell by", "CPU s")
+    rows = []
+    for label, D, N, m, bc, phi, step, seed in cases:
+        disks = power_law_disks(D, N, phi, m=m)
+        log_ratio = np.log(disks.radii / disks.radii[-1])
+        before = None
+        for ph in highest.phi_steps(phi, step):
+            c0 = time.process_time()
+            try:
+                place.pack(disks.radii * np.sqrt(ph / phi), bc, trial_rng(seed, 0))
+                placed, g = N, 0.0
+            except PackingFailed as err:
+                placed, g = err.placed, float(log_ratio[err.placed])
+            rows.append((label, f"{ph:.3f}", f"{placed} of {N}", f"{g:.3f}",
+                         "" if before is None else f"{before - g:.3f}",
+                         f"{time.process_time() - c0:.2f}"))
+            print(" | ".join(map(str, rows[-1])), flush=True)
+            before = g
+            if placed == N:
+                break
+        _write_section(out, CURVE_HEAD, flag, head, rows,
+                       f"Trial 0 of each case, trial_rng({seed}, 0), the cell sampler: one "
+                       f"packing from scratch at each step, down to the first that places "
+                       f"every disk.")
+    print("wrote", out)
+
+
+def _write_section(out, section, flag, head, rows, what=None):
     text = [section, "",
             f"`python benchmarks/bench_phi_highest.py {flag}`, "
             f"{time.strftime('%Y-%m-%d %H:%M')}, {platform.processor() or platform.machine()}, "
             f"{os.cpu_count()} cores shared with other work (load average after each row). "
-            f"Trial 0 of each case; the search as it is (continued guess, confirmation from "
-            f"scratch), with `dt.pack(sampler=...)` for every packing it makes. The box "
-            f"sampler fails a disk after max_failures rejections in a row (fresh "
-            f"triangulation), the cell sampler where its admissible region is empty.", "",
+            + (what or
+               "Trial 0 of each case; the search as it is (continued guess, confirmation from "
+               "scratch), with `dt.pack(sampler=...)` for every packing it makes. The box "
+               "sampler fails a disk after max_failures rejections in a row (fresh "
+               "triangulation), the cell sampler where its admissible region is empty; each "
+               f"yardstick packing is the median of {YARDSTICK_RUNS}."), "",
             "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     text += ["| " + " | ".join(map(str, r)) + " |" for r in rows]
     path = Path(out)
@@ -214,10 +358,17 @@ def main():
                     help="the search with each sampler: its section of --out")
     ap.add_argument("--sweep-shapes", action="store_true",
                     help="the search with the cell sampler on sweep-dt's shapes: its section")
+    ap.add_argument("--guesses", action="store_true",
+                    help="sweep-dt's shapes: the extrapolated guess against the gallop (its "
+                    "section)")
+    ap.add_argument("--failure-curve", action="store_true",
+                    help="sweep-dt's shapes: g of a packing from scratch at every step (its "
+                    "section)")
     ap.add_argument("--rebuild-fraction", type=float,
                     help="with --sweep-shapes: dt.pack's rebuild_fraction (default: its own)")
     ap.add_argument("--only", type=int, nargs="*",
-                    help="with --sweep-shapes: these shapes only (0-3, in the table's order)")
+                    help="with --sweep-shapes, --guesses or --failure-curve: these shapes only "
+                    "(0-3, in the table's order)")
     ap.add_argument("--heading-note", default="",
                     help="appended to --sweep-shapes's section heading (a new section)")
     ap.add_argument("--out", default=str(HERE / "results" / "phi-highest.md"))
@@ -226,14 +377,21 @@ def main():
     if args.samplers:
         samplers_section(args.out)
         return
+    only = [SWEEP_SHAPES[i] for i in args.only] if args.only else SWEEP_SHAPES
+    only_flag = f" --only {' '.join(map(str, args.only))}" if args.only else ""
+    if args.failure_curve:
+        failure_curve_section(args.out, only, "--failure-curve" + only_flag)
+        return
+    if args.guesses:
+        guesses_section(args.out, only, flag="--guesses" + only_flag)
+        return
     if args.sweep_shapes:
         note = f" {args.heading_note}" if args.heading_note else ""
         options = ({} if args.rebuild_fraction is None else
                    dict(rebuild_fraction=args.rebuild_fraction))
-        shapes = [SWEEP_SHAPES[i] for i in args.only] if args.only else SWEEP_SHAPES
         flags = "".join(f" --{k.replace('_', '-')} {v}" for k, v in options.items())
-        flags += f" --only {' '.join(map(str, args.only))}" if args.only else ""
-        samplers_section(args.out, shapes, ("cells",), SWEEP_HEAD + note,
+        flags += only_flag
+        samplers_section(args.out, only, ("cells",), SWEEP_HEAD + note,
                          "--sweep-shapes" + flags + (f" --heading-note '{args.heading_note}'"
                                                      if note else ""), options)
         return

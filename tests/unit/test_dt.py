@@ -257,29 +257,66 @@ def test_highest_policy_finds_the_phi_of_stepping_down_in_fewer_packings(monkeyp
     assert sum(fresh) <= k // 2
 
 
-@pytest.mark.parametrize("n, threshold, tried, guess", [
-    (30, 19, [1, 3, 7, 15, 29, 22, 18, 20, 19], 19),   # gallop to 29 (the last), bisect
-    (30, 4, [1, 3, 7, 5, 4], 4),
-    (2, 1, [1], 1),
-    (6, 99, [1, 3, 5], 5),                                 # none places every disk: the last
+@pytest.mark.parametrize("failed, jump, n, want", [
+    # g linear in the step, 0 at step 20: the line is exact; half the way while far
+    ([(0, 2.0), (1, 1.9)], 1, 40, (False, 5, 4)),       # d = 19: half, at most 4 x 1
+    ([(1, 1.9), (5, 1.5)], 4, 40, (False, 12, 7)),      # d = 15: half
+    ([(12, 0.8), (16, 0.4)], 4, 40, (False, 18, 2)),    # d = 4
+    ([(16, 0.4), (18, 0.2)], 2, 40, (True, 20, 2)),     # d = 2: the guess, the step at 0
+    ([(16, 0.4), (18, 0.25)], 2, 40, (False, 19, 1)),   # d = 3.3: one step
+    ([(3, 0.5), (4, 0.1)], 1, 40, (True, 5, 1)),        # d = 0.25: the next step
+    ([(2, 0.6), (4, 0.24)], 2, 40, (True, 6, 2)),       # d = 1.33: the first step past it
+    ([(3, 0.5), (4, 0.5)], 2, 40, (False, 12, 8)),      # g did not fall: 4 x the jump
+    ([(0, 2.0), (1, 1.9)], 1, 4, (False, 3, 4)),        # never past the last step
+    ([(30, 0.2), (38, 0.1)], 8, 40, (False, 39, 4)),
+    # three failures with g bending down: the parabola's root, 1.82 steps on (the line's:
+    # 2.57, one more continuation)
+    ([(0, 1.0), (2, 0.8), (4, 0.45)], 2, 40, (True, 6, 2)),
+    # bending up: the line, d = 3
+    ([(0, 1.0), (2, 0.5), (4, 0.3)], 2, 40, (False, 5, 1)),
 ])
-def test_the_continued_guess_gallops_then_bisects(monkeypatch, n, threshold, tried, guess):
-    # a stand-in pack: a continuation places every disk at step k >= threshold; the steps
-    # tried and the guess follow from the gallop (1, 3, 7, 15, ...) and the bisection alone
-    ds = power_law_disks(1.5, 100, 0.9, m=1)
-    steps = [0.9 - 0.01 * k for k in range(n)]
+def test_the_guess_halves_the_extrapolation_and_stops_within_two_steps(failed, jump, n, want):
+    assert highest._next_step(failed, jump, n) == want
+
+
+def _fake_continuations(monkeypatch, steps, ds, places_at, g_of):
+    """A stand-in pack: a continuation at step k places every disk where k >= places_at, else
+    fails at the first disk whose log radius ratio to the smallest is below g_of(k); the
+    steps tried, in order, into the returned list."""
+    log_ratio = np.log(ds.radii / ds.radii[-1])
     seen = []
 
     def fake_pack(radii, bc, rng, *, placed_positions, **options):
-        k = min(range(n), key=lambda j: abs(steps[j] - np.pi * np.sum(radii**2)))  # its phi
+        k = min(range(len(steps)), key=lambda j: abs(steps[j] - np.pi * np.sum(radii**2)))
         seen.append(k)
-        if k < threshold:
-            raise PackingFailed("stuck", placed=len(placed_positions), radius=0.0,
-                                   positions=placed_positions)
-        return None, None
+        if k >= places_at:
+            return None, None
+        j = int(np.argmax(log_ratio < g_of(k)))
+        raise PackingFailed("stuck", placed=j, radius=0.0, positions=np.zeros((j, 2)))
 
     monkeypatch.setattr(highest, "pack", fake_pack)
-    failure = PackingFailed("stuck", placed=1, radius=0.0, positions=np.zeros((1, 2)))
+    return seen
+
+
+@pytest.mark.parametrize("places_at, g_of, tried, guess", [
+    # g falls linearly to 0 at step 21.5: half the way, then the guess 22, without a
+    # continuation that places every disk
+    (22, lambda k: 0.05 * (21.5 - k), [1, 5, 13, 17, 19, 20], 22),
+    # the same g but every disk fits from step 14 on: the try at 17 places them all and is
+    # bisected back to the failure at 13
+    (14, lambda k: 0.05 * (21.5 - k), [1, 5, 13, 17, 15, 14], 14),
+    # every disk fits from step 2 on: the try at 5 is bisected back to the failure at 1
+    (2, lambda k: 0.05 * (21.5 - k), [1, 5, 3, 2], 2),
+    # g does not fall (a flat stand-in): 4 x the jump each time, to the last step
+    (99, lambda k: 1.0, [1, 5, 21, 29], 29),
+])
+def test_the_continued_guess(monkeypatch, places_at, g_of, tried, guess):
+    ds = power_law_disks(1.5, 20000, 0.9, m=1)
+    steps = [0.9 - 0.01 * k for k in range(30)]
+    seen = _fake_continuations(monkeypatch, steps, ds, places_at, g_of)
+    log_ratio = np.log(ds.radii / ds.radii[-1])
+    first = int(np.argmax(log_ratio < g_of(0)))
+    failure = PackingFailed("stuck", placed=first, radius=0.0, positions=np.zeros((first, 2)))
     got = highest._continued_step(ds, "zero", steps, failure, _rng(0), {})
     assert seen == tried and got == guess
 

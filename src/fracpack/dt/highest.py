@@ -104,24 +104,30 @@ def pack_power_law(disks, bc, make_rng, *, policy="target", phi_step=0.005, prog
 
 
 def _continued_step(disks, bc, steps, failure, rng, options) -> int:
-    """A step of ``steps`` at which the failed packing, continued, places every disk (the
-    last step if none does).
+    """A guess of the first step of ``steps`` at which a packing from scratch places every
+    disk, from continuations of the failed packing (the last step if none places them).
 
     The disks placed before a failure shrink (about their centres, so they still do not
-    overlap) to a lower phi and the packing goes on from where it stopped: a guess of the
-    highest phi reachable from scratch at a fraction of the cost of a packing. Only its
-    step is used: the packing returned is always one made from scratch. The steps are
-    galloped (1, 3, 7, 15, ... below step 0) to a continuation that places every disk,
-    then bisected between it and the last one that failed, each try continuing from
-    that failure: near its threshold a continued packing stalls disk by disk, so a
-    failed try costs about as much far above the threshold as just above it, and
-    stepping down one phi_step at a time paid that price at every step
-    (benchmarks/results/phi-highest.md).
+    overlap) to a lower phi and the packing goes on from where it stopped, to its own
+    failure or to the last disk: a try that places only the disks the last one did not.
+    Only the step is used: the packing returned is always one made from scratch. Each
+    failure says how close its step is: the log radius ratio g of its failed disk to the
+    smallest (0 where every disk fits) falls with phi, faster the nearer the threshold
+    (benchmarks/results/phi-highest.md), so the line through the last two failures
+    meets g = 0 no higher than the threshold does (a parabola through three, nearer).
+    :func:`_next_step` takes half that
+    distance while it is long and, once it is at most :data:`GUESS_WITHIN` steps, returns
+    the first step past it as the guess without continuing: near the threshold a try
+    places most of the disks at nearly the cost of a packing from scratch, and the
+    packings from scratch that confirm the guess are made anyway. A try that places every
+    disk more than a step below the last failure is bisected back to that failure.
     """
     positions = failure.positions
     # a guess: a failure here need not be as certain as one from scratch
     options = dict(options, max_failures=max(1, int(options.get(
         "max_failures", MAX_FAILURES) * CONTINUED_FAILURES)))
+    log_ratio = np.log(disks.radii / disks.radii[-1])
+    failed = [(0, float(log_ratio[failure.placed]))]  # (step, g) of each failure, in turn
 
     def places_all(k):
         """True if the packing, continued at steps[k], places every disk (else None)."""
@@ -132,11 +138,45 @@ def _continued_step(disks, bc, steps, failure, rng, options) -> int:
             return True
         except PackingFailed as err:
             positions = err.positions
+            failed.append((k, float(log_ratio[err.placed])))
             return None
 
     assert len(steps) >= 2, "step 0 failed: a guess needs a step below it"
-    failed, k, placed = _gallop(places_all, 0, 1, len(steps), d=2)
-    return k if placed is None else _bisect(places_all, failed, k, True)[0]
+    k, jump = 1, 1
+    while places_all(k) is None:
+        if k == len(steps) - 1:
+            return k
+        guess, k, jump = _next_step(failed, jump, len(steps))
+        if guess:
+            return k
+    last = failed[-1][0]
+    return k if k == last + 1 else _bisect(places_all, last, k, True)[0]
+
+
+#: the extrapolated steps to the threshold within which :func:`_continued_step` guesses
+GUESS_WITHIN = 2.0
+
+
+def _next_step(failed, jump, n):
+    """(guess, k, jump) after a failed continuation: ``guess`` True if k is the guess itself.
+
+    ``failed``: (step, g) of the failures so far, the last at the lowest phi; ``jump``: the
+    last step taken. The line through the last two failures, or the parabola through the
+    last three where it bends down (g falling faster ahead, as measured), reaches g = 0
+    after d steps below the last one: within GUESS_WITHIN, the guess is the first step at
+    or past it; else the next try is d / 2 below (at least 1, at most 4 times the last
+    jump, and never past step n - 1), or 4 times the last jump where g did not fall.
+    """
+    (k_a, g_a), (k_b, g_b) = failed[-2:]
+    d = g_b * (k_b - k_a) / (g_a - g_b) if g_a > g_b else np.inf
+    if len(failed) > 2:
+        c = np.polyfit(*np.array(failed[-3:], dtype=float).T, 2)
+        if c[0] < 0:  # g falls faster ahead: the parabola meets 0 first, at its larger root
+            d = float(np.roots(c).real.max()) - k_b
+    if d <= GUESS_WITHIN:
+        return True, min(n - 1, k_b + max(1, int(np.ceil(d)))), jump
+    jump = min(4 * jump, max(1, int(d / 2))) if np.isfinite(d) else 4 * jump
+    return False, min(n - 1, k_b + jump), jump
 
 
 def _gallop(attempt, failed, k, n, d=1):
