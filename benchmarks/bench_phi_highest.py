@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from fracpack.disks import power_law_disks, trial_rng
-from fracpack.dt import highest, place
+from fracpack.dt import cell_sampler, highest, place
 from fracpack.errors import PackingFailed
 
 HERE = Path(__file__).resolve().parent
@@ -62,11 +62,12 @@ def old_highest(disks, bc, make_rng, phi_step):
 
 
 class Counter:
-    """Candidates drawn by every placement batch (place._place), failed packings included."""
+    """Candidates drawn by every placement batch of either sampler (place._place,
+    cell_sampler.place_batch), failed packings included."""
 
     def __init__(self):
         self.candidates = 0
-        self._place = place._place
+        self._place, self._batch = place._place, cell_sampler.place_batch
 
     def __enter__(self):
         def counting(*args):
@@ -74,11 +75,16 @@ class Counter:
             self.candidates += int(attempts)
             return status, placed, attempts
 
-        place._place = counting
+        def counting_cells(*args):
+            status, placed, attempts, made = self._batch(*args)
+            self.candidates += int(attempts)
+            return status, placed, attempts, made
+
+        place._place, cell_sampler.place_batch = counting, counting_cells
         return self
 
     def __exit__(self, *exc):
-        place._place = self._place
+        place._place, cell_sampler.place_batch = self._place, self._batch
 
 
 def run(case):
@@ -117,6 +123,8 @@ def run(case):
     return rows
 
 
+STEPPING_HEAD = ("## The search as it is against stepping down one phi_step at a time from "
+                 "scratch: the same phi and bits")
 SAMPLER_HEAD = "## The search with the box sampler and with the cell sampler (issue 28)"
 SWEEP_HEAD = "## The search with the cell sampler on sweep-dt's shapes, N about 125000 (issue 28)"
 #: (label, D, N, m, bc, phi, phi_step, seed)
@@ -235,17 +243,41 @@ def gallop_continued_step(disks, bc, steps, failure, rng, options):
     return k if placed is None else highest._bisect(places_all, failed, k, True)[0]
 
 
-def guesses_section(out, cases, repeats=3, flag="--guesses"):
-    """Each case's search with fracpack's guess (the line or parabola through the failures),
-    with the line alone (``_next_step`` given the last two failures only) and with the
-    gallop (the guess before), in turn, ``repeats`` times each; the medians against the
-    yardsticks."""
+def _guesses():
+    """name -> (continued_step, next_step) of each guess compared: fracpack's (the line or
+    parabola through the failures), the line alone (``_next_step`` given the last two
+    failures only) and the gallop (the guess before)."""
     next_step = highest._next_step
-    guesses = {"extrapolated": (highest._continued_step, next_step),
-               "line only": (highest._continued_step,
-                             lambda failed, jump, n: next_step(failed[-2:], jump, n)),
-               "gallop": (gallop_continued_step, next_step)}
-    kept = highest._continued_step
+    return {"extrapolated": (highest._continued_step, next_step),
+            "line only": (highest._continued_step,
+                          lambda failed, jump, n: next_step(failed[-2:], jump, n)),
+            "gallop": (gallop_continued_step, next_step)}
+
+
+def _search(disks, bc, make, step, guess):
+    """(CPU s, phi found, from scratch per pack call) of the search with ``guess``."""
+    fresh = []
+    pack, kept = highest.pack, (highest._continued_step, highest._next_step)
+
+    def counting(*a, **k):
+        fresh.append(k.get("placed_positions") is None)
+        return pack(*a, **k)
+
+    highest.pack = counting
+    highest._continued_step, highest._next_step = guess
+    try:
+        c0 = time.process_time()
+        got = highest.pack_power_law(disks, bc, make, policy="highest", phi_step=step)
+        return time.process_time() - c0, got.phi, fresh
+    finally:
+        highest.pack = pack
+        highest._continued_step, highest._next_step = kept
+
+
+def guesses_section(out, cases, repeats=3, flag="--guesses"):
+    """Each case's search with each of :func:`_guesses`, in turn, ``repeats`` times each;
+    the medians against the yardsticks."""
+    guesses = _guesses()
     head = ("case", "D", "N", "R/a", "bc", "guess", "phi found",
             "packings (from scratch + continued)", "search CPU s (median)",
             f"search CPU s ({repeats} runs)", "one packing at 0.955, CPU s",
@@ -258,23 +290,7 @@ def guesses_section(out, cases, repeats=3, flag="--guesses"):
         runs = {name: [] for name in guesses}
         for _ in range(repeats):
             for name, guess in guesses.items():
-                fresh = []
-                pack = highest.pack
-
-                def counting(*a, **k):
-                    fresh.append(k.get("placed_positions") is None)
-                    return pack(*a, **k)
-
-                highest.pack = counting
-                highest._continued_step, highest._next_step = guess
-                try:
-                    c0 = time.process_time()
-                    got = highest.pack_power_law(disks, bc, make, policy="highest",
-                                                 phi_step=step)
-                    runs[name].append((time.process_time() - c0, got.phi, fresh))
-                finally:
-                    highest.pack, highest._continued_step = pack, kept
-                    highest._next_step = next_step
+                runs[name].append(_search(disks, bc, make, step, guess))
         one_955, reached = _median_cpu(disks.radii * np.sqrt(0.955 / phi), bc, make, {})
         found = runs["extrapolated"][0][1]
         assert all(r[1] == found for name in runs for r in runs[name]), "the phi differs"
@@ -291,10 +307,46 @@ def guesses_section(out, cases, repeats=3, flag="--guesses"):
             print(" | ".join(map(str, rows[-1])), flush=True)
         _write_section(out, GUESS_HEAD, flag, head, rows,
                        f"Trial 0 of each case, trial_rng({seed}, 0), from {phi:g} in steps "
-                       f"of {step:g}, the cell sampler. The two searches alternate, "
-                       f"{repeats} runs each (CPU s varies by a third between runs on this "
-                       f"shared machine); each yardstick is the median of {YARDSTICK_RUNS} "
-                       f"packings. Both searches find the same phi (checked).")
+                       f"of {step:g}, the cell sampler. The searches with the three guesses "
+                       f"take turns, {repeats} runs each (CPU s varies by a third between "
+                       f"runs on this shared machine); each yardstick is the median of "
+                       f"{YARDSTICK_RUNS} packings. All find the same phi (checked).")
+    print("wrote", out)
+
+
+GUESS_TRIALS_HEAD = ("## The guess over trials: packings from scratch and CPU s, sweep-dt's "
+                     "shapes at N about {n_min} (issue 28)")
+
+
+def guess_trials_section(out, cases, trials, n_min, flag):
+    """Each case at N about ``n_min`` (m raised to reach it), trials 0..trials-1, the search
+    with each of :func:`_guesses` once: the packings from scratch each made (3 where the
+    guess was right: step 0, the guess, the step above) and the CPU s, over the trials."""
+    guesses = _guesses()
+    head = ("case", "D", "N", "R/a", "bc", "guess", "phi found (per trial)",
+            "packings from scratch (per trial)", "continued (per trial)",
+            "trials with 3 from scratch", "search CPU s (sum over trials)")
+    rows = []
+    for label, D, N, m, bc, phi, step, seed in cases:
+        per_m = N // m  # disks a unit of m: round((R/a)^D)
+        m = -(-n_min // per_m)
+        disks = power_law_disks(D, m * per_m, phi, m=m)
+        runs = {name: [] for name in guesses}
+        for trial in range(trials):
+            for name, guess in guesses.items():
+                runs[name].append(_search(disks, bc, lambda t=trial: trial_rng(seed, t),
+                                          step, guess))
+        for name, got in runs.items():
+            rows.append((label, f"{D:g}", disks.N, f"{disks.ratio:.0f}", bc, name,
+                         ", ".join(f"{r[1]:.3f}" for r in got),
+                         ", ".join(str(sum(r[2])) for r in got),
+                         ", ".join(str(len(r[2]) - sum(r[2])) for r in got),
+                         f"{sum(sum(r[2]) == 3 for r in got)} of {trials}",
+                         f"{sum(r[0] for r in got):.1f}"))
+            print(" | ".join(map(str, rows[-1])), flush=True)
+        _write_section(out, GUESS_TRIALS_HEAD.format(n_min=n_min), flag, head, rows,
+                       f"trial_rng({seed}, trial), from {phi:g} in steps of {step:g}, the "
+                       f"cell sampler; the three guesses take turns on each trial.")
     print("wrote", out)
 
 
@@ -335,20 +387,29 @@ def failure_curve_section(out, cases, flag="--failure-curve"):
 
 def _write_section(out, section, flag, head, rows, what=None):
     text = [section, "",
-            f"`python benchmarks/bench_phi_highest.py {flag}`, "
+            f"`{('python benchmarks/bench_phi_highest.py ' + flag).strip()}`, "
             f"{time.strftime('%Y-%m-%d %H:%M')}, {platform.processor() or platform.machine()}, "
-            f"{os.cpu_count()} cores shared with other work (load average after each row). "
+            f"{os.cpu_count()} cores shared with other work, load average "
+            f"{os.getloadavg()[0]:.1f} at the end. "
             + (what or
-               "Trial 0 of each case; the search as it is (continued guess, confirmation from "
-               "scratch), with `dt.pack(sampler=...)` for every packing it makes. The box "
+               "Trial 0 of each case (load average after each row); the search as it is "
+               "(continued guess, confirmation from scratch), with `dt.pack(sampler=...)` "
+               "for every packing it makes. The box "
                "sampler fails a disk after max_failures rejections in a row (fresh "
                "triangulation), the cell sampler where its admissible region is empty; each "
                f"yardstick packing is the median of {YARDSTICK_RUNS}."), "",
             "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     text += ["| " + " | ".join(map(str, r)) + " |" for r in rows]
+    # the section replaces its earlier text (to the next heading of its level) in place
     path = Path(out)
-    old = path.read_text().split(section)[0].rstrip("\n") if path.exists() else ""
-    path.write_text(old + "\n\n" + "\n".join(text) + "\n")
+    lines = path.read_text().split("\n") if path.exists() else []
+    at = next((i for i, line in enumerate(lines) if line == section), len(lines))
+    end = next((i for i in range(at + 1, len(lines)) if lines[i].startswith("## ")),
+               len(lines))
+    before = "\n".join(lines[:at]).rstrip("\n")
+    after = "\n".join(lines[end:]).strip("\n")
+    path.write_text(before + "\n\n" + "\n".join(text) + "\n" + ("\n" + after + "\n" if after
+                                                               else ""))
 
 
 def main():
@@ -361,6 +422,10 @@ def main():
     ap.add_argument("--guesses", action="store_true",
                     help="sweep-dt's shapes: the extrapolated guess against the gallop (its "
                     "section)")
+    ap.add_argument("--trials", type=int,
+                    help="with --guesses: this many trials of each shape, at N about "
+                    "--n-min, one search each (a section of its own)")
+    ap.add_argument("--n-min", type=int, default=20000, help="with --guesses --trials")
     ap.add_argument("--failure-curve", action="store_true",
                     help="sweep-dt's shapes: g of a packing from scratch at every step (its "
                     "section)")
@@ -381,6 +446,11 @@ def main():
     only_flag = f" --only {' '.join(map(str, args.only))}" if args.only else ""
     if args.failure_curve:
         failure_curve_section(args.out, only, "--failure-curve" + only_flag)
+        return
+    if args.guesses and args.trials:
+        guess_trials_section(args.out, only, args.trials, args.n_min,
+                             f"--guesses --trials {args.trials} --n-min {args.n_min}"
+                             + only_flag)
         return
     if args.guesses:
         guesses_section(args.out, only, flag="--guesses" + only_flag)
@@ -404,19 +474,12 @@ def main():
     for case in CASES:
         if case[-1] or not args.quick:
             rows += run(case)
-    load = os.getloadavg()[0]
-    text = [f"# phi_policy highest: guess by continuing the failed packing, confirm from "
-            f"scratch; vs stepping down\n",
-            f"`python benchmarks/bench_phi_highest.py{' --quick' if args.quick else ''}`, "
-            f"{time.strftime('%Y-%m-%d')}, {platform.processor() or platform.machine()}, "
-            f"{os.cpu_count()} cores, load average {load:.1f} at the end (the times are "
-            f"wall times on a shared machine; the ratio is of the same process). Packings "
-            f"new: from scratch + continuations of a failed one (each places only the "
-            f"disks left). Candidates: the random candidate positions drawn, failed "
-            f"packings included (the placement's work, independent of the load).\n",
-            "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-    text += ["| " + " | ".join(map(str, r)) + " |" for r in rows]
-    Path(args.out).write_text("\n".join(text) + "\n")
+    _write_section(args.out, STEPPING_HEAD, "--quick" if args.quick else "", head, rows,
+                   "Wall times on a shared machine (the ratio is of the same process). "
+                   "Packings new: from scratch + continuations of a failed one (each places "
+                   "only the disks left). Candidates: the random candidate positions drawn, "
+                   "failed packings included (the placement's work, independent of the "
+                   "load).")
     print("wrote", args.out)
 
 
