@@ -274,7 +274,7 @@ def _search(disks, bc, make, step, guess):
         highest._continued_step, highest._next_step = kept
 
 
-def guesses_section(out, cases, repeats=3, flag="--guesses"):
+def guesses_section(out, cases, repeats=3, flag="--guesses", heading=""):
     """Each case's search with each of :func:`_guesses`, in turn, ``repeats`` times each;
     the medians against the yardsticks."""
     guesses = _guesses()
@@ -293,24 +293,26 @@ def guesses_section(out, cases, repeats=3, flag="--guesses"):
                 runs[name].append(_search(disks, bc, make, step, guess))
         one_955, reached = _median_cpu(disks.radii * np.sqrt(0.955 / phi), bc, make, {})
         found = runs["extrapolated"][0][1]
-        assert all(r[1] == found for name in runs for r in runs[name]), "the phi differs"
         one_found, _ = _median_cpu(disks.radii * np.sqrt(found / phi), bc, make, {})
         for name, got in runs.items():
             cpu = float(np.median([r[0] for r in got]))
             fresh = got[0][2]
-            rows.append((label, f"{D:g}", N, f"{disks.ratio:.0f}", bc, name, f"{found:.4f}",
+            # all should find the same phi (a monotone case); a difference is a row's news
+            phis = ", ".join(sorted({f"{r[1]:.4f}" for r in got}))
+            rows.append((label, f"{D:g}", N, f"{disks.ratio:.0f}", bc, name, phis,
                          f"{sum(fresh)} + {len(fresh) - sum(fresh)}", f"{cpu:.1f}",
                          ", ".join(f"{r[0]:.1f}" for r in got),
                          f"{one_955:.2f}" if reached else f"fails ({one_955:.2f})",
                          f"{one_found:.2f}", f"{cpu / one_found:.1f}", f"{cpu / one_955:.1f}",
                          f"{os.getloadavg()[0]:.1f}"))
             print(" | ".join(map(str, rows[-1])), flush=True)
-        _write_section(out, GUESS_HEAD, flag, head, rows,
+        _write_section(out, GUESS_HEAD + heading, flag, head, rows,
                        f"Trial 0 of each case, trial_rng({seed}, 0), from {phi:g} in steps "
                        f"of {step:g}, the cell sampler. The searches with the three guesses "
                        f"take turns, {repeats} runs each (CPU s varies by a third between "
                        f"runs on this shared machine); each yardstick is the median of "
-                       f"{YARDSTICK_RUNS} packings. All find the same phi (checked).")
+                       f"{YARDSTICK_RUNS} packings; the ratio to one packing at the phi found uses "
+                       f"the extrapolated guess's phi.")
     print("wrote", out)
 
 
@@ -318,7 +320,7 @@ GUESS_TRIALS_HEAD = ("## The guess over trials: packings from scratch and CPU s,
                      "shapes at N about {n_min} (issue 28)")
 
 
-def guess_trials_section(out, cases, trials, n_min, flag):
+def guess_trials_section(out, cases, trials, n_min, flag, heading=""):
     """Each case at N about ``n_min`` (m raised to reach it), trials 0..trials-1, the search
     with each of :func:`_guesses` once: the packings from scratch each made (3 where the
     guess was right: step 0, the guess, the step above) and the CPU s, over the trials."""
@@ -344,7 +346,7 @@ def guess_trials_section(out, cases, trials, n_min, flag):
                          f"{sum(sum(r[2]) == 3 for r in got)} of {trials}",
                          f"{sum(r[0] for r in got):.1f}"))
             print(" | ".join(map(str, rows[-1])), flush=True)
-        _write_section(out, GUESS_TRIALS_HEAD.format(n_min=n_min), flag, head, rows,
+        _write_section(out, GUESS_TRIALS_HEAD.format(n_min=n_min) + heading, flag, head, rows,
                        f"trial_rng({seed}, trial), from {phi:g} in steps of {step:g}, the "
                        f"cell sampler; the three guesses take turns on each trial.")
     print("wrote", out)
@@ -354,7 +356,7 @@ CURVE_HEAD = ("## How far a failed packing gets: g against phi from scratch, on 
               "shapes (issue 28)")
 
 
-def failure_curve_section(out, cases, flag="--failure-curve"):
+def failure_curve_section(out, cases, flag="--failure-curve", heading=""):
     """Packings from scratch at every step from each case's start down to the first that
     places every disk: g, the log radius ratio of the failed disk to the smallest, and the
     fall of g from the step before (what the guess extrapolates)."""
@@ -378,7 +380,7 @@ def failure_curve_section(out, cases, flag="--failure-curve"):
             before = g
             if placed == N:
                 break
-        _write_section(out, CURVE_HEAD, flag, head, rows,
+        _write_section(out, CURVE_HEAD + heading, flag, head, rows,
                        f"Trial 0 of each case, trial_rng({seed}, 0), the cell sampler: one "
                        f"packing from scratch at each step, down to the first that places "
                        f"every disk.")
@@ -400,7 +402,8 @@ def _write_section(out, section, flag, head, rows, what=None):
                f"yardstick packing is the median of {YARDSTICK_RUNS}."), "",
             "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     text += ["| " + " | ".join(map(str, r)) + " |" for r in rows]
-    # the section replaces its earlier text (to the next heading of its level) in place
+    # the section replaces its earlier text (to the next heading of its level) in place,
+    # notes written under its table included: a rerun's numbers need their own
     path = Path(out)
     lines = path.read_text().split("\n") if path.exists() else []
     at = next((i for i, line in enumerate(lines) if line == section), len(lines))
@@ -444,16 +447,19 @@ def main():
         return
     only = [SWEEP_SHAPES[i] for i in args.only] if args.only else SWEEP_SHAPES
     only_flag = f" --only {' '.join(map(str, args.only))}" if args.only else ""
+    only_head = f" ({only_flag.strip()})" if only_flag else ""  # a section of its own
     if args.failure_curve:
-        failure_curve_section(args.out, only, "--failure-curve" + only_flag)
+        failure_curve_section(args.out, only, "--failure-curve" + only_flag, only_head)
         return
+    if args.trials is not None and (not args.guesses or args.trials < 1):
+        ap.error("--trials T: with --guesses, T >= 1")
     if args.guesses and args.trials:
         guess_trials_section(args.out, only, args.trials, args.n_min,
                              f"--guesses --trials {args.trials} --n-min {args.n_min}"
-                             + only_flag)
+                             + only_flag, only_head)
         return
     if args.guesses:
-        guesses_section(args.out, only, flag="--guesses" + only_flag)
+        guesses_section(args.out, only, flag="--guesses" + only_flag, heading=only_head)
         return
     if args.sweep_shapes:
         note = f" {args.heading_note}" if args.heading_note else ""

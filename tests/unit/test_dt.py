@@ -262,7 +262,8 @@ def test_highest_policy_finds_the_phi_of_stepping_down_in_fewer_packings(monkeyp
     ([(0, 2.0), (1, 1.9)], 1, 40, (False, 5, 4)),       # d = 19: half, at most 4 x 1
     ([(1, 1.9), (5, 1.5)], 4, 40, (False, 12, 7)),      # d = 15: half
     ([(12, 0.8), (16, 0.4)], 4, 40, (False, 18, 2)),    # d = 4
-    ([(16, 0.4), (18, 0.2)], 2, 40, (True, 20, 2)),     # d = 2: the guess, the step at 0
+    ([(16, 0.4), (18, 0.19)], 2, 40, (True, 20, 2)),    # d = 1.8: the guess, the step past 0
+    ([(36, 0.4), (38, 0.19)], 2, 39, (True, 38, 2)),    # a guess past the last step: the last
     ([(16, 0.4), (18, 0.25)], 2, 40, (False, 19, 1)),   # d = 3.3: one step
     ([(3, 0.5), (4, 0.1)], 1, 40, (True, 5, 1)),        # d = 0.25: the next step
     ([(2, 0.6), (4, 0.24)], 2, 40, (True, 6, 2)),       # d = 1.33: the first step past it
@@ -291,6 +292,7 @@ def _fake_continuations(monkeypatch, steps, ds, places_at, g_of):
         seen.append(k)
         if k >= places_at:
             return None, None
+        assert g_of(k) > 0, "a failure's g is positive"
         j = int(np.argmax(log_ratio < g_of(k)))
         raise PackingFailed("stuck", placed=j, radius=0.0, positions=np.zeros((j, 2)))
 
@@ -298,21 +300,23 @@ def _fake_continuations(monkeypatch, steps, ds, places_at, g_of):
     return seen
 
 
-@pytest.mark.parametrize("places_at, g_of, tried, guess", [
+@pytest.mark.parametrize("places_at, g_of, tried, guess, n", [
     # g falls linearly to 0 at step 21.5: half the way, then the guess 22, without a
     # continuation that places every disk
-    (22, lambda k: 0.05 * (21.5 - k), [1, 5, 13, 17, 19, 20], 22),
+    (22, lambda k: 0.05 * (21.5 - k), [1, 5, 13, 17, 19, 20], 22, 30),
     # the same g but every disk fits from step 14 on: the try at 17 places them all and is
     # bisected back to the failure at 13
-    (14, lambda k: 0.05 * (21.5 - k), [1, 5, 13, 17, 15, 14], 14),
+    (14, lambda k: 0.05 * (21.5 - k), [1, 5, 13, 17, 15, 14], 14, 30),
     # every disk fits from step 2 on: the try at 5 is bisected back to the failure at 1
-    (2, lambda k: 0.05 * (21.5 - k), [1, 5, 3, 2], 2),
+    (2, lambda k: 0.05 * (21.5 - k), [1, 5, 3, 2], 2, 30),
     # g does not fall (a flat stand-in): 4 x the jump each time, to the last step
-    (99, lambda k: 1.0, [1, 5, 21, 29], 29),
+    (99, lambda k: 1.0, [1, 5, 21, 29], 29, 30),
+    # two steps only: the one below step 0, though it fails too
+    (99, lambda k: 1.0, [1], 1, 2),
 ])
-def test_the_continued_guess(monkeypatch, places_at, g_of, tried, guess):
+def test_the_continued_guess(monkeypatch, places_at, g_of, tried, guess, n):
     ds = power_law_disks(1.5, 20000, 0.9, m=1)
-    steps = [0.9 - 0.01 * k for k in range(30)]
+    steps = [0.9 - 0.01 * k for k in range(n)]
     seen = _fake_continuations(monkeypatch, steps, ds, places_at, g_of)
     log_ratio = np.log(ds.radii / ds.radii[-1])
     first = int(np.argmax(log_ratio < g_of(0)))

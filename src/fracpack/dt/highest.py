@@ -117,7 +117,7 @@ def _continued_step(disks, bc, steps, failure, rng, options) -> int:
     (benchmarks/results/phi-highest.md), so the line through the last two failures
     meets g = 0 no higher than the threshold does (a parabola through three, nearer).
     :func:`_next_step` takes half that distance while it is long and, once it is at most
-    :data:`GUESS_WITHIN` steps, returns the first step past it as the guess without
+    :data:`GUESS_WITHIN` steps, returns the first step at or past it as the guess without
     continuing: near the threshold a try places most of the disks at nearly the cost of a
     packing from scratch, and the packings from scratch that confirm the guess are made
     anyway. A try that places every disk more than a step below the last failure is
