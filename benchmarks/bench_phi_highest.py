@@ -153,30 +153,17 @@ def run_samplers(case, samplers=("boxes", "cells"), options=None):
     make = (lambda: trial_rng(seed, 0))
     rows = []
     for sampler in samplers:
-        fresh = []
-        pack = highest.pack
-
-        def counting(*a, **k):
-            fresh.append(k.get("placed_positions") is None)
-            return pack(*a, sampler=sampler, **options, **k)
-
-        highest.pack = counting
-        try:
-            t0, c0 = time.perf_counter(), time.process_time()
-            got = highest.pack_power_law(disks, bc, make, policy="highest", phi_step=step)
-            wall, cpu = time.perf_counter() - t0, time.process_time() - c0
-        finally:
-            highest.pack = pack
+        cpu, found, fresh, wall = _search(disks, bc, make, step, sampler=sampler, **options)
         # the issue's yardstick (not every shape reaches 0.955) and one packing at the phi
         # found: the median of YARDSTICK_RUNS each (the CPU time of one packing varies by
         # a third between runs on this shared machine)
         one_955, reached = _median_cpu(disks.radii * np.sqrt(0.955 / phi), bc, make,
                                        dict(options, sampler=sampler))
         one_955_text = f"{one_955:.2f}" if reached else f"fails ({one_955:.2f})"
-        one_found, _ = _median_cpu(disks.radii * np.sqrt(got.phi / phi), bc, make,
+        one_found, _ = _median_cpu(disks.radii * np.sqrt(found / phi), bc, make,
                                    dict(options, sampler=sampler))
         rows.append((label, f"{D:g}", N, f"{disks.ratio:.0f}", bc, f"{phi:g}", sampler,
-                     f"{got.phi:.4f}", f"{sum(fresh)} + {len(fresh) - sum(fresh)}",
+                     f"{found:.4f}", f"{sum(fresh)} + {len(fresh) - sum(fresh)}",
                      f"{wall:.1f}", f"{cpu:.1f}", one_955_text, f"{one_found:.2f}",
                      f"{cpu / one_found:.1f}", f"{cpu / one_955:.1f}",
                      f"{one_found / one_955:.2f}", f"{os.getloadavg()[0]:.1f}"))
@@ -254,21 +241,22 @@ def _guesses():
             "gallop": (gallop_continued_step, next_step)}
 
 
-def _search(disks, bc, make, step, guess):
-    """(CPU s, phi found, from scratch per pack call) of the search with ``guess``."""
+def _search(disks, bc, make, step, guess=None, **options):
+    """(CPU s, phi found, from scratch per pack call, wall s) of the search with ``guess``
+    (a pair of :func:`_guesses`; None: fracpack's), ``options`` passed to every ``dt.pack``."""
     fresh = []
     pack, kept = highest.pack, (highest._continued_step, highest._next_step)
 
     def counting(*a, **k):
         fresh.append(k.get("placed_positions") is None)
-        return pack(*a, **k)
+        return pack(*a, **options, **k)
 
     highest.pack = counting
-    highest._continued_step, highest._next_step = guess
+    highest._continued_step, highest._next_step = guess or kept
     try:
-        c0 = time.process_time()
+        t0, c0 = time.perf_counter(), time.process_time()
         got = highest.pack_power_law(disks, bc, make, policy="highest", phi_step=step)
-        return time.process_time() - c0, got.phi, fresh
+        return time.process_time() - c0, got.phi, fresh, time.perf_counter() - t0
     finally:
         highest.pack = pack
         highest._continued_step, highest._next_step = kept
