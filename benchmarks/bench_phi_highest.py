@@ -231,35 +231,38 @@ def gallop_continued_step(disks, bc, steps, failure, rng, options):
 
 
 def _guesses():
-    """name -> (continued_step, next_step) of each guess compared: fracpack's (the line or
-    parabola through the failures), the line alone (``_next_step`` given the last two
-    failures only) and the gallop (the guess before)."""
-    next_step = highest._next_step
-    return {"extrapolated": (highest._continued_step, next_step),
-            "line only": (highest._continued_step,
-                          lambda failed, jump, n: next_step(failed[-2:], jump, n)),
-            "gallop": (gallop_continued_step, next_step)}
+    """name -> the attributes of ``dt.highest`` that make each guess compared: fracpack's
+    (the line or parabola through the failures; a try predicted to cost about a packing
+    from scratch made from scratch), the same continued only (before the tries from
+    scratch) and the gallop (the guess before the extrapolation)."""
+    return {"extrapolated": {},
+            "continued only": {"SCRATCH_PAST": np.inf},
+            "gallop": {"_continued_step": lambda disks, bc, steps, failure, rng, options,
+                       scratch: gallop_continued_step(disks, bc, steps, failure, rng,
+                                                      options)}}
 
 
 def _search(disks, bc, make, step, guess=None, **options):
     """(CPU s, phi found, from scratch per pack call, wall s) of the search with ``guess``
-    (a pair of :func:`_guesses`; None: fracpack's), ``options`` passed to every ``dt.pack``."""
+    (one of :func:`_guesses`; None: fracpack's), ``options`` passed to every ``dt.pack``."""
     fresh = []
-    pack, kept = highest.pack, (highest._continued_step, highest._next_step)
+    guess = dict(guess or {})
+    kept = {name: getattr(highest, name) for name in [*guess, "pack"]}
+    pack = highest.pack
 
     def counting(*a, **k):
         fresh.append(k.get("placed_positions") is None)
         return pack(*a, **options, **k)
 
-    highest.pack = counting
-    highest._continued_step, highest._next_step = guess or kept
+    for name, value in {**guess, "pack": counting}.items():
+        setattr(highest, name, value)
     try:
         t0, c0 = time.perf_counter(), time.process_time()
         got = highest.pack_power_law(disks, bc, make, policy="highest", phi_step=step)
         return time.process_time() - c0, got.phi, fresh, time.perf_counter() - t0
     finally:
-        highest.pack = pack
-        highest._continued_step, highest._next_step = kept
+        for name, value in kept.items():
+            setattr(highest, name, value)
 
 
 def guesses_section(out, cases, repeats=3, flag="--guesses", heading=""):

@@ -1,3 +1,5 @@
+from types import SimpleNamespace
+
 import numpy as np
 import pytest
 from scipy import stats
@@ -281,23 +283,32 @@ def test_the_guess_halves_the_extrapolation_and_stops_within_two_steps(failed, j
 
 
 def _fake_continuations(monkeypatch, steps, ds, places_at, g_of):
-    """A stand-in pack: a continuation at step k places every disk where k >= places_at, else
-    fails at the first disk whose log radius ratio to the smallest is below g_of(k); the
-    steps tried, in order, into the returned list."""
+    """A stand-in pack: a try at step k places every disk where k >= places_at, else fails
+    at the first disk whose log radius ratio to the smallest is below g_of(k). Returns the
+    steps tried, in order (a try from scratch as -k - 1), and the stand-in ``scratch``."""
     log_ratio = np.log(ds.radii / ds.radii[-1])
     seen = []
+
+    def outcome(k):
+        if k >= places_at:
+            return None
+        assert g_of(k) > 0, "a failure's g is positive"
+        j = int(np.argmax(log_ratio < g_of(k)))
+        return PackingFailed("stuck", placed=j, radius=0.0, positions=np.zeros((j, 2)))
 
     def fake_pack(radii, bc, rng, *, placed_positions, **options):
         k = min(range(len(steps)), key=lambda j: abs(steps[j] - np.pi * np.sum(radii**2)))
         seen.append(k)
-        if k >= places_at:
-            return None, None
-        assert g_of(k) > 0, "a failure's g is positive"
-        j = int(np.argmax(log_ratio < g_of(k)))
-        raise PackingFailed("stuck", placed=j, radius=0.0, positions=np.zeros((j, 2)))
+        if (err := outcome(k)) is not None:
+            raise err
+        return None, None
+
+    def scratch(k):
+        seen.append(-k - 1)
+        return outcome(k)
 
     monkeypatch.setattr(highest, "pack", fake_pack)
-    return seen
+    return seen, scratch
 
 
 @pytest.mark.parametrize("places_at, g_of, tried, guess, n", [
@@ -313,16 +324,49 @@ def _fake_continuations(monkeypatch, steps, ds, places_at, g_of):
     (99, lambda k: 1.0, [1, 5, 21, 29], 29, 30),
     # two steps only: the one below step 0, though it fails too
     (99, lambda k: 1.0, [1], 1, 2),
+    # g bending down from 1.69 at step 1: the line puts the try at step 5 at g 0.85, 3.5 x
+    # the disks placed (more than SCRATCH_PAST): it is made from scratch (-6), and the next
+    # one (at 1.6 x) is continued from where it failed
+    (9, lambda k: 1.9 - 0.2 * k - 0.01 * k * k, [1, -6, 6], 8, 30),
+    # the same, but the one from scratch at step 5 places every disk: bisected back by
+    # continuations from the failure at step 1
+    (5, lambda k: 1.9 - 0.2 * k - 0.01 * k * k, [1, -6, 3, 4], 5, 30),
 ])
 def test_the_continued_guess(monkeypatch, places_at, g_of, tried, guess, n):
     ds = power_law_disks(1.5, 20000, 0.9, m=1)
     steps = [0.9 - 0.01 * k for k in range(n)]
-    seen = _fake_continuations(monkeypatch, steps, ds, places_at, g_of)
+    seen, scratch = _fake_continuations(monkeypatch, steps, ds, places_at, g_of)
     log_ratio = np.log(ds.radii / ds.radii[-1])
     first = int(np.argmax(log_ratio < g_of(0)))
     failure = PackingFailed("stuck", placed=first, radius=0.0, positions=np.zeros((first, 2)))
-    got = highest._continued_step(ds, "zero", steps, failure, _rng(0), {})
+    got = highest._continued_step(ds, "zero", steps, failure, _rng(0), {}, scratch)
     assert seen == tried and got == guess
+
+
+def test_a_step_tried_from_scratch_by_the_guess_is_not_packed_again(monkeypatch):
+    # the stand-in places every disk from step 6 on, from scratch or continued; the guess
+    # tries step 5 from scratch (a failure) and continues at 6 (a success); the search then
+    # needs steps 6 and 5 from scratch, and packs only 6
+    ds = power_law_disks(1.5, 20000, 0.9, m=1)
+    steps = highest.phi_steps(0.9, 0.01)
+    seen, scratch = _fake_continuations(monkeypatch, steps, ds, 6,
+                                        lambda k: 1.9 - 0.2 * k - 0.01 * k * k)
+    continued = highest.pack
+
+    def fake_pack(radii, bc, rng, *, placed_positions=None, **options):
+        if placed_positions is not None:
+            return continued(radii, bc, rng, placed_positions=placed_positions, **options)
+        k = min(range(len(steps)), key=lambda j: abs(steps[j] - np.pi * np.sum(radii**2)))
+        if (err := scratch(k)) is not None:
+            raise err
+        return SimpleNamespace(attrs={}, phi=steps[k]), SimpleNamespace(
+            wall_seconds=0.0, triangulations=0, triangulation_seconds=0.0, attempts=0)
+
+    monkeypatch.setattr(highest, "pack", fake_pack)
+    got = highest.pack_power_law(ds, "zero", lambda: _rng(0), policy="highest",
+                                 phi_step=0.01)
+    assert got.phi == steps[6]
+    assert seen == [-1, 1, -6, 6, -7]
 
 
 def test_phi_steps_are_the_rounded_decrements():

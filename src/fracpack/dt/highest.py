@@ -49,9 +49,11 @@ def pack_power_law(disks, bc, make_rng, *, policy="target", phi_step=0.005, prog
         ``target``: raise :class:`PackingFailed` if phi is not reached;
         ``highest``: the highest phi of :func:`phi_steps` at which every disk is
         placed by a packing from scratch (each with the same stream, so the packing
-        at a phi is the same whichever were tried before). The failed packing at
-        phi is continued at lower phi (:func:`_continued_step`) to guess that step
-        cheaply; packings from scratch at the guess and the step above it confirm
+        at a phi is the same whichever were tried before, and each phi is packed
+        from scratch at most once). The failed packing at phi is continued at lower
+        phi (:func:`_continued_step`) to guess that step cheaply, from scratch where
+        a try would cost about that; packings from scratch at the guess and the
+        step above it confirm
         it (:func:`_highest_step` searches on if the guess was wrong). Stepping down
         one phi_step at a time took k + 1 packings for k steps. Where success is
         monotone in phi (more room helps: every sweep shape and 6 of the 7 cases of
@@ -71,9 +73,16 @@ def pack_power_law(disks, bc, make_rng, *, policy="target", phi_step=0.005, prog
     t0 = time.perf_counter()
     failures = {}  # step index -> its PackingFailed
     tried = []     # step indices in the order tried
+    made = {}      # step index -> its packing from scratch, or None
 
     def attempt(k):
-        """The packing at steps[k], or None (its failure kept in ``failures``)."""
+        """The packing at steps[k], or None (its failure kept in ``failures``); each step
+        is packed from scratch once."""
+        if k not in made:
+            made[k] = _from_scratch(k)
+        return made[k]
+
+    def _from_scratch(k):
         phi = steps[k]
         tried.append(k)
         radii = disks.radii * np.sqrt(phi / disks.phi)
@@ -94,7 +103,8 @@ def pack_power_law(disks, bc, make_rng, *, policy="target", phi_step=0.005, prog
     if found is None:
         if len(steps) == 1:
             raise failures[0]
-        guess = _continued_step(disks, bc, steps, failures[0], make_rng(), options)
+        guess = _continued_step(disks, bc, steps, failures[0], make_rng(), options,
+                                lambda k: failures[k] if attempt(k) is None else None)
         best, found = _highest_step(attempt, len(steps), guess, failures)
         log.info("phi_policy highest: phi = %.4f reached (target %.4f) with %d packings "
                  "from scratch (continuing the failed one pointed at phi = %.4f), %.1f s",
@@ -104,7 +114,7 @@ def pack_power_law(disks, bc, make_rng, *, policy="target", phi_step=0.005, prog
     return found
 
 
-def _continued_step(disks, bc, steps, failure, rng, options) -> int:
+def _continued_step(disks, bc, steps, failure, rng, options, scratch) -> int:
     """A guess of the first step of ``steps`` at which a packing from scratch places every
     disk, from continuations of the failed packing (the last step if none places them).
 
@@ -122,6 +132,12 @@ def _continued_step(disks, bc, steps, failure, rng, options) -> int:
     packing from scratch, and the packings from scratch that confirm the guess are made
     anyway. A try that places every disk more than a step below the last failure is
     bisected back to that failure.
+
+    A try whose failure the fit puts at more than :data:`SCRATCH_PAST` times the disks
+    placed so far is made from scratch instead (``scratch(k)``: its PackingFailed, or None
+    where it places every disk): such a continuation would cost nearly a packing from
+    scratch, and one from scratch decides the result where a continuation only guesses
+    (the step above the result is one of those packed from scratch).
     """
     positions = failure.positions
     # a guess: a failure here need not be as certain as one from scratch
@@ -131,16 +147,25 @@ def _continued_step(disks, bc, steps, failure, rng, options) -> int:
     failed = [(0, float(log_ratio[failure.placed]))]  # (step, g) of each failure, in turn
 
     def places_all(k):
-        """True if the packing, continued at steps[k], places every disk (else None)."""
+        """True if the try at steps[k] places every disk (else None)."""
         nonlocal positions
-        radii = disks.radii * np.sqrt(steps[k] / disks.phi)
-        try:
-            pack(radii, bc, rng, placed_positions=positions, **options)
+        # the disks the fit expects this try to place before it fails
+        expected = (np.searchsorted(-log_ratio, -np.polyval(_g_fit(failed), k))
+                    if len(failed) > 1 else 0)
+        err = None
+        if expected > SCRATCH_PAST * len(positions):
+            err = scratch(k)
+        else:
+            try:
+                pack(disks.radii * np.sqrt(steps[k] / disks.phi), bc, rng,
+                     placed_positions=positions, **options)
+            except PackingFailed as stop:
+                err = stop
+        if err is None:
             return True
-        except PackingFailed as err:
-            positions = err.positions
-            failed.append((k, float(log_ratio[err.placed])))
-            return None
+        positions = err.positions
+        failed.append((k, float(log_ratio[err.placed])))
+        return None
 
     assert len(steps) >= 2, "step 0 failed: a guess needs a step below it"
     k, jump = 1, 1
@@ -156,6 +181,21 @@ def _continued_step(disks, bc, steps, failure, rng, options) -> int:
 
 #: the extrapolated steps to the threshold within which :func:`_continued_step` guesses
 GUESS_WITHIN = 2.0
+#: a try of :func:`_continued_step` is made from scratch where its failure is predicted
+#: past this many times the disks placed so far
+SCRATCH_PAST = 2.0
+
+
+def _g_fit(failed):
+    """g against the step (polynomial coefficients, highest first): the line through the
+    last two failures, or the parabola through the last three where it bends down."""
+    (k_a, g_a), (k_b, g_b) = failed[-2:]
+    if len(failed) > 2:
+        c = np.polyfit(*np.array(failed[-3:], dtype=float).T, 2)
+        if c[0] < 0:
+            return c
+    slope = (g_b - g_a) / (k_b - k_a)
+    return np.array([slope, g_b - slope * k_b])
 
 
 def _next_step(failed, jump, n):
@@ -168,12 +208,12 @@ def _next_step(failed, jump, n):
     or past it; else the next try is d / 2 below (at least 1, at most 4 times the last
     jump, and never past step n - 1), or 4 times the last jump where g did not fall.
     """
-    (k_a, g_a), (k_b, g_b) = failed[-2:]
-    d = g_b * (k_b - k_a) / (g_a - g_b) if g_a > g_b else np.inf
-    if len(failed) > 2:
-        c = np.polyfit(*np.array(failed[-3:], dtype=float).T, 2)
-        if c[0] < 0:  # g falls faster ahead: the parabola meets 0 first, at its larger root
-            d = float(np.roots(c).real.max()) - k_b
+    k_b = failed[-1][0]
+    c = _g_fit(failed)
+    if len(c) == 3:  # g falls faster ahead: the parabola meets 0 first, at its larger root
+        d = float(np.roots(c).real.max()) - k_b
+    else:
+        d = -c[1] / c[0] - k_b if c[0] < 0 else np.inf
     if d <= GUESS_WITHIN:
         return True, min(n - 1, k_b + max(1, int(np.ceil(d)))), jump
     jump = min(4 * jump, max(1, int(d / 2))) if np.isfinite(d) else 4 * jump
