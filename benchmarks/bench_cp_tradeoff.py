@@ -10,8 +10,9 @@ the runs that would have stopped there: each later threshold continues the same 
 with a new ``run ... upto`` (LAMMPS rebuilds its neighbour lists between runs, a change at
 rounding level, like a resume; cp.py's docstring measures its effect on the run length).
 
-Cost: steps to the snapshot and CPU seconds (the LAMMPS child's CPU time, shared out over
-the run's segments by LAMMPS's own loop times). Error: phi, alpha and D_f (fit ranges of the
+Cost: steps to the snapshot and CPU seconds (the LAMMPS child's CPU time, read from /proc
+every SAMPLE_EVERY s beside the thermo table's last step; segments run before those samples
+share their CPU time out by LAMMPS's own loop times, which a pause of the process moves). Error: phi, alpha and D_f (fit ranges of the
 study's cp-292 case as fractions of the log range, the same fractions at every R/a), and the
 exact-pore S_pcov and D_c, each as the difference from the reference setting on the same
 start (dt_fraction 1/50, KE < 1e-9), against the spread between starts of the reference.
@@ -53,6 +54,7 @@ import resource
 import subprocess
 import sys
 import tarfile
+import threading
 import time
 from pathlib import Path
 
@@ -73,6 +75,8 @@ from fracpack.settings import CPParams
 #: kinetic-energy thresholds (kn a^2 per disk) at which each trajectory leaves a snapshot
 THRESHOLDS = (1e-6, 1e-7, 1e-8, 1e-9)
 RESTART_EVERY = int(os.environ.get("CP_TRADEOFF_RESTART_EVERY", 20_000))
+#: seconds between two readings of the LAMMPS processes' CPU time and the step they reached
+SAMPLE_EVERY = 20.0
 D = 1.5
 PHI_START = 0.66
 #: the study's cp-292 fit ranges (q R, r / R) as fractions of the log ranges 2 pi/R..2 pi/a
@@ -181,6 +185,38 @@ def snapshot_input(text: str, params: CPParams, done: set) -> str:
                  "format float %.17g",
                  "unfix           stop"]
     return head + "\n".join(body) + "\n"
+
+
+def lammps_cpu(wd: Path) -> float | None:
+    """CPU seconds (user + system) so far of the LAMMPS processes working in ``wd`` (None
+    where none is)."""
+    where, total, found = str(wd.resolve()), 0.0, False
+    for proc in Path("/proc").iterdir():
+        if not proc.name.isdigit():
+            continue
+        try:
+            if "lmp" not in (proc / "comm").read_text() or os.readlink(proc / "cwd") != where:
+                continue
+            # the fields after the command's closing bracket: state is the first, utime and
+            # stime the 12th and 13th (proc(5))
+            fields = (proc / "stat").read_text().rsplit(")", 1)[1].split()
+        except OSError:     # ended, or not ours to read
+            continue
+        total += (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+        found = True
+    return total if found else None
+
+
+def sample_cpu(wd: Path, samples: list, stop: threading.Event) -> None:
+    """Append (step, CPU s) to ``samples`` every SAMPLE_EVERY s until ``stop``: the thermo
+    table's last step and the CPU time of the LAMMPS processes in ``wd`` read after it (so
+    the CPU time is that step's or a little more). A paused process adds no CPU time, where
+    the loop times of its log count the pause."""
+    while not stop.wait(SAMPLE_EVERY):
+        rows = read_thermo(wd / THERMO_NAME) if (wd / THERMO_NAME).exists() else []
+        cpu = lammps_cpu(wd)
+        if len(rows) and cpu is not None:
+            samples.append((int(rows[-1, 0]), cpu))
 
 
 def loop_times(log: Path) -> list[tuple[float, int]]:
@@ -316,15 +352,19 @@ def _run_locked(runs: Path, case: str, k: int, run: str, wd: Path) -> None:
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.time()
     error = None
+    samples, sampled = [], threading.Event()
+    threading.Thread(target=sample_cpu, args=(wd, samples, sampled), daemon=True).start()
 
     def record():
+        sampled.set()
         after = resource.getrusage(resource.RUSAGE_CHILDREN)
         rows = read_thermo(wd / THERMO_NAME)
         state["segments"][-1] = ({
             "cpu_s": (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime),
             "wall_s": time.time() - t0, "from_step": first,
             "to_step": int(rows[-1, 0]) if len(rows) else first,
-            "loops": loop_times(wd / LOG_NAME), "load": os.getloadavg()[0]})
+            "loops": loop_times(wd / LOG_NAME), "cpu_samples": list(samples),
+            "load": os.getloadavg()[0]})
         state_path.write_text(json.dumps(state, indent=1))
 
     try:
@@ -430,9 +470,12 @@ def analyse(runs: Path, case: str, k: int, run: str, t: float) -> dict | None:
 def cpu_to(state: dict, step: int) -> float:
     """CPU seconds of the trajectory up to ``step``.
 
-    An invocation that ran to its end shares its CPU time out over its ``run`` commands by
-    LAMMPS's loop times; one that was interrupted (no loop times for its last run) counts
-    its CPU time uniformly over the steps it covered. The steps an interrupted invocation
+    An invocation with CPU samples (:func:`sample_cpu`) is read off them, linearly between
+    two (from 0 at its first step to its CPU time at its last). One without that ran to its
+    end shares its CPU time out over its ``run`` commands by LAMMPS's loop times (wall
+    times: a loop during which the process was paused gets too large a share); one that was
+    interrupted (no loop times for its last run) counts its CPU time uniformly over the
+    steps it covered. The steps an interrupted invocation
     made after its last restart file are paid twice (at most RESTART_EVERY of them), as
     they were. An invocation killed before it could record its CPU time (a session's end)
     is counted at the mean CPU time per step of the others.
@@ -446,7 +489,11 @@ def cpu_to(state: dict, step: int) -> float:
         if cpu is None:
             cpu = rate * (hi - lo)
         loops = seg.get("loops")     # none for an invocation killed before it recorded
-        if loops and sum(n for _, n in loops) == hi - lo:
+        samples = [(k, c) for k, c in seg.get("cpu_samples", []) if lo < k < hi and c <= cpu]
+        if samples and hi > lo:
+            steps, cpus = zip(*samples)
+            total += float(np.interp(step, [lo, *steps, hi], [0.0, *cpus, cpu]))
+        elif loops and sum(n for _, n in loops) == hi - lo:
             wall = sum(s for s, _ in loops) or 1.0
             reached = lo
             for seconds, n in loops:
