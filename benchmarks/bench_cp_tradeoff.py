@@ -77,6 +77,9 @@ THRESHOLDS = (1e-6, 1e-7, 1e-8, 1e-9)
 RESTART_EVERY = int(os.environ.get("CP_TRADEOFF_RESTART_EVERY", 20_000))
 #: seconds between two readings of the LAMMPS processes' CPU time and the step they reached
 SAMPLE_EVERY = 20.0
+#: an invocation whose loop times add up to more than this many times its CPU time was
+#: paused (SIGSTOP) or shared its core: its loop times do not say where its CPU time went
+PAUSED = 1.15
 D = 1.5
 PHI_START = 0.66
 #: the study's cp-292 fit ranges (q R, r / R) as fractions of the log ranges 2 pi/R..2 pi/a
@@ -473,9 +476,10 @@ def cpu_to(state: dict, step: int) -> float:
     An invocation with CPU samples (:func:`sample_cpu`) is read off them, linearly between
     two (from 0 at its first step to its CPU time at its last). One without that ran to its
     end shares its CPU time out over its ``run`` commands by LAMMPS's loop times (wall
-    times: a loop during which the process was paused gets too large a share); one that was
-    interrupted (no loop times for its last run) counts its CPU time uniformly over the
-    steps it covered. The steps an interrupted invocation
+    times), unless they add up to more than PAUSED times its CPU time (a loop during which
+    the process was paused would get too large a share). Any other counts its CPU time
+    uniformly over the steps it covered (so does one interrupted: no loop time for its
+    last run). The steps an interrupted invocation
     made after its last restart file are paid twice (at most RESTART_EVERY of them), as
     they were. An invocation killed before it could record its CPU time (a session's end)
     is counted at the mean CPU time per step of the others.
@@ -493,7 +497,8 @@ def cpu_to(state: dict, step: int) -> float:
         if samples and hi > lo:
             steps, cpus = zip(*samples)
             total += float(np.interp(step, [lo, *steps, hi], [0.0, *cpus, cpu]))
-        elif loops and sum(n for _, n in loops) == hi - lo:
+        elif (loops and sum(n for _, n in loops) == hi - lo
+              and sum(s for s, _ in loops) <= PAUSED * cpu):
             wall = sum(s for s, _ in loops) or 1.0
             reached = lo
             for seconds, n in loops:
@@ -518,7 +523,13 @@ def tolerance(key: str, spread: dict, case: str) -> float:
 
 
 def table(ledger: Path, out: Path) -> None:
-    rows = [e for e in read_ledger(ledger) if "threshold" in e]
+    entries = read_ledger(ledger)
+    # the CPU time to each snapshot from its trajectory's segments, by cpu_to as it is now
+    # (the ledger's own cpu_s is cpu_to's when the trajectory closed)
+    trajectories = {(e["case"], e["start"], e["run"]): e for e in entries if e.get("closed")}
+    rows = [dict(e, cpu_s=cpu_to(trajectories[e["case"], e["start"], e["run"]], e["steps"]))
+            if (e["case"], e["start"], e["run"]) in trajectories else e
+            for e in entries if "threshold" in e]
     ref = {(r["case"], r["start"]): r for r in rows if (r["run"], r["threshold"]) == REFERENCE}
     spread = {}
     for case in _BOTH:
