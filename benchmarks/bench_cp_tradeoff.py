@@ -11,9 +11,9 @@ with a new ``run ... upto`` (LAMMPS rebuilds its neighbour lists between runs, a
 rounding level, like a resume; cp.py's docstring measures its effect on the run length).
 
 Cost: steps to the snapshot and CPU seconds (the LAMMPS child's CPU time, read from /proc
-every SAMPLE_EVERY s beside the thermo table's last step; segments run before those samples
-share their CPU time out by LAMMPS's own loop times, which a pause of the process moves). Error: phi, alpha and D_f (fit ranges of the
-study's cp-292 case as fractions of the log range, the same fractions at every R/a), and the
+every SAMPLE_EVERY s beside the thermo table's last step: :func:`cpu_to` says how the
+segments run before those samples share theirs out). Error: phi, alpha and D_f (fit ranges
+of the study's cp-292 case as fractions of the log range, the same fractions at every R/a), and the
 exact-pore S_pcov and D_c, each as the difference from the reference setting on the same
 start (dt_fraction 1/50, KE < 1e-9), against the spread between starts of the reference.
 
@@ -479,9 +479,8 @@ def cpu_to(state: dict, step: int) -> float:
     times), unless they add up to more than PAUSED times its CPU time (a loop during which
     the process was paused would get too large a share). Any other counts its CPU time
     uniformly over the steps it covered (so does one interrupted: no loop time for its
-    last run). The steps an interrupted invocation
-    made after its last restart file are paid twice (at most RESTART_EVERY of them), as
-    they were. An invocation killed before it could record its CPU time (a session's end)
+    last run). The steps an interrupted invocation made after its last restart file are
+    paid twice (at most RESTART_EVERY of them), as they were. An invocation killed before it could record its CPU time (a session's end)
     is counted at the mean CPU time per step of the others.
     """
     measured = [g for g in state["segments"] if g["cpu_s"] is not None and g["to_step"] > g["from_step"]]

@@ -53,12 +53,11 @@ def pack_power_law(disks, bc, make_rng, *, policy="target", phi_step=0.005, prog
         from scratch at most once). The failed packing at phi is continued at lower
         phi (:func:`_continued_step`) to guess that step cheaply, from scratch where
         a try would cost about that; packings from scratch at the guess and the
-        step above it confirm
-        it (:func:`_highest_step` searches on if the guess was wrong). Stepping down
-        one phi_step at a time took k + 1 packings for k steps. Where success is
-        monotone in phi (more room helps: every sweep shape and 6 of the 7 cases of
-        benchmarks/results/phi-highest.md) the phi, and so the bits, are those of
-        stepping down; where it is not (N = 2000 in steps of 0.0005 there) the search
+        step above it confirm it (:func:`_highest_step` searches on if the guess
+        was wrong). Stepping down one phi_step at a time took k + 1 packings for k
+        steps. Where success is monotone in phi (more room helps: every sweep shape
+        and 6 of the 7 cases of benchmarks/results/phi-highest.md) the phi, and so
+        the bits, are those of stepping down; where it is not (N = 2000 in steps of 0.0005 there) the search
         can stop below an isolated success that only stepping down finds.
     options
         Passed to :func:`fracpack.dt.place.pack`.
