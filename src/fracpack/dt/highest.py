@@ -57,8 +57,9 @@ def pack_power_law(disks, bc, make_rng, *, policy="target", phi_step=0.005, prog
         was wrong). Stepping down one phi_step at a time took k + 1 packings for k
         steps. Where success is monotone in phi (more room helps: every sweep shape
         and 6 of the 7 cases of benchmarks/results/phi-highest.md) the phi, and so
-        the bits, are those of stepping down; where it is not (N = 2000 in steps of 0.0005 there) the search
-        can stop below an isolated success that only stepping down finds.
+        the bits, are those of stepping down; where it is not (N = 2000 in steps of
+        0.0005 there) the search can stop below an isolated success that only
+        stepping down finds.
     options
         Passed to :func:`fracpack.dt.place.pack`.
 
