@@ -79,6 +79,7 @@ RESTART_EVERY = int(os.environ.get("CP_TRADEOFF_RESTART_EVERY", 20_000))
 SAMPLE_EVERY = 20.0
 #: an invocation whose loop times add up to more than this many times its CPU time was
 #: paused (SIGSTOP) or shared its core: its loop times do not say where its CPU time went
+#: (every run of the queue has one rank of one thread, so CPU time is at most wall time)
 PAUSED = 1.15
 D = 1.5
 PHI_START = 0.66
@@ -213,12 +214,16 @@ def lammps_cpu(wd: Path) -> float | None:
 def sample_cpu(wd: Path, samples: list, stop: threading.Event) -> None:
     """Append (step, CPU s) to ``samples`` every SAMPLE_EVERY s until ``stop``: the thermo
     table's last step and the CPU time of the LAMMPS processes in ``wd`` read after it (so
-    the CPU time is that step's or a little more). A paused process adds no CPU time, where
-    the loop times of its log count the pause."""
+    the CPU time is that step's or a little more; a step already sampled keeps its first,
+    nearest reading). A paused process adds no CPU time, where the loop times of its log
+    count the pause."""
     while not stop.wait(SAMPLE_EVERY):
-        rows = read_thermo(wd / THERMO_NAME) if (wd / THERMO_NAME).exists() else []
+        try:
+            rows = read_thermo(wd / THERMO_NAME) if (wd / THERMO_NAME).exists() else []
+        except ValueError:  # a line being written: the next reading
+            continue
         cpu = lammps_cpu(wd)
-        if len(rows) and cpu is not None:
+        if len(rows) and cpu is not None and (not samples or samples[-1][0] < rows[-1, 0]):
             samples.append((int(rows[-1, 0]), cpu))
 
 
@@ -377,6 +382,8 @@ def _run_locked(runs: Path, case: str, k: int, run: str, wd: Path) -> None:
         raise
     except CPError as err:       # an unstable timestep: recorded as such
         error = str(err)
+    finally:
+        sampled.set()
     record()
     cpu = state["segments"][-1]["cpu_s"]
     state["finished"] = True

@@ -208,12 +208,12 @@ def _next_step(failed, jump, n):
     or past it; else the next try is d / 2 below (at least 1, at most 4 times the last
     jump, and never past step n - 1), or 4 times the last jump where g did not fall.
     """
-    k_b = failed[-1][0]
+    (k_a, g_a), (k_b, g_b) = failed[-2:]
     c = _g_fit(failed)
     if len(c) == 3:  # g falls faster ahead: the parabola meets 0 first, at its larger root
         d = float(np.roots(c).real.max()) - k_b
-    else:
-        d = -c[1] / c[0] - k_b if c[0] < 0 else np.inf
+    else:  # the line's zero, written as its two failures give it (no rounding of c)
+        d = g_b * (k_b - k_a) / (g_a - g_b) if g_a > g_b else np.inf
     if d <= GUESS_WITHIN:
         return True, min(n - 1, k_b + max(1, int(np.ceil(d)))), jump
     jump = min(4 * jump, max(1, int(d / 2))) if np.isfinite(d) else 4 * jump
