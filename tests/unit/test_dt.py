@@ -277,8 +277,8 @@ def test_highest_policy_finds_the_phi_of_stepping_down_in_fewer_packings(monkeyp
     ([(0, 1.0), (2, 0.8), (4, 0.45)], 2, 40, (True, 6, 2)),
     # bending up: the line, d = 3
     ([(0, 1.0), (2, 0.5), (4, 0.3)], 2, 40, (False, 5, 1)),
-    # d = 1 to the last digit as the two failures give it: the next step (the zero of a
-    # line fitted through them rounds to just above 1, and 5)
+    # d = 1 to the last digit as the two failures give it: the next step (the zero of the
+    # fitted line's coefficients rounds to just above 1, which would give step 5)
     ([(0, 1.4905952934441955), (3, 0.3726488233610489)], 2, 40, (True, 4, 2)),
 ])
 def test_the_guess_halves_the_extrapolation_and_stops_within_two_steps(failed, jump, n, want):
