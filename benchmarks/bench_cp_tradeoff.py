@@ -499,7 +499,9 @@ def cpu_to(state: dict, step: int) -> float:
         if cpu is None:
             cpu = rate * (hi - lo)
         loops = seg.get("loops")     # none for an invocation killed before it recorded
-        samples = [(k, c) for k, c in seg.get("cpu_samples", []) if lo < k < hi and c <= cpu]
+        # the first reading of each step (sample_cpu's rule; older segments kept repeats)
+        samples = [(k, c) for i, (k, c) in enumerate(seg.get("cpu_samples", []))
+                   if lo < k < hi and c <= cpu and (i == 0 or seg["cpu_samples"][i - 1][0] < k)]
         if samples and hi > lo:
             steps, cpus = zip(*samples)
             total += float(np.interp(step, [lo, *steps, hi], [0.0, *cpus, cpu]))
