@@ -119,17 +119,19 @@ REFERENCE = ("dt50", 1e-9)
 #: the order runs are made in: the cheapest candidate on every start first, and the same
 #: with the larger skin (its cost against dt8's on the same start needs no reference), then
 #: the default and the reference start by start, so that every finished block already
-#: answers something; then the other axes
+#: answers something; then the candidates that may be cheaper than dt8 (and dt12, the
+#: fallback), then the bias starts that the choice rests on, and last the axes that only
+#: fill in the table
 _BOTH = ("R100", "R292")
 QUEUE = ([(c, k, "dt8") for k in STARTS for c in _BOTH]
          + [(c, k, "dt8-skin2") for k in STARTS for c in _BOTH]
          + [(c, k, r) for k in STARTS for r in ("dt25", "dt50") for c in _BOTH]
-         + [(c, k, r) for r in ("dt12", "dt6", "dt8-contacts") for k in STARTS for c in _BOTH]
+         + [(c, k, r) for r in ("dt6", "dt8-contacts", "dt12") for k in STARTS for c in _BOTH]
+         + [(c, k, r) for c in _BOTH for k in BIAS_STARTS for r in ("dt8", "dt50")]
          + [(c, k, r) for r in ("dt8-pm20", "dt8-pm1.25", "dt8-skin0.2") for k in STARTS
             for c in _BOTH]
          # the reference checked once against a timestep half its size, on the cheaper case
-         + [("R100", 0, "dt100")]
-         + [(c, k, r) for c in _BOTH for k in BIAS_STARTS for r in ("dt8", "dt50")])
+         + [("R100", 0, "dt100")])
 LEDGER = Path(__file__).resolve().parent / "results" / "cp-tradeoff-runs.jsonl"
 CARRY = Path(__file__).resolve().parent / "results" / "cp-tradeoff-carry"
 #: what a carried trajectory keeps besides its newest restart file (and that file's hash)
