@@ -39,6 +39,11 @@ commit it, and ``--run`` on a fresh clone unpacks it and resumes from that resta
 The carry file is removed once its trajectory is in the ledger.
 
     python benchmarks/bench_cp_tradeoff.py --runs DIR --carry   # after stopping the worker
+
+A finished trajectory's snapshot is also a CP packing: ``--export CASE:START:RUN:KE OUT.h5``
+writes it as the CP stage would have stored the final state of a run with that setting and
+stop (its checks, attributes and layout, :func:`fracpack.cp.run.final_packing`), for the
+workflow's analysis stages.
 """
 
 from __future__ import annotations
@@ -66,6 +71,7 @@ from fracpack.cp.process import lammps_command, run_lammps
 from fracpack.cp.render import (DATA_NAME, INPUT_NAME, LOG_NAME, THERMO_NAME, data_text,
                                 render_input)
 from fracpack.cp.restart import restart_files, truncate_thermo
+from fracpack.cp.run import final_packing
 from fracpack.errors import CPError, CPInterrupted
 from fracpack.geometry import contact_pairs
 from fracpack.io.layouts import read_packing, write_packing
@@ -426,6 +432,25 @@ def snapshot_packing(dump: Path, start: Packing) -> tuple[Packing, dict]:
                      "refused": bool(len(gap) and excess[worst] > 0),
                      "worst_load": float(-gap[worst] * lx / (defaults.pressure * min(
                          rad_a[i[worst]], rad_a[j[worst]])) if len(gap) else 0.0)}
+
+
+def export(runs: Path, case: str, k: int, run: str, t: float, out: Path) -> None:
+    """Write a finished trajectory's snapshot at KE < ``t`` as the CP stage's packing."""
+    wd = runs / case / f"start-{k}" / run
+    state = json.loads((wd / "state.json").read_text())
+    dump = wd / snapshot_name(t)
+    if not state.get("finished") or not dump.exists():
+        raise SystemExit(f"{wd}: no finished trajectory with a snapshot at KE < {t:g}")
+    step = read_dump(dump)[0]
+    thermo = read_thermo(wd / THERMO_NAME)
+    resumed_from = max([0] + [s["from_step"] for s in state["segments"] if s["from_step"] < step])
+    packing = final_packing(dump, thermo[thermo[:, 0] <= step], read_packing(
+        start_file(runs, case, k)), CPParams(restart_every=RESTART_EVERY, ke_threshold=t,
+                                             **RUNS[run]), wd / LOG_NAME,
+        resumed_from=resumed_from)
+    write_packing(out, packing)
+    print(f"wrote {out}: {case} start {k} {run} at KE < {t:g}, step {step}, "
+          f"phi {packing.phi:.5f}")
 
 
 def analyse(runs: Path, case: str, k: int, run: str, t: float) -> dict | None:
@@ -796,9 +821,11 @@ def main(argv=None) -> int:
                    help="where carried trajectories go and come from (default: %(default)s)")
     p.add_argument("--only", nargs="*", help="queue entries CASE:START:RUN to make, in order")
     p.add_argument("--table", type=Path, metavar="OUT.md")
+    p.add_argument("--export", nargs=2, metavar=("CASE:START:RUN:KE", "OUT.h5"),
+                   help="write a finished trajectory's snapshot as a CP packing")
     args = p.parse_args(argv)
-    if (args.run or args.carry) and args.runs is None:
-        p.error("--run and --carry need --runs DIR")
+    if (args.run or args.carry or args.export) and args.runs is None:
+        p.error("--run, --carry and --export need --runs DIR")
     if args.carry:
         carry(args.runs, args.carry_dir)
     if args.run:
@@ -807,6 +834,9 @@ def main(argv=None) -> int:
                  if args.only else QUEUE)
         for case, k, run in queue:
             run_one(args.runs, case, k, run, args.ledger, args.carry_dir)
+    if args.export:
+        case, k, run, t = args.export[0].split(":")
+        export(args.runs, case, int(k), run, float(t), Path(args.export[1]))
     if args.table:
         table(args.ledger, args.table)
         print(args.table.read_text())

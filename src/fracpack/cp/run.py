@@ -117,32 +117,71 @@ def run_cp(start: Packing, params, workdir, *, protocol: str = "cp", keep_state:
                           f"{logpath}") from None
         if not (workdir / DUMP_NAME).exists() or not len(thermo):
             raise CPError(f"LAMMPS wrote no final state or thermo table; see its log {logpath}")
-        packing, checks = read_final_state(workdir / DUMP_NAME, rad0 / a, params, logpath)
-        last = thermo[-1]
-        check_stop(last, checks, params, logpath)
-        step = int(checks["step"])
-        # drift of phi over the last tenth of the run (a jammed state has stopped compressing)
-        earlier = thermo[thermo[:, 0] <= 0.9 * step]
-        phi_ref = earlier[-1, 1] if len(earlier) else thermo[0, 1]
-        attrs = {k: start.attrs[k] for k in ("D", "ratio", "m", "seed", "trial", "N0")
-                 if k in start.attrs}
-        attrs.update({
-            "protocol": protocol, "bc": "periodic",
-            "start_protocol": start.attrs.get("protocol", "unknown"),
-            "phi_start": start.phi,
-            "cp_steps": step, "cp_resumed_from_step": resumed_from,
-            "cp_P_lammps": float(last[2]), "cp_ke_per_disk": float(last[3]),
-            "cp_ke_contact": float(last[4]),
-            "cp_rattler_fraction": 1.0 - float(last[5]) / len(rad0),
-            "cp_phi_drift_last_tenth": float(last[1] - phi_ref),
-            **checks["attrs"], **params.attrs(),
-        })
-        packing.attrs = attrs
+        packing = final_packing(workdir / DUMP_NAME, thermo, start, params, logpath,
+                                protocol=protocol, resumed_from=resumed_from)
         # a finished run keeps its result, not its restart files: a rerun takes the result
         record_finished(workdir, run_id, resumed_from)
         if not keep_state:
             (workdir / DATA_NAME).unlink(missing_ok=True)
     return CPResult(packing=packing, thermo=thermo, workdir=workdir, wall_seconds=wall)
+
+
+def final_packing(dump: Path, thermo: np.ndarray, start: Packing, params, logpath: Path, *,
+                  protocol: str = "cp", resumed_from: int = 0) -> Packing:
+    """The final state of a CP run as the packing to store, accepted only if it meets the stop.
+
+    Parameters
+    ----------
+    dump : Path
+        LAMMPS dump of the final state (id, radius, mass, x, y, vx, vy; LAMMPS units).
+    thermo : ndarray, shape (T, 7)
+        The run's thermo rows up to the dump's step, the last at that step.
+    start : Packing
+        The start packing the run began from (unit square).
+    params : fracpack.settings.CPParams
+        The run's parameters: the stop and the overlap bounds it is checked against, and
+        the settings recorded in the packing's attributes.
+    logpath : Path
+        The run's log, named in the errors.
+    protocol : {"cp", "dt+cp"}
+    resumed_from : int
+        Step the last invocation resumed from (0: it ran from the start).
+
+    Returns
+    -------
+    Packing
+        On the unit square, with the start's description, the run's final measurements and
+        ``params.attrs()`` as attributes.
+
+    Raises
+    ------
+    CPError
+        The state fails :func:`fracpack.cp.checks.read_final_state` or
+        :func:`fracpack.cp.checks.check_stop`.
+    """
+    rad0 = np.asarray(start.radii, dtype=np.float64)
+    packing, checks = read_final_state(dump, rad0 / rad0.min(), params, logpath)
+    last = thermo[-1]
+    check_stop(last, checks, params, logpath)
+    step = int(checks["step"])
+    # drift of phi over the last tenth of the run (a jammed state has stopped compressing)
+    earlier = thermo[thermo[:, 0] <= 0.9 * step]
+    phi_ref = earlier[-1, 1] if len(earlier) else thermo[0, 1]
+    attrs = {k: start.attrs[k] for k in ("D", "ratio", "m", "seed", "trial", "N0")
+             if k in start.attrs}
+    attrs.update({
+        "protocol": protocol, "bc": "periodic",
+        "start_protocol": start.attrs.get("protocol", "unknown"),
+        "phi_start": start.phi,
+        "cp_steps": step, "cp_resumed_from_step": resumed_from,
+        "cp_P_lammps": float(last[2]), "cp_ke_per_disk": float(last[3]),
+        "cp_ke_contact": float(last[4]),
+        "cp_rattler_fraction": 1.0 - float(last[5]) / len(rad0),
+        "cp_phi_drift_last_tenth": float(last[1] - phi_ref),
+        **checks["attrs"], **params.attrs(),
+    })
+    packing.attrs = attrs
+    return packing
 
 
 def _run(cmd, env, workdir: Path, params, ratio: float, run_id: str, fresh_input: str,
