@@ -562,9 +562,11 @@ def table(ledger: Path, out: Path) -> None:
     # the CPU time to each snapshot from its trajectory's segments, by cpu_to as it is now
     # (the ledger's own cpu_s is cpu_to's when the trajectory closed)
     trajectories = {(e["case"], e["start"], e["run"]): e for e in entries if e.get("closed")}
-    rows = [dict(e, cpu_s=cpu_to(trajectories[e["case"], e["start"], e["run"]], e["steps"]))
-            if (e["case"], e["start"], e["run"]) in trajectories else e
-            for e in entries if "threshold" in e]
+    every = [dict(e, cpu_s=cpu_to(trajectories[e["case"], e["start"], e["run"]], e["steps"]))
+             if (e["case"], e["start"], e["run"]) in trajectories else e
+             for e in entries if "threshold" in e]
+    # the readings compare the N = 10000 cases' starts; the study-size trial is listed only
+    rows = [r for r in every if r["case"] in _BOTH]
     ref = {(r["case"], r["start"]): r for r in rows if (r["run"], r["threshold"]) == REFERENCE}
     spread = {}
     for case in _BOTH:
@@ -596,7 +598,7 @@ def table(ledger: Path, out: Path) -> None:
               "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     # a row ending in "refused" is a state the CP stage's final-state check refuses (an
     # overlap above the pair bound of docs/methods.md section 3): measured, never chosen
-    for r in rows:
+    for r in every:
         base = ref.get((r["case"], r["start"]))
         diff = ({key: r[key] - base[key] for key in KEYS} if base
                 else {key: math.nan for key in KEYS})
