@@ -550,6 +550,13 @@ KEYS = ("phi", "alpha", "D_f", "S_pcov", "D_c")
 #: start scatter between final states by more than a 20-trial mean's standard error
 #: (about 250 starts would bound their bias below it), so they are reported, not decisive
 DECIDING = ("phi", "alpha", "D_f")
+#: the second reading's two scales for a bias: "half", the issue's bounds (phi: PHI_TOL; the
+#: others: half the spread between starts) applied to the mean over starts, and "trial", the
+#: standard error of a TRIAL_MEAN-trial mean (phi: PHI_TOL)
+SCALES = ("half", "trial")
+#: pairs of runs that differ at rounding level only (the neighbour skin): how far two final
+#: states of one start lie apart under a rerun, the floor of every paired difference
+TWINS = (("dt8", "dt8-skin2"), ("dt8", "dt8-skin0.2"))
 
 
 def tolerance(key: str, spread: dict, case: str) -> float:
@@ -591,7 +598,7 @@ def table(ledger: Path, out: Path) -> None:
         lines.append(f"- {case}: " + ", ".join(f"{key} {v:.4g}" for key, v in sp.items()))
     if not spread:
         lines.append("- not yet: the reference has run on fewer than 2 starts of each case")
-    lines += ["", *choice(rows, ref, spread), "", *floor_lines(rows, ref), "",
+    lines += ["", *choice(rows, ref, spread), "", *floor_lines(rows, ref, spread), "",
               *bias_lines(rows, ref, spread), "", "## Every run", "",
               "| case | start | run | KE < | steps | CPU s | phi | d phi | d alpha | d D_f | "
               "d S_pcov | d D_c | P/p_a | max overlap / a |",
@@ -665,38 +672,75 @@ def summary(rows, ref, spread) -> list[str]:
 
 def choice(rows, ref, spread) -> list[str]:
     """The cheapest setting that passes the second reading (:func:`bias_verdict`) on both
-    cases. The first reading (every start's final state within half the spread of the
-    reference's) is not what decides: the reference itself misses it against half its
-    timestep (:func:`floor_lines`), so it asks for a repeatability the dynamics lacks."""
+    cases, on each scale of SCALES. The first reading (every start's final state within
+    half the spread of the reference's) is not what decides: one start's final state
+    scatters under a rerun (:func:`floor_lines`), so it asks for a repeatability the
+    dynamics lacks; "half" asks its bounds of the bias over starts instead."""
     settings = by_setting(rows)
-    words = {setting: bias_verdict(rs, ref, spread)[0] for setting, rs in settings.items()
-             if setting != REFERENCE}
-    ok = sorted((np.mean([r["cpu_s"] for r in settings[setting]]), setting)
-                for setting, word in words.items() if word == "pass")
-    if not ok:
-        count = {w: sum(v == w for v in words.values()) for w in ("fail", "unresolved")}
-        return [f"**Choice:** not yet: of {len(words)} settings none passes the second "
-                f"reading on both cases ({count['fail']} fail, {count['unresolved']} "
-                "unresolved, the others incomplete)."]
-    cpu, (run, t) = ok[0]
-    open_ = [f"{r} KE < {k:.0e} ({words[r, k]})" for (r, k), rs in settings.items()
-             if (r, k) in words and words[r, k] in ("unresolved", "incomplete")
-             and np.mean([x["cpu_s"] for x in rs]) < cpu]
-    return [f"**Choice:** {run} with KE < {t:.0e} ({RUNS[run]}): the cheapest setting that "
-            f"passes the second reading on both cases ({cpu:.0f} CPU s a trial, mean over "
-            "its runs)." + (" Not final: cheaper settings are still open, "
-                            + ", ".join(open_) + "." if open_ else "")]
+    lines = []
+    for scale, name in zip(SCALES, ("the issue's bounds on the bias over starts",
+                                    f"a {TRIAL_MEAN}-trial mean's standard error")):
+        words = {setting: bias_verdict(rs, ref, spread, scale)[0]
+                 for setting, rs in settings.items() if setting != REFERENCE}
+        ok = sorted((np.mean([r["cpu_s"] for r in settings[setting]]), setting)
+                    for setting, word in words.items() if word == "pass")
+        if not ok:
+            count = {w: sum(v == w for v in words.values()) for w in ("fail", "unresolved")}
+            lines.append(f"- **Choice on {name}:** not yet: of {len(words)} settings none "
+                         f"passes on both cases ({count['fail']} fail, {count['unresolved']} "
+                         "unresolved, the others incomplete).")
+            continue
+        cpu, (run, t) = ok[0]
+        open_ = [f"{r} KE < {k:.0e} ({words[r, k]})" for (r, k), rs in settings.items()
+                 if (r, k) in words and words[r, k] in ("unresolved", "incomplete")
+                 and np.mean([x["cpu_s"] for x in rs]) < cpu]
+        lines.append(f"- **Choice on {name}:** {run} with KE < {t:.0e} ({RUNS[run]}), the "
+                     f"cheapest setting that passes on both cases ({cpu:.0f} CPU s a trial, "
+                     "mean over its runs)." + (" Not final: cheaper settings are still open, "
+                                               + ", ".join(open_) + "." if open_ else ""))
+    return lines
 
 
-def floor_lines(rows, ref) -> list[str]:
-    """The reference against half its timestep on the same start: how far two final states
-    of one start lie apart when only the integration's rounding and step differ."""
+def rerun_scatter(rows) -> dict:
+    """case -> (key -> sigma, pairs): the scatter of one start's final state (KE < 1e-9)
+    under a change at rounding level only, sigma^2 = mean d^2 / 2 over the TWINS pairs."""
+    final = {(r["case"], r["start"], r["run"]): r for r in rows
+             if r["threshold"] == REFERENCE[1]}
+    pairs = [(final[c, k, a], final[c, k, b]) for a, b in TWINS for (c, k, run) in final
+             if run == a and (c, k, b) in final]
+    out = {}
+    for case in _BOTH:
+        d = np.array([[y[key] - x[key] for key in KEYS] for x, y in pairs if x["case"] == case])
+        if len(d):
+            out[case] = (dict(zip(KEYS, np.sqrt(np.mean(d**2, axis=0) / 2))), len(d))
+    return out
+
+
+def floor_lines(rows, ref, spread) -> list[str]:
+    """How far two final states of one start lie apart when only the integration's rounding
+    (TWINS) or its step (the reference against half its timestep) differ."""
+    lines = ["**The rerun floor.** Two runs of one start that differ at rounding level only "
+             "(" + "; ".join(f"{a} and {b}" for a, b in TWINS) + ", KE < 1e-9) end in "
+             "different jammed states: sigma = rms difference / sqrt 2 is the scatter of one "
+             "start's final state under a rerun. A setting's difference from the reference "
+             "on one start scatters by about sqrt 2 sigma even without a bias, so resolving a "
+             "bias of size s takes about (2 sqrt 2 sigma / s)^2 starts; the last two columns "
+             "give that number for the second reading's two scales (alpha, the worst of "
+             "alpha and D_f).", "",
+             "| case | pairs | " + " | ".join(f"sigma {k} (/ spread)" for k in KEYS)
+             + " | starts for half the spread | starts for a trial mean's SE |",
+             "|---|---|" + "---|" * len(KEYS) + "---|---|"]
+    for case, (sigma, n) in rerun_scatter(rows).items():
+        cells = [f"{sigma[k]:.2g}" + (f" ({sigma[k] / spread[case][k]:.2f})" if case in spread
+                                      else "") for k in KEYS]
+        need = [max(math.ceil((2 * math.sqrt(2) * sigma[k]
+                               / bias_scale(k, spread, case, scale)) ** 2)
+                    for k in ("alpha", "D_f")) if case in spread else "" for scale in SCALES]
+        lines.append(f"| {case} | {n} | " + " | ".join(cells) + f" | {need[0]} | {need[1]} |")
     half = [r for r in rows if (r["run"], r["threshold"]) == ("dt100", REFERENCE[1])
             and (r["case"], r["start"]) in ref]
-    lines = ["**The reference's own floor** (dt_fraction 1/100 against 1/50, KE < 1e-9, "
-             "same start): "]
-    if not half:
-        return [lines[0] + "not yet run."]
+    lines += ["", "The reference against half its timestep (dt_fraction 1/100 against 1/50, "
+              "KE < 1e-9, same start): " + ("" if half else "not yet run.")]
     for r in half:
         base = ref[r["case"], r["start"]]
         lines.append(f"- {r['case']} start {r['start']}: " + ", ".join(
@@ -704,7 +748,16 @@ def floor_lines(rows, ref) -> list[str]:
     return lines
 
 
-def bias_stats(rs, ref, spread, case) -> dict:
+def bias_scale(key: str, spread: dict, case: str, scale: str) -> float:
+    """The bias ``key`` may have in ``case`` on the scale ``scale`` (one of SCALES)."""
+    if key == "phi":
+        return PHI_TOL
+    if case not in spread:
+        return math.nan
+    return spread[case][key] * (0.5 if scale == "half" else 1 / math.sqrt(TRIAL_MEAN))
+
+
+def bias_stats(rs, ref, spread, case, scale: str = "trial") -> dict:
     """key -> (mean m of setting - reference over the starts of ``case``, its standard error,
     the scale it is read against, the number of starts); empty below two starts."""
     ds = {key: [r[key] - ref[case, r["start"]][key] for r in rs
@@ -713,23 +766,21 @@ def bias_stats(rs, ref, spread, case) -> dict:
     if n < 2:
         return {}
     return {key: (float(np.mean(ds[key])), float(np.std(ds[key], ddof=1) / math.sqrt(n)),
-                  PHI_TOL if key == "phi" else spread[case][key] / math.sqrt(TRIAL_MEAN)
-                  if case in spread else math.nan, n) for key in KEYS}
+                  bias_scale(key, spread, case, scale), n) for key in KEYS}
 
 
-def bias_verdict(rs, ref, spread) -> tuple[str, list[str]]:
+def bias_verdict(rs, ref, spread, scale: str = "trial") -> tuple[str, list[str]]:
     """The second reading of one setting's rows: its verdict and one table row a case.
 
     Per case and quantity, the mean m of (setting - reference) over the starts and its
-    standard error; against the scale (phi: PHI_TOL; the others: the standard error of a
-    TRIAL_MEAN-trial mean, spread / sqrt(TRIAL_MEAN)): *fail* where a bias at least the
+    standard error; against the scale (:func:`bias_scale`): *fail* where a bias at least the
     scale is detected (|m| - 2 SE above it) or |m d phi| > PHI_TOL, *pass* where every
-    bound |m| + 2 SE is below it on both cases, *unresolved* otherwise (a bias a trial mean
-    would feel is neither shown nor ruled out), each on the DECIDING quantities; a run
-    that did not end in an accepted state fails as in :func:`verdict`."""
+    bound |m| + 2 SE is below it on both cases, *unresolved* otherwise (a bias of that size
+    is neither shown nor ruled out), each on the DECIDING quantities; a run that did not
+    end in an accepted state fails as in :func:`verdict`."""
     cells, bounded, detected, complete = [], True, False, True
     for case in _BOTH:
-        stats = bias_stats(rs, ref, spread, case)
+        stats = bias_stats(rs, ref, spread, case, scale)
         n = next(iter(stats.values()))[3] if stats else 0
         complete &= n >= len(STARTS) and case in spread
         if not stats:
@@ -750,27 +801,30 @@ def bias_verdict(rs, ref, spread) -> tuple[str, list[str]]:
 
 def bias_lines(rows, ref, spread) -> list[str]:
     """The second reading's table (:func:`bias_verdict`), one row a setting and case."""
-    lines = ["**Second reading: the bias on a trial mean.** Per setting and case, the mean "
+    lines = ["**Second reading: the bias over starts.** Per setting and case, the mean "
              "of (setting - reference) over the starts ± its standard error; `bound` is "
-             "|mean| + 2 SE, the largest bias the starts leave possible, to be read against "
-             f"the standard error of a {TRIAL_MEAN}-trial mean, spread / sqrt({TRIAL_MEAN}). "
-             "Verdict: *fail* where the starts show a bias at least that standard error "
-             f"(|mean| - 2 SE above it) or |mean d phi| > {PHI_TOL:g}; *pass* where every "
-             f"bound is below it (phi's below {PHI_TOL:g}), on both cases; *unresolved* "
-             "where neither; on phi, alpha and D_f (S_pcov and D_c are reported: the final "
-             "states of one start scatter in them by more than a trial mean's standard "
-             "error, so no affordable number of starts bounds their bias that tightly). A "
-             "bias the starts detect but that stays below a trial mean's standard error "
-             "passes: the study's 20-trial means could not feel it. Unlike "
-             "the first reading it does not ask each start's final state to repeat the "
-             "reference's, which the reference itself does not do at half its timestep.", "",
-             "| run | KE < | case | starts | " + " | ".join(f"mean d {k} (bound)" for k in KEYS)
-             + " | verdict |", "|---|---|---|---|" + "---|" * len(KEYS) + "---|"]
+             "|mean| + 2 SE, the largest bias the starts leave possible. It is read on two "
+             "scales: the issue's bounds (half the spread between starts; phi "
+             f"{PHI_TOL:g}), now on the bias instead of on each start, and the standard "
+             f"error of a {TRIAL_MEAN}-trial mean, spread / sqrt({TRIAL_MEAN}) (phi "
+             f"{PHI_TOL:g}), what the study's means could feel. Verdict on each: *fail* "
+             "where the starts show a bias at least the scale (|mean| - 2 SE above it) or "
+             f"|mean d phi| > {PHI_TOL:g}; *pass* where every bound is below it, on both "
+             "cases; *unresolved* where neither; on phi, alpha and D_f (S_pcov and D_c are "
+             "reported: the final states of one start scatter in them by more than a trial "
+             "mean's standard error, so no affordable number of starts bounds their bias "
+             "that tightly). Unlike the first reading it does not ask each start's final "
+             "state to repeat the reference's, which no rerun does (the rerun floor above).",
+             "", "| run | KE < | case | starts | "
+             + " | ".join(f"mean d {k} (bound)" for k in KEYS)
+             + " | verdict: half the spread | verdict: trial mean's SE |",
+             "|---|---|---|---|" + "---|" * len(KEYS) + "---|---|"]
     for setting, rs in by_setting(rows).items():
         if setting == REFERENCE:
             continue
-        word, cells = bias_verdict(rs, ref, spread)
-        lines += [c + f" | {word} |" for c in cells]
+        words = [bias_verdict(rs, ref, spread, scale)[0] for scale in SCALES]
+        lines += [c + f" | {words[0]} | {words[1]} |"
+                  for c in bias_verdict(rs, ref, spread)[1]]
     for case, sp in spread.items():
         lines.append(f"\n{case}: spread / sqrt({TRIAL_MEAN}) = " + ", ".join(
             f"{key} {v / math.sqrt(TRIAL_MEAN):.2g}" for key, v in sp.items()))
