@@ -56,12 +56,14 @@ import math
 import os
 import re
 import resource
+import shlex
 import subprocess
 import sys
 import tarfile
 import threading
 import time
 from pathlib import Path
+from typing import Callable, NamedTuple
 
 import numpy as np
 
@@ -94,12 +96,61 @@ PHI_START = 0.66
 FIT_Q_292 = (6.74, 114.65)
 FIT_R_292 = (0.0101, 0.148)
 
-#: case id -> (N, m, seed): the starts are `fracpack pack dt ... --trial k` of this seed
-CASES = {"R292": (9980, 2, 2921), "R100": (10000, 10, 2921),
-         # the study's size (configs/paper.yaml cp-292: m = 25, seed 1001): the cost of one
-         # trial to each threshold, measured (`--only R292N125k:0:dt8`), not in QUEUE
-         "R292N125k": (125000, 25, 1001),
-         "T21": (500, 5, 7)}       # T21: a seconds-long check of the machinery, not in QUEUE
+
+def fit_ranges(ratio: float):
+    """The cp-292 fit ranges moved to ``ratio`` at the same fractions of the log ranges."""
+    lq = math.log(292.0)
+    fq = [math.log(q / (2 * math.pi)) / lq for q in FIT_Q_292]
+    fr = [math.log(r * 292.0) / lq for r in FIT_R_292]
+    lr = math.log(ratio)
+    return ([2 * math.pi * math.exp(f * lr) for f in fq], [math.exp(f * lr) / ratio for f in fr])
+
+
+#: the study's cases
+PAPER = Path(__file__).resolve().parents[1] / "configs" / "paper.yaml"
+
+
+class Case(NamedTuple):
+    """Where a case's starts come from and how its snapshots are read."""
+    dt_argv: Callable[[int], list]   #: trial k -> the `fracpack pack dt` options of start k
+    fit: tuple                       #: (qR range, r/R range) of alpha and D_f
+    structure: tuple = ()            #: `fracpack structure` options beyond the defaults
+    protocol: str = "cp"             #: the protocol the exported packing is stored as
+
+
+def own_case(n: int, m: int, seed: int) -> Case:
+    """A start set of this benchmark: D, phi 0.66, periodic, the boxes sampler (the sampler
+    of the first starts' bits), the cp-292 fit ranges moved to its R/a."""
+    return Case(lambda k: ["--D", D, "--N", n, "--m", m, "--bc", "periodic", "--phi",
+                           PHI_START, "--seed", seed, "--trial", k, "--sampler", "boxes"],
+                fit_ranges((n // m) ** (1 / D)))
+
+
+def study_case(case_id: str) -> Case:
+    """A study case of configs/paper.yaml as the workflow runs it: its own DT start options
+    (trial k), fit ranges, structure options and stored protocol."""
+    import yaml
+
+    from fracpack.packing import STORED_PROTOCOL
+    from fracpack.scene import read_scene
+
+    case = read_scene(yaml.safe_load(PAPER.read_text())).cases[case_id]
+    return Case(lambda k: shlex.split(case.dt_argv(k)), (case.fit.q, case.fit.r),
+                tuple(shlex.split(case.structure.to_argv())), STORED_PROTOCOL[case.protocol])
+
+
+#: case id -> its Case: the starts are `fracpack pack dt ... --trial k`
+CASES = {"R292": lambda: own_case(9980, 2, 2921), "R100": lambda: own_case(10000, 10, 2921),
+         # the study's size (configs/paper.yaml cp-292: m = 25, seed 1001), the start set of
+         # its first trial (`--only R292N125k:0:dt8-skin2`; the boxes sampler, as that trial's)
+         "R292N125k": lambda: own_case(125000, 25, 1001),
+         # the study's other CP rows at its N, the workflow's own starts; with --only
+         "R292N125kDT": lambda: study_case("dtcp-292"),
+         "R1575N125k": lambda: study_case("cp-1575"),
+         "D17R292N124k": lambda: study_case("cp-d17-292"),
+         "D19R292N145k": lambda: study_case("cp-d19-292"),
+         # a seconds-long check of the machinery, not in QUEUE
+         "T21": lambda: own_case(500, 5, 7)}
 STARTS = (0, 1, 2)
 #: further starts for the second reading (the bias over starts), on the reference and t_c/8
 #: only: three starts leave a bias of one 20-trial standard error unresolved
@@ -148,27 +199,16 @@ PHI_TOL = 1e-3
 TRIAL_MEAN = 20
 
 
-def fit_ranges(ratio: float):
-    """The cp-292 fit ranges moved to ``ratio`` at the same fractions of the log ranges."""
-    lq = math.log(292.0)
-    fq = [math.log(q / (2 * math.pi)) / lq for q in FIT_Q_292]
-    fr = [math.log(r * 292.0) / lq for r in FIT_R_292]
-    lr = math.log(ratio)
-    return ([2 * math.pi * math.exp(f * lr) for f in fq], [math.exp(f * lr) / ratio for f in fr])
-
-
 def sh(*cmd):
     subprocess.run([str(c) for c in cmd], check=True)
 
 
 def start_file(runs: Path, case: str, k: int) -> Path:
-    n, m, seed = CASES[case]
     path = runs / case / f"start-{k}.h5"
     if not path.exists():
         path.parent.mkdir(parents=True, exist_ok=True)
-        sh("fracpack", "pack", "dt", "--D", D, "--N", n, "--m", m, "--bc", "periodic",
-           "--phi", PHI_START, "--seed", seed, "--trial", k, "--out", path, "--no-gsd",
-           "--no-progress", "--sampler", "boxes")  # the sampler of the first starts' bits
+        sh("fracpack", "pack", "dt", *CASES[case]().dt_argv(k), "--out", path, "--no-gsd",
+           "--no-progress")
     return path
 
 
@@ -447,7 +487,7 @@ def export(runs: Path, case: str, k: int, run: str, t: float, out: Path) -> None
     packing = final_packing(dump, thermo[thermo[:, 0] <= step], read_packing(
         start_file(runs, case, k)), CPParams(restart_every=RESTART_EVERY, ke_threshold=t,
                                              **RUNS[run]), wd / LOG_NAME,
-        resumed_from=resumed_from)
+        protocol=CASES[case]().protocol, resumed_from=resumed_from)
     write_packing(out, packing)
     print(f"wrote {out}: {case} start {k} {run} at KE < {t:g}, step {step}, "
           f"phi {packing.phi:.5f}")
@@ -472,8 +512,10 @@ def analyse(runs: Path, case: str, k: int, run: str, t: float) -> dict | None:
     tmp = wd / "analysis"
     tmp.mkdir(exist_ok=True)
     write_packing(tmp / "packing.h5", packing)
-    fq, fr = fit_ranges(float(start.attrs["ratio"]))
-    sh("fracpack", "structure", tmp / "packing.h5", "--out", tmp / "curves.h5", "--no-progress")
+    spec = CASES[case]()
+    fq, fr = spec.fit
+    sh("fracpack", "structure", tmp / "packing.h5", "--out", tmp / "curves.h5", *spec.structure,
+       "--no-progress")
     sh("fracpack", "average", tmp / "curves.h5", "--fit-q", *fq, "--fit-r", *fr,
        "--out", tmp / "case" / "curves.h5", "--no-progress")
     sh("fracpack", "table", tmp / "case" / "curves.h5", "--out", tmp / "exponents",
