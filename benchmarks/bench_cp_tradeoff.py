@@ -152,8 +152,8 @@ CASES = {"R292": lambda: own_case(9980, 2, 2921), "R100": lambda: own_case(10000
          # a seconds-long check of the machinery, not in QUEUE
          "T21": lambda: own_case(500, 5, 7)}
 STARTS = (0, 1, 2)
-#: further starts for the second reading (the bias over starts), on the reference and t_c/8
-#: only: three starts leave a bias of one 20-trial standard error unresolved
+#: further starts for the second reading (the bias over starts), on the reference, t_c/8
+#: and (R100) the default: three starts leave a bias of one 20-trial standard error unresolved
 BIAS_STARTS = (3, 4, 5)
 #: run id -> CPParams overrides; the reference is dt50
 RUNS = {
@@ -176,15 +176,19 @@ REFERENCE = ("dt50", 1e-9)
 #: the order runs are made in: the cheapest candidate on every start first, and the same
 #: with the larger skin (its cost against dt8's on the same start needs no reference), then
 #: the default and the reference start by start, so that every finished block already
-#: answers something; then the candidates that may be cheaper than dt8 (and dt12, the
-#: fallback), then the bias starts that the choice rests on, and last the axes that only
-#: fill in the table
+#: answers something; then the bias starts of R100, where a start's final state scatters
+#: under a rerun by half the spread between starts or more (the rerun floor of --table), so
+#: that a bias reading needs the most starts there, and they are cheapest (with the default
+#: and the larger skin: the fallback and the candidate of the study-size trial); then the
+#: candidates that may be cheaper than dt8 (and dt12), R292's bias starts, and last the
+#: axes that only fill in the table
 _BOTH = ("R100", "R292")
 QUEUE = ([(c, k, "dt8") for k in STARTS for c in _BOTH]
          + [(c, k, "dt8-skin2") for k in STARTS for c in _BOTH]
          + [(c, k, r) for k in STARTS for r in ("dt25", "dt50") for c in _BOTH]
+         + [("R100", k, r) for k in BIAS_STARTS for r in ("dt8", "dt8-skin2", "dt25", "dt50")]
          + [(c, k, r) for r in ("dt6", "dt8-contacts", "dt12") for k in STARTS for c in _BOTH]
-         + [(c, k, r) for c in _BOTH for k in BIAS_STARTS for r in ("dt8", "dt50")]
+         + [("R292", k, r) for k in BIAS_STARTS for r in ("dt8", "dt50")]
          + [(c, k, r) for r in ("dt8-pm20", "dt8-pm1.25", "dt8-skin0.2") for k in STARTS
             for c in _BOTH]
          # the reference checked once against a timestep half its size, on the cheaper case
