@@ -880,8 +880,9 @@ def bias_lines(rows, ref, spread) -> list[str]:
 def figure(rows, ref, spread, path: Path) -> None:
     """The second reading against cost: per setting and case, |mean difference| from the
     reference over the starts with its 2 SE bar, against the mean CPU time a trial; the
-    shaded band is the scale it is read against (a 20-trial mean's standard error; 1e-3
-    for phi). A bar wholly inside the band passes, wholly above fails."""
+    shaded band is the stricter scale it is read against (a 20-trial mean's standard error;
+    1e-3 for phi), the dashed line the issue's (half the spread between starts). A bar
+    wholly below a scale passes on it, wholly above fails."""
     from fracpack.plots import STYLE, pyplot, save
 
     plt = pyplot()
@@ -901,12 +902,16 @@ def figure(rows, ref, spread, path: Path) -> None:
                     ax.errorbar(x, y, yerr=[np.minimum(bar, y), bar], fmt=marker, ms=4,
                                 color=colour, label=case, lw=0.8, capsize=2)
                     ax.axhspan(0.0, points[0][3], color=colour, alpha=0.15, lw=0)
+                    if key != "phi" and case in spread:
+                        ax.axhline(bias_scale(key, spread, case, "half"), color=colour,
+                                   ls="--", lw=0.8)
             ax.set_xscale("log")
             ax.set_yscale("symlog", linthresh=1e-4 if key == "phi" else 1e-3)
             ax.set_ylim(bottom=0.0)
             ax.set_xlabel("CPU s a trial (mean over starts)")
             ax.set_title(f"|mean d {key}| ± 2 SE")
-        axes[0].legend(title="band: the scale", fontsize="small")
+        axes[0].legend(title="band: a trial mean's SE\ndashed: half the spread",
+                       fontsize="small", title_fontsize="small")
         save(fig, [path])
 
 
