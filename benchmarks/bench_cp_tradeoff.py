@@ -176,7 +176,10 @@ REFERENCE = ("dt50", 1e-9)
 #: the order runs are made in: the cheapest candidate on every start first, and the same
 #: with the larger skin (its cost against dt8's on the same start needs no reference), then
 #: the default and the reference start by start, so that every finished block already
-#: answers something; then the bias starts of R100, where a start's final state scatters
+#: answers something; then the reference's own check at half its timestep (R292 start 0:
+#: on R292 the larger timesteps' alpha lies 0.014-0.028 above the reference's on the starts
+#: measured, beyond the rerun scatter, so whether the reference is converged matters);
+#: then the bias starts of R100, where a start's final state scatters
 #: under a rerun by half the spread between starts or more (the rerun floor of --table), so
 #: that a bias reading needs the most starts there, and they are cheapest (with the default
 #: and the larger skin: the fallback and the candidate of the study-size trial); then the
@@ -186,12 +189,15 @@ _BOTH = ("R100", "R292")
 QUEUE = ([(c, k, "dt8") for k in STARTS for c in _BOTH]
          + [(c, k, "dt8-skin2") for k in STARTS for c in _BOTH]
          + [(c, k, r) for k in STARTS for r in ("dt25", "dt50") for c in _BOTH]
+         # the reference against half its timestep where one start can tell: R292's final
+         # states scatter under a rerun by a twentieth of its spread in alpha (R100's: half)
+         + [("R292", 0, "dt100")]
          + [("R100", k, r) for k in BIAS_STARTS for r in ("dt8", "dt8-skin2", "dt25", "dt50")]
          + [(c, k, r) for r in ("dt6", "dt8-contacts", "dt12") for k in STARTS for c in _BOTH]
          + [("R292", k, r) for k in BIAS_STARTS for r in ("dt8", "dt50")]
          + [(c, k, r) for r in ("dt8-pm20", "dt8-pm1.25", "dt8-skin0.2") for k in STARTS
             for c in _BOTH]
-         # the reference checked once against a timestep half its size, on the cheaper case
+         # the same on the cheaper case, where the rerun scatter is larger
          + [("R100", 0, "dt100")])
 LEDGER = Path(__file__).resolve().parent / "results" / "cp-tradeoff-runs.jsonl"
 CARRY = Path(__file__).resolve().parent / "results" / "cp-tradeoff-carry"
