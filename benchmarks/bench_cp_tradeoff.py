@@ -161,6 +161,7 @@ RUNS = {
     "dt25": {"dt_fraction": 1 / 25},
     "dt12": {"dt_fraction": 1 / 12},
     "dt8": {"dt_fraction": 1 / 8},
+    "dt8.1": {"dt_fraction": 1 / 8.1},     # the step twin of dt8 (TWINS)
     "dt6": {"dt_fraction": 1 / 6},
     "dt8-contacts": {"dt_fraction": 1 / 8, "stop_on": "contacts"},
     "dt8-pm20": {"dt_fraction": 1 / 8, "pdamp": 20.0},
@@ -192,6 +193,9 @@ QUEUE = ([(c, k, "dt8") for k in STARTS for c in _BOTH]
          # the reference against half its timestep where one start can tell: R292's final
          # states scatter under a rerun by a twentieth of its spread in alpha (R100's: half)
          + [("R292", 0, "dt100")]
+         # dt8's step twin: is a rerun's scatter larger when the trajectories part from the
+         # first step (as those of two timesteps do) than when they share the compression?
+         + [(c, k, "dt8.1") for c in ("R292", "R100") for k in STARTS]
          + [("R100", k, r) for k in BIAS_STARTS for r in ("dt8", "dt8-skin2", "dt25", "dt50")]
          + [(c, k, r) for r in ("dt6", "dt8-contacts", "dt12") for k in STARTS for c in _BOTH]
          + [("R292", k, r) for k in BIAS_STARTS for r in ("dt8", "dt50")]
@@ -606,9 +610,14 @@ DECIDING = ("phi", "alpha", "D_f")
 #: others: half the spread between starts) applied to the mean over starts, and "trial", the
 #: standard error of a TRIAL_MEAN-trial mean (phi: PHI_TOL)
 SCALES = ("half", "trial")
-#: pairs of runs that differ at rounding level only (the neighbour skin): how far two final
-#: states of one start lie apart under a rerun, the floor of every paired difference
-TWINS = (("dt8", "dt8-skin2"), ("dt8", "dt8-skin0.2"))
+#: pairs of runs of one start that differ in what does not change the physics, by kind:
+#: "rounding", the neighbour skin (the two trajectories agree to 12 digits for the first
+#: few thousand steps and part only as the rounding difference grows, so they share the
+#: start of the compression); "step", a timestep 1.25% apart (the trajectories part from
+#: the first step on, by far less than any setting of RUNS changes the integration). How
+#: far their final states lie apart is the floor of every paired difference
+TWINS = {"rounding": (("dt8", "dt8-skin2"), ("dt8", "dt8-skin0.2")),
+         "step": (("dt8", "dt8.1"),)}
 
 
 def tolerance(key: str, spread: dict, case: str) -> float:
@@ -732,8 +741,10 @@ def choice(rows, ref, spread) -> list[str]:
     lines = []
     for scale, name in zip(SCALES, ("the issue's bounds on the bias over starts",
                                     f"a {TRIAL_MEAN}-trial mean's standard error")):
+        # a step twin is a control of the floor, not a candidate
         words = {setting: bias_verdict(rs, ref, spread, scale)[0]
-                 for setting, rs in settings.items() if setting != REFERENCE}
+                 for setting, rs in settings.items() if setting != REFERENCE
+                 and setting[0] not in {b for _, b in TWINS["step"]}}
         ok = sorted((np.mean([r["cpu_s"] for r in settings[setting]]), setting)
                     for setting, word in words.items() if word == "pass")
         if not ok:
@@ -753,12 +764,12 @@ def choice(rows, ref, spread) -> list[str]:
     return lines
 
 
-def rerun_scatter(rows) -> dict:
+def rerun_scatter(rows, twins) -> dict:
     """case -> (key -> sigma, pairs): the scatter of one start's final state (KE < 1e-9)
-    under a change at rounding level only, sigma^2 = mean d^2 / 2 over the TWINS pairs."""
+    between the runs of ``twins`` (pairs of RUNS), sigma^2 = mean d^2 / 2 over the pairs."""
     final = {(r["case"], r["start"], r["run"]): r for r in rows
              if r["threshold"] == REFERENCE[1]}
-    pairs = [(final[c, k, a], final[c, k, b]) for a, b in TWINS for (c, k, run) in final
+    pairs = [(final[c, k, a], final[c, k, b]) for a, b in twins for (c, k, run) in final
              if run == a and (c, k, b) in final]
     out = {}
     for case in _BOTH:
@@ -769,26 +780,31 @@ def rerun_scatter(rows) -> dict:
 
 
 def floor_lines(rows, ref, spread) -> list[str]:
-    """How far two final states of one start lie apart when only the integration's rounding
-    (TWINS) or its step (the reference against half its timestep) differ."""
-    lines = ["**The rerun floor.** Two runs of one start that differ at rounding level only "
-             "(" + "; ".join(f"{a} and {b}" for a, b in TWINS) + ", KE < 1e-9) end in "
-             "different jammed states: sigma = rms difference / sqrt 2 is the scatter of one "
-             "start's final state under a rerun. A setting's difference from the reference "
-             "on one start scatters by about sqrt 2 sigma even without a bias, so resolving a "
-             "bias of size s takes about (2 sqrt 2 sigma / s)^2 starts; the last two columns "
-             "give that number for the second reading's two scales (alpha, the worst of "
-             "alpha and D_f).", "",
-             "| case | pairs | " + " | ".join(f"sigma {k} (/ spread)" for k in KEYS)
+    """How far two final states of one start lie apart when only what does not change the
+    physics differs (TWINS), and when the reference's step is halved."""
+    lines = ["**The rerun floor.** Two runs of one start that differ in nothing physical end "
+             "in different jammed states: sigma = rms difference / sqrt 2 (KE < 1e-9) is the "
+             "scatter of one start's final state under such a rerun. Twins: " + "; ".join(
+                 f"{kind}, " + ", ".join(f"{a} and {b}" for a, b in pairs)
+                 for kind, pairs in TWINS.items()) + " (rounding twins share the first part "
+             "of the compression, step twins part from the first step). A setting's "
+             "difference from the reference on one start scatters by about sqrt 2 sigma even "
+             "without a bias, so resolving a bias of size s takes about (2 sqrt 2 sigma / s)^2 "
+             "starts; the last two columns give that number for the second reading's two "
+             "scales (the worst of alpha and D_f).", "",
+             "| twins | case | pairs | " + " | ".join(f"sigma {k} (/ spread)" for k in KEYS)
              + " | starts for half the spread | starts for a trial mean's SE |",
-             "|---|---|" + "---|" * len(KEYS) + "---|---|"]
-    for case, (sigma, n) in rerun_scatter(rows).items():
-        cells = [f"{sigma[k]:.2g}" + (f" ({sigma[k] / spread[case][k]:.2f})" if case in spread
-                                      else "") for k in KEYS]
-        need = [max(math.ceil((2 * math.sqrt(2) * sigma[k]
-                               / bias_scale(k, spread, case, scale)) ** 2)
-                    for k in ("alpha", "D_f")) if case in spread else "" for scale in SCALES]
-        lines.append(f"| {case} | {n} | " + " | ".join(cells) + f" | {need[0]} | {need[1]} |")
+             "|---|---|---|" + "---|" * len(KEYS) + "---|---|"]
+    for kind, twins in TWINS.items():
+        for case, (sigma, n) in rerun_scatter(rows, twins).items():
+            cells = [f"{sigma[k]:.2g}" + (f" ({sigma[k] / spread[case][k]:.2f})"
+                                          if case in spread else "") for k in KEYS]
+            need = [max(math.ceil((2 * math.sqrt(2) * sigma[k]
+                                   / bias_scale(k, spread, case, scale)) ** 2)
+                        for k in ("alpha", "D_f")) if case in spread else ""
+                    for scale in SCALES]
+            lines.append(f"| {kind} | {case} | {n} | " + " | ".join(cells)
+                         + f" | {need[0]} | {need[1]} |")
     half = [r for r in rows if (r["run"], r["threshold"]) == ("dt100", REFERENCE[1])
             and (r["case"], r["start"]) in ref]
     lines += ["", "The reference against half its timestep (dt_fraction 1/100 against 1/50, "
