@@ -177,9 +177,8 @@ REFERENCE = ("dt50", 1e-9)
 #: the order runs are made in: the cheapest candidate on every start first, and the same
 #: with the larger skin (its cost against dt8's on the same start needs no reference), then
 #: the default and the reference start by start, so that every finished block already
-#: answers something; then the reference's own check at half its timestep (R292 start 0:
-#: on R292 the larger timesteps' alpha lies 0.014-0.028 above the reference's on the starts
-#: measured, beyond the rerun scatter, so whether the reference is converged matters);
+#: answers something; then the reference's own check at half its timestep (on the cheaper
+#: case), and dt8's step twin, the floor of trajectories that part from the first step;
 #: then the bias starts of R100, where a start's final state scatters
 #: under a rerun by half the spread between starts or more (the rerun floor of --table), so
 #: that a bias reading needs the most starts there, and they are cheapest (with the default
@@ -190,9 +189,8 @@ _BOTH = ("R100", "R292")
 QUEUE = ([(c, k, "dt8") for k in STARTS for c in _BOTH]
          + [(c, k, "dt8-skin2") for k in STARTS for c in _BOTH]
          + [(c, k, r) for k in STARTS for r in ("dt25", "dt50") for c in _BOTH]
-         # the reference against half its timestep where one start can tell: R292's final
-         # states scatter under a rerun by a twentieth of its spread in alpha (R100's: half)
-         + [("R292", 0, "dt100")]
+         # the reference against half its timestep, once, on the cheaper case
+         + [("R100", 0, "dt100")]
          # dt8's step twin: is a rerun's scatter larger when the trajectories part from the
          # first step (as those of two timesteps do) than when they share the compression?
          + [(c, k, "dt8.1") for c in ("R292", "R100") for k in STARTS]
@@ -201,8 +199,9 @@ QUEUE = ([(c, k, "dt8") for k in STARTS for c in _BOTH]
          + [("R292", k, r) for k in BIAS_STARTS for r in ("dt8", "dt50")]
          + [(c, k, r) for r in ("dt8-pm20", "dt8-pm1.25", "dt8-skin0.2") for k in STARTS
             for c in _BOTH]
-         # the same on the cheaper case, where the rerun scatter is larger
-         + [("R100", 0, "dt100")])
+         # the same on R292 (about 10000 CPU s), where R292 start 2's reference ended up to
+         # 0.023 from the other timesteps' alpha on the same start
+         + [("R292", 0, "dt100")])
 LEDGER = Path(__file__).resolve().parent / "results" / "cp-tradeoff-runs.jsonl"
 CARRY = Path(__file__).resolve().parent / "results" / "cp-tradeoff-carry"
 #: what a carried trajectory keeps besides its newest restart file (and that file's hash)
