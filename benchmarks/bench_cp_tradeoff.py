@@ -50,6 +50,7 @@ from __future__ import annotations
 
 import argparse
 import fcntl
+import functools
 import hashlib
 import json
 import math
@@ -126,9 +127,10 @@ def own_case(n: int, m: int, seed: int) -> Case:
                 fit_ranges((n // m) ** (1 / D)))
 
 
+@functools.cache
 def study_case(case_id: str) -> Case:
     """A study case of configs/paper.yaml as the workflow runs it: its own DT start options
-    (trial k), fit ranges, structure options and stored protocol."""
+    (trial k), fit ranges, structure options and stored protocol (read once a process)."""
     import yaml
 
     from fracpack.packing import STORED_PROTOCOL
@@ -737,13 +739,13 @@ def choice(rows, ref, spread) -> list[str]:
     scatters under a rerun (:func:`floor_lines`), so it asks for a repeatability the
     dynamics lacks; "half" asks its bounds of the bias over starts instead."""
     settings = by_setting(rows)
+    controls = {b for _, b in TWINS["step"]}   # a step twin is a control, not a candidate
     lines = []
     for scale, name in zip(SCALES, ("the issue's bounds on the bias over starts",
                                     f"a {TRIAL_MEAN}-trial mean's standard error")):
-        # a step twin is a control of the floor, not a candidate
         words = {setting: bias_verdict(rs, ref, spread, scale)[0]
-                 for setting, rs in settings.items() if setting != REFERENCE
-                 and setting[0] not in {b for _, b in TWINS["step"]}}
+                 for setting, rs in settings.items()
+                 if setting != REFERENCE and setting[0] not in controls}
         ok = sorted((np.mean([r["cpu_s"] for r in settings[setting]]), setting)
                     for setting, word in words.items() if word == "pass")
         if not ok:

@@ -27,12 +27,16 @@ from fracpack.scene import read_scene
 PAPER = Path(__file__).resolve().parents[1] / "configs" / "paper.yaml"
 
 
+def fracpack(*argv, out: Path) -> Path:
+    """Run ``fracpack ARGV --out OUT``."""
+    subprocess.run(["fracpack", *map(str, argv), "--out", str(out), "--no-progress"],
+                   check=True)
+    return out
+
+
 def stage(*argv, out: Path) -> Path:
     """Run ``fracpack ARGV --out OUT`` unless OUT exists."""
-    if not out.exists():
-        subprocess.run(["fracpack", *map(str, argv), "--out", str(out), "--no-progress"],
-                       check=True)
-    return out
+    return out if out.exists() else fracpack(*argv, out=out)
 
 
 def main(argv=None) -> int:
@@ -56,19 +60,15 @@ def main(argv=None) -> int:
         for name, options in readings.items():
             pores[name].append(stage("pores", packing, *options, out=trial / f"pores-{name}.h5"))
     # the averages and tables always follow the packings given
-    subprocess.run(["fracpack", "average", *map(str, curves), "--case", args.case,
-                    *shlex.split(case.fit.to_argv(prefix="fit-")),
-                    "--out", str(args.out / "curves.h5"), "--no-progress"], check=True)
-    subprocess.run(["fracpack", "table", str(args.out / "curves.h5"),
-                    "--out", str(args.out / "exponents"), "--no-progress"], check=True)
+    averaged = fracpack("average", *curves, "--case", args.case,
+                        *shlex.split(case.fit.to_argv(prefix="fit-")),
+                        out=args.out / "curves.h5")
+    fracpack("table", averaged, out=args.out / "exponents")
     for name, files in pores.items():
-        summary = args.out / f"pores-{name}-summary.h5"
-        subprocess.run(["fracpack", "pores-summary", *map(str, files), "--packings",
-                        *map(str, args.packings), "--case", args.case, "--out", str(summary),
-                        "--no-progress"], check=True)
-        subprocess.run(["fracpack", "pores-table", str(summary), "--alpha",
-                        str(args.out / "exponents.csv"), "--out",
-                        str(args.out / f"pores-{name}"), "--no-progress"], check=True)
+        summary = fracpack("pores-summary", *files, "--packings", *args.packings,
+                           "--case", args.case, out=args.out / f"pores-{name}-summary.h5")
+        fracpack("pores-table", summary, "--alpha", args.out / "exponents.csv",
+                 out=args.out / f"pores-{name}")
     for stem in ("exponents", "pores-exact", "pores-pixels"):
         print((args.out / f"{stem}.md").read_text())
     return 0
